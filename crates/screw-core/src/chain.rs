@@ -1,0 +1,414 @@
+//! Serial kinematic chains: construction from DH tables, forward kinematics and geometric Jacobians.
+//!
+//! ```text
+//! base_from_tip(q) = Π_i ( origin_i · motion_i(q_i + offset_i) ) · tip
+//! motion_i = rotation about axis_i (revolute) or translation along axis_i (prismatic)
+//! Jacobian at point P, base axes, linear-first:
+//!   revolute  column i = [ z_i × (P − o_i) ; z_i ]      prismatic  column i = [ z_i ; 0 ]
+//! ```
+//! where `z_i` is joint `i`'s axis and `o_i` its origin in base coordinates, so that `[δp_P; δθ] = J δq`.
+
+use crate::ScrewError;
+use nalgebra::{
+    Dim, Isometry3, Matrix, Matrix6xX, Point3, StorageMut, Translation3, Unit, UnitQuaternion,
+    Vector3, U6,
+};
+
+/// How a joint moves.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+#[non_exhaustive]
+pub enum JointKind {
+    /// Rotation about the joint axis (URDF `revolute` and `continuous`); `q` in radians.
+    Revolute,
+    /// Translation along the joint axis; `q` in metres.
+    Prismatic,
+}
+
+/// One moving joint of a [`SerialChain`].
+///
+/// ```
+/// use nalgebra::{Isometry3, Vector3, Unit};
+/// use screw_core::{Joint, JointKind};
+/// let j = Joint::new("shoulder", JointKind::Revolute, Isometry3::identity(), Unit::new_normalize(Vector3::z()));
+/// assert_eq!(j.offset, 0.0);
+/// ```
+#[derive(Debug, Clone, PartialEq)]
+pub struct Joint {
+    /// A name (the URDF joint name, or `joint{i}` for DH chains).
+    pub name: String,
+    /// Revolute or prismatic.
+    pub kind: JointKind,
+    /// The pose of the joint frame in the previous joint's moving frame (the base for the first), at `q = 0`.
+    pub origin: Isometry3<f64>,
+    /// The joint axis, in the joint frame.
+    pub axis: Unit<Vector3<f64>>,
+    /// Added to the joint coordinate before the motion is applied (`θ_i = q_i + offset_i`).
+    pub offset: f64,
+}
+
+impl Joint {
+    /// A joint with zero offset.
+    pub fn new(
+        name: impl Into<String>,
+        kind: JointKind,
+        origin: Isometry3<f64>,
+        axis: Unit<Vector3<f64>>,
+    ) -> Self {
+        Self {
+            name: name.into(),
+            kind,
+            origin,
+            axis,
+            offset: 0.0,
+        }
+    }
+
+    /// The joint's own motion for coordinate `q` (offset included).
+    fn motion(&self, q: f64) -> Isometry3<f64> {
+        let s = q + self.offset;
+        match self.kind {
+            JointKind::Revolute => Isometry3::from_parts(
+                Translation3::identity(),
+                UnitQuaternion::from_axis_angle(&self.axis, s),
+            ),
+            JointKind::Prismatic => Isometry3::from_parts(
+                Translation3::from(self.axis.into_inner() * s),
+                UnitQuaternion::identity(),
+            ),
+        }
+    }
+}
+
+/// An immutable serial chain of revolute/prismatic joints from a base frame to a tip frame.
+///
+/// ```
+/// use screw_core::SerialChain;
+/// // A planar 2R arm of unit links in the base xy plane.
+/// let arm = SerialChain::from_dh(&[0.0, 0.0], &[1.0, 1.0], &[0.0, 0.0]).unwrap();
+/// let tip = arm.base_from_tip(&[std::f64::consts::FRAC_PI_2, 0.0]).unwrap();
+/// assert!((tip.translation.vector - nalgebra::Vector3::new(0.0, 2.0, 0.0)).norm() < 1e-12);
+/// ```
+#[derive(Debug, Clone, PartialEq)]
+pub struct SerialChain {
+    joints: Vec<Joint>,
+    /// Pose of the tip frame in the last joint's moving frame.
+    tip: Isometry3<f64>,
+}
+
+/// `Rz(θ) Tz(d) Tx(a) Rx(α)` pieces used by the DH builders.
+fn rot_z(t: f64) -> Isometry3<f64> {
+    Isometry3::from_parts(
+        Translation3::identity(),
+        UnitQuaternion::from_axis_angle(&Vector3::z_axis(), t),
+    )
+}
+fn rot_x(t: f64) -> Isometry3<f64> {
+    Isometry3::from_parts(
+        Translation3::identity(),
+        UnitQuaternion::from_axis_angle(&Vector3::x_axis(), t),
+    )
+}
+fn trans(x: f64, y: f64, z: f64) -> Isometry3<f64> {
+    Isometry3::translation(x, y, z)
+}
+
+fn check_finite(values: &[f64], what: &'static str) -> Result<(), ScrewError> {
+    if values.iter().all(|x| x.is_finite()) {
+        Ok(())
+    } else {
+        Err(ScrewError::NonFinite { what })
+    }
+}
+
+fn check_len(what: &'static str, expected: usize, found: usize) -> Result<(), ScrewError> {
+    if expected == found {
+        Ok(())
+    } else {
+        Err(ScrewError::DimensionMismatch {
+            what,
+            expected,
+            found,
+        })
+    }
+}
+
+/// Options of the DH builders beyond `(d, a, α)`.
+///
+/// ```
+/// use screw_core::{DhOptions, JointKind, SerialChain};
+/// let opts = DhOptions { joint_kinds: Some(vec![JointKind::Prismatic]), ..Default::default() };
+/// let slider = SerialChain::from_dh_with(&[0.0], &[0.0], &[0.0], &opts).unwrap();
+/// let tip = slider.base_from_tip(&[0.25]).unwrap();
+/// assert!((tip.translation.vector.z - 0.25).abs() < 1e-15);
+/// ```
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct DhOptions {
+    /// `θ` offsets (revolute: added to `q`; prismatic: the constant `θ`), radians. Default zeros.
+    pub offset: Option<Vec<f64>>,
+    /// Joint kinds. Default all revolute. For a prismatic joint `d` is added to `q`.
+    pub joint_kinds: Option<Vec<JointKind>>,
+    /// Modified (Craig) DH instead of standard DH.
+    pub modified: bool,
+}
+
+impl SerialChain {
+    /// Build a chain from joints and the tip pose in the last joint frame.
+    ///
+    /// # Errors
+    /// [`ScrewError::EmptyChain`] for no joints; [`ScrewError::NonFinite`] for non-finite poses or offsets.
+    pub fn new(joints: Vec<Joint>, tip: Isometry3<f64>) -> Result<Self, ScrewError> {
+        if joints.is_empty() {
+            return Err(ScrewError::EmptyChain);
+        }
+        let finite = |p: &Isometry3<f64>| {
+            p.translation
+                .vector
+                .iter()
+                .chain(p.rotation.coords.iter())
+                .all(|x| x.is_finite())
+        };
+        for j in &joints {
+            if !finite(&j.origin) || !j.offset.is_finite() || !j.axis.iter().all(|x| x.is_finite())
+            {
+                return Err(ScrewError::NonFinite { what: "joint" });
+            }
+        }
+        if !finite(&tip) {
+            return Err(ScrewError::NonFinite { what: "tip pose" });
+        }
+        Ok(Self { joints, tip })
+    }
+
+    /// Standard DH (seed 000 Table 2), all revolute: `A_i = Rz(θ_i) Tz(d_i) Tx(a_i) Rx(α_i)`, `θ_i = q_i`.
+    /// Lengths in metres, angles in radians. The tip frame is frame `n`.
+    ///
+    /// # Errors
+    /// [`ScrewError::DimensionMismatch`] if the three slices differ in length; see [`SerialChain::new`].
+    ///
+    /// ```
+    /// use screw_core::SerialChain;
+    /// let d = [0.0, 0.0, 0.15, 0.4318, 0.0, 0.0];
+    /// let a = [0.0, 0.4318, 0.0203, 0.0, 0.0, 0.2];
+    /// let alpha = [90.0f64, 0.0, -90.0, 90.0, -90.0, 0.0].map(f64::to_radians);
+    /// let puma = SerialChain::from_dh(&d, &a, &alpha).unwrap();
+    /// assert_eq!(puma.dof(), 6);
+    /// ```
+    pub fn from_dh(d: &[f64], a: &[f64], alpha: &[f64]) -> Result<Self, ScrewError> {
+        Self::from_dh_with(d, a, alpha, &DhOptions::default())
+    }
+
+    /// DH chain with offsets, joint kinds and the standard/modified choice of [`DhOptions`].
+    ///
+    /// Standard: `A_i = Rz(θ_i) Tz(d_i) Tx(a_i) Rx(α_i)`. Modified (Craig), row `i` holding
+    /// `(α_{i−1}, a_{i−1}, d_i, θ_i)`: `A_i = Rx(α_{i−1}) Tx(a_{i−1}) Rz(θ_i) Tz(d_i)`.
+    ///
+    /// # Errors
+    /// [`ScrewError::DimensionMismatch`] for slices of different lengths, [`ScrewError::NonFinite`],
+    /// [`ScrewError::EmptyChain`].
+    pub fn from_dh_with(
+        d: &[f64],
+        a: &[f64],
+        alpha: &[f64],
+        opts: &DhOptions,
+    ) -> Result<Self, ScrewError> {
+        let n = d.len();
+        check_len("a", n, a.len())?;
+        check_len("alpha", n, alpha.len())?;
+        let zeros = vec![0.0; n];
+        let offset = opts.offset.as_deref().unwrap_or(&zeros);
+        check_len("offset", n, offset.len())?;
+        let revolute = vec![JointKind::Revolute; n];
+        let kinds = opts.joint_kinds.as_deref().unwrap_or(&revolute);
+        check_len("joint_types", n, kinds.len())?;
+        for (v, what) in [(d, "d"), (a, "a"), (alpha, "alpha"), (offset, "offset")] {
+            check_finite(v, what)?;
+        }
+        let mut joints = Vec::with_capacity(n);
+        // `carry` is the fixed transform between the previous joint's motion and this joint's motion.
+        let mut carry = Isometry3::identity();
+        for i in 0..n {
+            let (origin, joint_offset, post) = if opts.modified {
+                let pre = carry * rot_x(alpha[i]) * trans(a[i], 0.0, 0.0);
+                match kinds[i] {
+                    JointKind::Revolute => (pre, offset[i], trans(0.0, 0.0, d[i])),
+                    JointKind::Prismatic => (pre * rot_z(offset[i]), d[i], Isometry3::identity()),
+                }
+            } else {
+                let post_fixed = trans(a[i], 0.0, 0.0) * rot_x(alpha[i]);
+                match kinds[i] {
+                    // Rz(θ) and Tz(d) commute, so Tz(d) moves after the joint motion.
+                    JointKind::Revolute => (carry, offset[i], trans(0.0, 0.0, d[i]) * post_fixed),
+                    JointKind::Prismatic => (carry * rot_z(offset[i]), d[i], post_fixed),
+                }
+            };
+            let mut joint = Joint::new(
+                format!("joint{}", i + 1),
+                kinds[i],
+                origin,
+                Vector3::z_axis(),
+            );
+            joint.offset = joint_offset;
+            joints.push(joint);
+            carry = post;
+        }
+        Self::new(joints, carry)
+    }
+
+    /// The number of moving joints `n`.
+    pub fn dof(&self) -> usize {
+        self.joints.len()
+    }
+
+    /// The joints, base to tip.
+    pub fn joints(&self) -> &[Joint] {
+        &self.joints
+    }
+
+    /// The tip pose in the last joint's moving frame.
+    pub fn tip(&self) -> &Isometry3<f64> {
+        &self.tip
+    }
+
+    /// A copy with the tip frame moved by `tip_from_tool` (e.g. a tool offset).
+    ///
+    /// ```
+    /// use nalgebra::Isometry3;
+    /// use screw_core::SerialChain;
+    /// let arm = SerialChain::from_dh(&[0.0], &[1.0], &[0.0]).unwrap().with_tool(Isometry3::translation(0.5, 0.0, 0.0));
+    /// assert!((arm.base_from_tip(&[0.0]).unwrap().translation.vector.x - 1.5).abs() < 1e-15);
+    /// ```
+    pub fn with_tool(&self, tip_from_tool: Isometry3<f64>) -> Self {
+        Self {
+            joints: self.joints.clone(),
+            tip: self.tip * tip_from_tool,
+        }
+    }
+
+    fn check_q(&self, q: &[f64]) -> Result<(), ScrewError> {
+        check_len("q", self.dof(), q.len())?;
+        check_finite(q, "q")
+    }
+
+    /// Forward kinematics: the pose of the tip frame in the base frame.
+    ///
+    /// # Errors
+    /// [`ScrewError::DimensionMismatch`] if `q.len() != dof()`, [`ScrewError::NonFinite`] for NaN/inf in `q`.
+    pub fn base_from_tip(&self, q: &[f64]) -> Result<Isometry3<f64>, ScrewError> {
+        self.check_q(q)?;
+        let mut t = Isometry3::identity();
+        for (j, &qi) in self.joints.iter().zip(q) {
+            t = t * j.origin * j.motion(qi);
+        }
+        Ok(t * self.tip)
+    }
+
+    /// The pose of every joint frame (after its motion) in the base frame, base to tip, followed by the tip.
+    ///
+    /// # Errors
+    /// As [`SerialChain::base_from_tip`].
+    pub fn base_from_joints(&self, q: &[f64]) -> Result<Vec<Isometry3<f64>>, ScrewError> {
+        self.check_q(q)?;
+        let mut t = Isometry3::identity();
+        let mut out = Vec::with_capacity(self.dof() + 1);
+        for (j, &qi) in self.joints.iter().zip(q) {
+            t = t * j.origin * j.motion(qi);
+            out.push(t);
+        }
+        out.push(t * self.tip);
+        Ok(out)
+    }
+
+    /// Geometric Jacobian at the tool point `point_in_tip` (tip-frame coordinates), base axes, linear-first,
+    /// written into `out` (6 × n, preallocated: no heap allocation). Returns `base_from_tip`.
+    ///
+    /// # Errors
+    /// As [`SerialChain::base_from_tip`]; [`ScrewError::DimensionMismatch`] if `out` has not `n` columns;
+    /// [`ScrewError::NonFinite`] for a non-finite point.
+    ///
+    /// ```
+    /// use nalgebra::{Matrix6xX, Point3};
+    /// use screw_core::SerialChain;
+    /// let arm = SerialChain::from_dh(&[0.0, 0.0], &[1.0, 1.0], &[0.0, 0.0]).unwrap();
+    /// let mut j = Matrix6xX::zeros(2);
+    /// arm.jacobian_into(&[0.0, 0.0], &Point3::origin(), &mut j).unwrap();
+    /// assert!((j[(1, 0)] - 2.0).abs() < 1e-12 && (j[(5, 1)] - 1.0).abs() < 1e-12);
+    /// ```
+    pub fn jacobian_into<C: Dim, S: StorageMut<f64, U6, C>>(
+        &self,
+        q: &[f64],
+        point_in_tip: &Point3<f64>,
+        out: &mut Matrix<f64, U6, C, S>,
+    ) -> Result<Isometry3<f64>, ScrewError> {
+        self.check_q(q)?;
+        check_len("jacobian columns", self.dof(), out.ncols())?;
+        check_finite(point_in_tip.coords.as_slice(), "point")?;
+        // First pass: the tip pose, needed for P; second pass: the columns. Poses are recomputed rather than
+        // stored so the function needs no scratch memory.
+        let tip = self.base_from_tip(q)?;
+        let p = tip * point_in_tip;
+        let mut t = Isometry3::identity();
+        for (i, (j, &qi)) in self.joints.iter().zip(q).enumerate() {
+            t *= j.origin;
+            let z = t.rotation * j.axis.into_inner();
+            let (lin, ang) = match j.kind {
+                JointKind::Revolute => (z.cross(&(p - Point3::from(t.translation.vector))), z),
+                JointKind::Prismatic => (z, Vector3::zeros()),
+            };
+            let mut col = out.column_mut(i);
+            col.fixed_rows_mut::<3>(0).copy_from(&lin);
+            col.fixed_rows_mut::<3>(3).copy_from(&ang);
+            t *= j.motion(qi);
+        }
+        Ok(tip)
+    }
+
+    /// Geometric Jacobian at the tool point `point_in_tip` (tip-frame coordinates; the tip origin for
+    /// `Point3::origin()`), base axes, linear-first: `[δp_P; δθ] = J δq`.
+    ///
+    /// # Errors
+    /// As [`SerialChain::jacobian_into`].
+    ///
+    /// ```
+    /// use nalgebra::Point3;
+    /// use screw_core::SerialChain;
+    /// let arm = SerialChain::from_dh(&[0.0], &[1.0], &[0.0]).unwrap();
+    /// let j = arm.jacobian(&[0.0], &Point3::origin()).unwrap();
+    /// assert!((j[(1, 0)] - 1.0).abs() < 1e-15); // the tip at (1,0,0) moves along +y
+    /// ```
+    pub fn jacobian(
+        &self,
+        q: &[f64],
+        point_in_tip: &Point3<f64>,
+    ) -> Result<Matrix6xX<f64>, ScrewError> {
+        let mut j = Matrix6xX::zeros(self.dof());
+        self.jacobian_into(q, point_in_tip, &mut j)?;
+        Ok(j)
+    }
+
+    /// Body Jacobian: twist of the tip frame referred to the tip origin, in tip axes, linear-first:
+    /// `J_b = blockdiag(Rᵀ, Rᵀ) J(tip origin)` with `R` the tip orientation (equivalently `Ad(tip_from_base) J_s`
+    /// for the spatial Jacobian `J_s` referred to the base origin).
+    ///
+    /// # Errors
+    /// As [`SerialChain::base_from_tip`].
+    ///
+    /// ```
+    /// use nalgebra::Point3;
+    /// use screw_core::SerialChain;
+    /// let arm = SerialChain::from_dh(&[0.0], &[1.0], &[0.0]).unwrap();
+    /// let jb = arm.body_jacobian(&[0.3]).unwrap();
+    /// assert!((jb[(1, 0)] - 1.0).abs() < 1e-12); // in tip axes the tip always moves along its own y
+    /// ```
+    pub fn body_jacobian(&self, q: &[f64]) -> Result<Matrix6xX<f64>, ScrewError> {
+        let mut j = Matrix6xX::zeros(self.dof());
+        let tip = self.jacobian_into(q, &Point3::origin(), &mut j)?;
+        let rt = tip.rotation.inverse().to_rotation_matrix().into_inner();
+        for mut col in j.column_iter_mut() {
+            let lin = rt * col.fixed_rows::<3>(0);
+            let ang = rt * col.fixed_rows::<3>(3);
+            col.fixed_rows_mut::<3>(0).copy_from(&lin);
+            col.fixed_rows_mut::<3>(3).copy_from(&ang);
+        }
+        Ok(j)
+    }
+}

@@ -1,0 +1,125 @@
+//! Planar screws (seed 002): twists `[δr_ox, δr_oy, δφ]`, wrenches and lines `[f_x, f_y, m_O]`, frame changes.
+//!
+//! ```text
+//! pairing        w·t = f_x δr_x + f_y δr_y + m δφ
+//! line           ŝ = [cos θ, sin θ, m_O],  m_O = b_x sin θ − b_y cos θ  for a line through b with direction θ
+//! frame change   δD = E δD'',  δŵ = e δŵ'',  e⁻¹ = Eᵀ,  K'' = Eᵀ K E          (seed 002 §5.4)
+//! E = [[1,0,b],[0,1,−a],[0,0,1]] R(φ),   e = [[1,0,0],[0,1,0],[−b,a,1]] R(φ),   R(φ) = [[c,−s,0],[s,c,0],[0,0,1]]
+//! joint column   a revolute joint at (x, y) moves the origin by [y, −x, 1] δψ
+//! ```
+//! where `(a, b)` is the origin of the new frame `O''` in the old one and `φ` its rotation.
+
+use crate::ScrewError;
+use nalgebra::{Matrix3, Vector2, Vector3};
+
+/// A planar twist / infinitesimal displacement `[δr_ox, δr_oy, δφ]`, referred to the frame origin `O`.
+pub type PlanarTwist = Vector3<f64>;
+/// A planar wrench `[f_x, f_y, m_O]`, moment about the frame origin `O`.
+pub type PlanarWrench = Vector3<f64>;
+
+/// The pairing of a planar wrench and twist, `f_x δr_x + f_y δr_y + m δφ`.
+///
+/// ```
+/// use nalgebra::Vector3;
+/// assert_eq!(screw_core::planar::pairing(&Vector3::new(1.0, 2.0, 3.0), &Vector3::new(1.0, 1.0, 1.0)), 6.0);
+/// ```
+pub fn pairing(w: &PlanarWrench, t: &PlanarTwist) -> f64 {
+    w.dot(t)
+}
+
+/// The unit line `ŝ = [cos θ, sin θ, b_x sin θ − b_y cos θ]` through `b` with direction angle `θ`: the wrench of
+/// a unit force along the line, moment about `O`.
+///
+/// ```
+/// use nalgebra::Vector2;
+/// // Through B at polar (2, α) the moment is OB·sin(θ − α) (seed 002 appendix D).
+/// let (ob, alpha, theta) = (2.0_f64, 0.3_f64, 1.1_f64);
+/// let s = screw_core::planar::line(&Vector2::new(ob * alpha.cos(), ob * alpha.sin()), theta);
+/// assert!((s.z - ob * (theta - alpha).sin()).abs() < 1e-15);
+/// ```
+pub fn line(b: &Vector2<f64>, theta: f64) -> PlanarWrench {
+    let (s, c) = theta.sin_cos();
+    Vector3::new(c, s, b.x * s - b.y * c)
+}
+
+/// The unit line through `from` towards `to`, with its length `|to − from|`.
+///
+/// # Errors
+/// [`ScrewError::ZeroDirection`] if the points coincide, [`ScrewError::NonFinite`] for non-finite input.
+///
+/// ```
+/// use nalgebra::Vector2;
+/// let (s, l) = screw_core::planar::line_through(&Vector2::new(0.0, 1.0), &Vector2::new(2.0, 1.0)).unwrap();
+/// assert_eq!(l, 2.0);
+/// assert!((s - nalgebra::Vector3::new(1.0, 0.0, -1.0)).norm() < 1e-15);
+/// ```
+pub fn line_through(
+    from: &Vector2<f64>,
+    to: &Vector2<f64>,
+) -> Result<(PlanarWrench, f64), ScrewError> {
+    if !from.iter().chain(to.iter()).all(|x| x.is_finite()) {
+        return Err(ScrewError::NonFinite {
+            what: "line points",
+        });
+    }
+    let d = to - from;
+    let l = d.norm();
+    if l == 0.0 {
+        return Err(ScrewError::ZeroDirection { what: "line" });
+    }
+    Ok((line(from, d.y.atan2(d.x)), l))
+}
+
+/// The rotation `R(φ) = [[c, −s, 0], [s, c, 0], [0, 0, 1]]`.
+fn rotation(phi: f64) -> Matrix3<f64> {
+    let (s, c) = phi.sin_cos();
+    Matrix3::new(c, -s, 0.0, s, c, 0.0, 0.0, 0.0, 1.0)
+}
+
+/// `E`, mapping displacements in the new frame `O''X''Y''` to the old frame: `δD = E δD''` (seed 002 eq. 5.10).
+/// `(a, b)` is the new origin in the old frame, `phi` the new frame's rotation.
+///
+/// ```
+/// let e_big = screw_core::planar::displacement_frame_change(0.3, -0.2, 0.7);
+/// let e_small = screw_core::planar::wrench_frame_change(0.3, -0.2, 0.7);
+/// assert!((e_small.try_inverse().unwrap() - e_big.transpose()).norm() < 1e-14); // e⁻¹ = Eᵀ
+/// ```
+pub fn displacement_frame_change(a: f64, b: f64, phi: f64) -> Matrix3<f64> {
+    Matrix3::new(1.0, 0.0, b, 0.0, 1.0, -a, 0.0, 0.0, 1.0) * rotation(phi)
+}
+
+/// `e`, mapping wrenches in the new frame `O''X''Y''` to the old frame: `δŵ = e δŵ''` (seed 002 eq. 5.9).
+///
+/// ```
+/// use nalgebra::Vector3;
+/// // A unit force along x'' applied at O'' = (0, 1): about O its moment is −1.
+/// let e = screw_core::planar::wrench_frame_change(0.0, 1.0, 0.0);
+/// assert!((e * Vector3::new(1.0, 0.0, 0.0) - Vector3::new(1.0, 0.0, -1.0)).norm() < 1e-15);
+/// ```
+pub fn wrench_frame_change(a: f64, b: f64, phi: f64) -> Matrix3<f64> {
+    Matrix3::new(1.0, 0.0, 0.0, 0.0, 1.0, 0.0, -b, a, 1.0) * rotation(phi)
+}
+
+/// A 3×3 planar stiffness `δŵ = K δD` re-expressed in the new frame: `K'' = Eᵀ K E` (seed 002 §5.4).
+///
+/// ```
+/// use nalgebra::Matrix3;
+/// let k = Matrix3::identity();
+/// let k2 = screw_core::planar::stiffness_in_frame(&k, 0.0, 0.0, 0.5);
+/// assert!((k2 - k).norm() < 1e-15); // a pure rotation leaves an isotropic stiffness unchanged
+/// ```
+pub fn stiffness_in_frame(k: &Matrix3<f64>, a: f64, b: f64, phi: f64) -> Matrix3<f64> {
+    let e = displacement_frame_change(a, b, phi);
+    e.transpose() * k * e
+}
+
+/// The planar Jacobian column `[y, −x, 1]` of a revolute joint at `(x, y)`: the displacement of the origin `O`
+/// (and the rotation) per unit joint rotation.
+///
+/// ```
+/// use nalgebra::Vector2;
+/// assert_eq!(screw_core::planar::revolute_column(&Vector2::new(1.0, 2.0)), nalgebra::Vector3::new(2.0, -1.0, 1.0));
+/// ```
+pub fn revolute_column(joint: &Vector2<f64>) -> PlanarTwist {
+    Vector3::new(joint.y, -joint.x, 1.0)
+}
