@@ -1,0 +1,1 @@
+//! Spatial impedance control (Fasse & Broenink 1997, seed 001).
