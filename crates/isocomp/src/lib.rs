@@ -3,4 +3,5 @@
 //! Isotropic compliance in SE(3) (Verotti, Masarati, Morandini, Belfiore 2016) and spatial impedance control
 //! (Fasse & Broenink 1997), on top of [`screw_core`]. Linear-first throughout: twists `[δp; δθ]`, wrenches `[f; m]`.
 
+pub mod equilibrium;
 pub mod impedance;
