@@ -1,0 +1,134 @@
+//! Seed 000 §11.2, quasi-static: the PUMA example loaded by 0.2 N along x, y, z and 0.5 N m about x, y, z,
+//! with and without the local-isotropy control `k_c`, solved as a nonlinear equilibrium
+//! `(k_p + k_c)(q − q_e) = J(q)ᵀ w`; then a load sweep showing how far the isotropy holds as loads grow.
+//!
+//! Run: `cargo run -p isocomp --example quasi_static`
+use isocomp::equilibrium::{linear_response, solve, EquilibriumError, EquilibriumParams};
+use nalgebra::{DMatrix, Matrix6, Point3, Vector3};
+use screw_core::{SerialChain, Wrench};
+
+const C_D: f64 = 2.0e-3;
+const C_R: f64 = 1.7e-3;
+
+fn puma() -> Result<SerialChain, screw_core::ScrewError> {
+    let d = [0.0, 0.0, 0.15, 0.4318, 0.0, 0.0];
+    let a = [0.0, 0.4318, 0.0203, 0.0, 0.0, 0.2];
+    let alpha = [90.0f64, 0.0, -90.0, 90.0, -90.0, 0.0].map(f64::to_radians);
+    SerialChain::from_dh(&d, &a, &alpha)
+}
+
+/// Parallel local-isotropy synthesis (seed 000 eq. 56–70): `K_c = diag(I/c_d, I/c_r) − K_p`, `k_c = Jᵀ K_c J`.
+fn control_stiffness(chain: &SerialChain, q_e: &[f64], k_p: &DMatrix<f64>) -> Option<DMatrix<f64>> {
+    let j = chain.jacobian(q_e, &Point3::origin()).ok()?;
+    let c_p = &j * k_p.clone().try_inverse()? * j.transpose();
+    let k_p_cart: Matrix6<f64> = Matrix6::from_iterator(c_p.iter().copied()).try_inverse()?;
+    let target = Matrix6::from_diagonal(&nalgebra::Vector6::new(
+        1.0 / C_D,
+        1.0 / C_D,
+        1.0 / C_D,
+        1.0 / C_R,
+        1.0 / C_R,
+        1.0 / C_R,
+    ));
+    let k_c_cart = target - k_p_cart;
+    Some(j.transpose() * k_c_cart * &j)
+}
+
+fn angle_deg(a: &Vector3<f64>, b: &Vector3<f64>) -> f64 {
+    (a.dot(b) / (a.norm() * b.norm()))
+        .clamp(-1.0, 1.0)
+        .acos()
+        .to_degrees()
+}
+
+fn main() -> Result<(), EquilibriumError> {
+    let chain = puma()?;
+    let q_e = [0.0f64, 15.0, -40.0, 30.0, 44.0, 66.0].map(f64::to_radians);
+    let k_p = DMatrix::from_diagonal(&nalgebra::DVector::from_vec(vec![
+        550.0, 470.0, 630.0, 770.0, 660.0, 530.0,
+    ]));
+    let Some(k_c) = control_stiffness(&chain, &q_e, &k_p) else {
+        eprintln!("PUMA posture is singular");
+        return Ok(());
+    };
+    let p_e = Point3::from(chain.base_from_tip(&q_e)?.translation.vector);
+    let params = EquilibriumParams::default();
+    println!("PUMA (seed 000 §11), tool point = origin of frame 6 = {p_e:.4}");
+    println!("targets: c_d = {C_D:e} m/N, c_r = {C_R:e} rad/(N m)\n");
+    println!(
+        "{:<12} {:<8} {:>12} {:>10} {:>12} {:>12} {:>6} {:>10}",
+        "load", "control", "|t|/|load|", "angle°", "cross-talk", "nl-lin rel", "iters", "residual"
+    );
+    for (control, k) in [("with", &k_p + &k_c), ("without", k_p.clone())] {
+        for axis in 0..6 {
+            let mut dir = Vector3::zeros();
+            dir[axis % 3] = 1.0;
+            let (w, name) = if axis < 3 {
+                (
+                    Wrench::new(dir * 0.2, Vector3::zeros(), p_e),
+                    ["Fx 0.2 N", "Fy 0.2 N", "Fz 0.2 N"][axis],
+                )
+            } else {
+                (
+                    Wrench::new(Vector3::zeros(), dir * 0.5, p_e),
+                    ["Mx 0.5 N m", "My 0.5 N m", "Mz 0.5 N m"][axis - 3],
+                )
+            };
+            let eq = solve(&chain, &q_e, &k, &w, &params)?;
+            let lin = linear_response(&chain, &q_e, &k, &w, &params)?;
+            let (main, cross, load) = if axis < 3 {
+                (eq.displacement, eq.rotation, w.linear)
+            } else {
+                (eq.rotation, eq.displacement, w.angular)
+            };
+            let lin_main = if axis < 3 { lin.linear } else { lin.angular };
+            println!(
+                "{:<12} {:<8} {:>12.5e} {:>10.4} {:>12.3e} {:>12.3e} {:>6} {:>10.1e}",
+                name,
+                control,
+                main.norm() / load.norm(),
+                angle_deg(&main, &load),
+                cross.norm(),
+                (main - lin_main).norm() / lin_main.norm(),
+                eq.iterations,
+                eq.residual
+            );
+        }
+    }
+
+    println!(
+        "\nHow far the isotropy holds (with control): force along x, moment about x, growing loads"
+    );
+    println!(
+        "{:>10} {:>12} {:>10} {:>12} | {:>10} {:>12} {:>10} {:>12}",
+        "F (N)", "|δp|/F", "angle°", "|θ| (rad)", "M (N m)", "|θ|/M", "angle°", "|δp| (m)"
+    );
+    let k = &k_p + &k_c;
+    let sweep = EquilibriumParams {
+        load_steps: 10,
+        max_iterations: 200,
+        ..params
+    };
+    for scale in [0.2, 1.0, 2.0, 5.0, 10.0, 20.0, 50.0] {
+        let wf = Wrench::new(Vector3::x() * scale, Vector3::zeros(), p_e);
+        let wm = Wrench::new(Vector3::zeros(), Vector3::x() * scale * 2.5, p_e);
+        match (
+            solve(&chain, &q_e, &k, &wf, &sweep),
+            solve(&chain, &q_e, &k, &wm, &sweep),
+        ) {
+            (Ok(f), Ok(m)) => println!(
+                "{:>10.2} {:>12.5e} {:>10.4} {:>12.3e} | {:>10.2} {:>12.5e} {:>10.4} {:>12.3e}",
+                scale,
+                f.displacement.norm() / scale,
+                angle_deg(&f.displacement, &wf.linear),
+                f.rotation.norm(),
+                scale * 2.5,
+                m.rotation.norm() / (scale * 2.5),
+                angle_deg(&m.rotation, &wm.angular),
+                m.displacement.norm()
+            ),
+            (f, m) => println!("{scale:>10.2} force: {:?} / moment: {:?}", f.err(), m.err()),
+        }
+    }
+    Ok(())
+}
