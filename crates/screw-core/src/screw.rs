@@ -73,9 +73,11 @@ impl Line {
         (q - self.nearest_point(q)).norm()
     }
 
-    /// The angle between the directions of two lines, in `[0, π]`.
+    /// The angle between the directions of two lines, in `[0, π]`: `atan2(|ŝ₁ × ŝ₂|, ŝ₁ · ŝ₂)`, accurate also
+    /// for nearly parallel lines (where `acos` of the dot product loses half the digits).
     pub fn angle_to(&self, other: &Line) -> f64 {
-        self.direction.angle(&other.direction)
+        let (a, b) = (self.direction.into_inner(), other.direction.into_inner());
+        a.cross(&b).norm().atan2(a.dot(&b))
     }
 }
 

@@ -9,8 +9,8 @@
 //! });
 //! ```
 
-use crate::{DhOptions, JointKind, Line, SerialChain, Twist, Wrench};
-use nalgebra::{Isometry3, Point3, Vector3};
+use crate::{Compliance, DhOptions, Joint, JointKind, Line, SerialChain, Stiffness, Twist, Wrench};
+use nalgebra::{Isometry3, Matrix6, Point3, Unit, Vector3};
 use proptest::prelude::*;
 
 /// A vector with components in `[-scale, scale]`.
@@ -111,4 +111,117 @@ pub fn chain_and_posture_away_from_singularity(
             let (max, min) = (sv.max(), sv.min());
             sv.len() >= 6 && min > 0.0 && max / min < max_cond
         })
+}
+
+/// A joint-space posture of `n` coordinates in `[-π, π]` (radians for revolute joints, metres for prismatic).
+///
+/// ```
+/// use proptest::prelude::*;
+/// proptest!(|(q in screw_core::strategies::posture(3))| {
+///     prop_assert_eq!(q.len(), 3);
+///     prop_assert!(q.iter().all(|x| x.abs() <= std::f64::consts::PI));
+/// });
+/// ```
+pub fn posture(n: usize) -> impl Strategy<Value = Vec<f64>> {
+    use std::f64::consts::PI;
+    prop::collection::vec(-PI..=PI, n)
+}
+
+/// A general serial chain of `n` joints: each joint origin is a random [`pose`], each axis a random
+/// [`unit_vector3`] (not only `z`), one joint in five prismatic, random offsets, and a random tip pose.
+///
+/// DH chains ([`dh_chain`]) only ever rotate about local `z`; this strategy exercises arbitrary URDF-like axes.
+///
+/// ```
+/// use proptest::prelude::*;
+/// proptest!(|(arm in screw_core::strategies::joint_chain(4))| {
+///     prop_assert_eq!(arm.dof(), 4);
+/// });
+/// ```
+pub fn joint_chain(n: usize) -> impl Strategy<Value = SerialChain> {
+    let joint = (
+        pose(),
+        unit_vector3(),
+        prop::bool::weighted(0.2),
+        -3.1..3.1f64,
+    )
+        .prop_map(|(origin, axis, prismatic, offset)| {
+            let kind = if prismatic {
+                JointKind::Prismatic
+            } else {
+                JointKind::Revolute
+            };
+            let mut j = Joint::new("j", kind, origin, Unit::new_normalize(axis));
+            j.offset = offset;
+            j
+        });
+    (prop::collection::vec(joint, n), pose()).prop_map(|(joints, tip)| {
+        SerialChain::new(joints, tip).expect("at least one joint, finite poses")
+    })
+}
+
+/// A chain of `1..=max_dof` joints — a [`dh_chain`] (standard or modified DH, some prismatic) or a
+/// [`joint_chain`] (arbitrary axes) — with a random tool offset, a [`posture`] and a tool point in tip
+/// coordinates (a [`point3`]). `max_dof` must be at least 1.
+///
+/// ```
+/// use proptest::prelude::*;
+/// proptest!(|((arm, q, p) in screw_core::strategies::chain_posture_point(6))| {
+///     let j = arm.jacobian(&q, &p).unwrap();
+///     prop_assert_eq!(j.ncols(), q.len());
+/// });
+/// ```
+pub fn chain_posture_point(
+    max_dof: usize,
+) -> impl Strategy<Value = (SerialChain, Vec<f64>, Point3<f64>)> {
+    (1..=max_dof.max(1), any::<bool>())
+        .prop_flat_map(|(n, general)| {
+            let chain = if general {
+                joint_chain(n).boxed()
+            } else {
+                dh_chain(n).boxed()
+            };
+            (chain, pose(), posture(n), point3())
+        })
+        .prop_map(|(arm, tool, q, p)| (arm.with_tool(tool), q, p))
+}
+
+/// A symmetric positive-definite 6×6 matrix `A Aᵀ + 0.1 I`, entries of `A` in `[-1, 1]`.
+///
+/// ```
+/// use proptest::prelude::*;
+/// proptest!(|(m in screw_core::strategies::spd_matrix6())| {
+///     prop_assert!(m.cholesky().is_some());
+/// });
+/// ```
+pub fn spd_matrix6() -> impl Strategy<Value = Matrix6<f64>> {
+    prop::collection::vec(-1.0..=1.0f64, 36).prop_map(|v| {
+        let a = Matrix6::from_column_slice(&v);
+        a * a.transpose() + Matrix6::identity() * 0.1
+    })
+}
+
+/// A stiffness with an [`spd_matrix6`] matrix scaled to `[N/m, N/rad]`-like magnitudes (×1000), referred to a
+/// random point.
+///
+/// ```
+/// use proptest::prelude::*;
+/// proptest!(|(k in screw_core::strategies::stiffness())| {
+///     prop_assert!(k.try_inverse().is_some());
+/// });
+/// ```
+pub fn stiffness() -> impl Strategy<Value = Stiffness> {
+    (spd_matrix6(), point3()).prop_map(|(m, p)| Stiffness::new(m * 1000.0, p))
+}
+
+/// A compliance with an [`spd_matrix6`] matrix scaled by `1e-3`, referred to a random point.
+///
+/// ```
+/// use proptest::prelude::*;
+/// proptest!(|(c in screw_core::strategies::compliance())| {
+///     prop_assert!(c.try_inverse().is_some());
+/// });
+/// ```
+pub fn compliance() -> impl Strategy<Value = Compliance> {
+    (spd_matrix6(), point3()).prop_map(|(m, p)| Compliance::new(m * 1e-3, p))
 }
