@@ -1,0 +1,541 @@
+//! Forward (direct) kinematics of the 3-RPR wrist: all assembly modes from three leg lengths, and a Newton
+//! tracker of the mode nearest a previous pose.
+//!
+//! ```text
+//! unknowns      u = C_1 − B_1 (|u| = l_1) and φ;   C_i = B_1 + u + R(φ) d_i,  d_i = c_i − c_1
+//! legs 2, 3     |u + g_i|² = l_i²,  g_i(φ) = B_1 − B_i + R(φ) d_i   ⇒   g_iᵀ u = h_i = (l_i² − l_1² − |g_i|²)/2
+//! linear in u   M(φ) u = h(φ),  M = [g_2ᵀ; g_3ᵀ]   ⇒   u = adj(M) h / det M
+//! leg 1         P(φ) = |adj(M) h|² − l_1² det(M)² = 0,  a trigonometric polynomial of degree 4 in φ
+//! half angle    φ = φ₀ + 2 atan t:  Q(t) = (1+t²)⁴ P(φ) is a real polynomial of degree 8 whose roots include
+//!               the two spurious circular points t = ±i (the classical degree-6 direct problem)
+//! ```
+//! Roots of `Q` are the eigenvalues of its 8×8 companion matrix (nalgebra's real Schur form); every real or
+//! nearly-real root is back-substituted, polished by Newton on the three leg equations, kept if it reproduces
+//! the leg lengths to [`FK_TOLERANCE`] (relative to the wrist size), and deduplicated. `φ₀` is chosen so that
+//! `t = ∞` (`φ = φ₀ + π`) is far from a root, which keeps the leading coefficient of `Q` away from zero.
+
+use crate::pose::wrap_angle;
+use crate::{HybridError, PlanarPose, Wrist3RPR, SINGULAR_COND};
+use nalgebra::{Complex, Matrix2, Matrix3, SMatrix, Vector2, Vector3};
+
+/// Leg-length tolerance of the direct kinematics: every returned mode satisfies
+/// `|l_i(pose) − l_i| ≤ FK_TOLERANCE · max(1, L)` with `L` the wrist scale ([`Wrist3RPR::scale`]).
+pub const FK_TOLERANCE: f64 = 1e-9;
+
+/// The most assembly modes the direct problem can have (the classical bound is 6; 8 is the degree of the
+/// half-angle polynomial and leaves room for a mode counted twice at a singularity before deduplication).
+pub const MAX_MODES: usize = 8;
+
+/// One assembly mode: a platform pose reproducing the leg lengths, with its singularity measure.
+///
+/// ```
+/// use hybrid3rpr::{PlanarPose, Wrist3RPR};
+/// let w = Wrist3RPR::example();
+/// let l = w.inverse_kinematics(&PlanarPose::new(0.01, -0.11, 0.1)).unwrap().lengths;
+/// let modes = w.forward_kinematics(&l).unwrap();
+/// assert!(modes.iter().all(|m| m.cond >= 1.0));
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AssemblyMode {
+    /// The platform pose (wrist-base frame), `φ` wrapped into `(−π, π]`.
+    pub pose: PlanarPose,
+    /// [`Wrist3RPR::singularity`] at that pose; above [`SINGULAR_COND`] the mode is a singular pose.
+    pub cond: f64,
+}
+
+impl AssemblyMode {
+    /// `true` if the mode is a singular pose (`cond >` [`SINGULAR_COND`]).
+    ///
+    /// ```
+    /// use hybrid3rpr::{AssemblyMode, PlanarPose};
+    /// assert!(AssemblyMode { pose: PlanarPose::identity(), cond: f64::INFINITY }.is_singular());
+    /// ```
+    pub fn is_singular(&self) -> bool {
+        self.cond > SINGULAR_COND
+    }
+}
+
+/// All assembly modes for one set of leg lengths: a fixed-capacity list (no allocation), at most
+/// [`MAX_MODES`] entries, sorted by `φ`.
+///
+/// ```
+/// use hybrid3rpr::{PlanarPose, Wrist3RPR};
+/// let w = Wrist3RPR::example();
+/// let truth = PlanarPose::new(0.01, -0.11, 0.1);
+/// let modes = w.forward_kinematics(&w.inverse_kinematics(&truth).unwrap().lengths).unwrap();
+/// assert!(modes.len() >= 2); // at least the true pose and its mirror image
+/// assert!(modes.iter().any(|m| m.pose.distance(&truth, 1.0) < 1e-8));
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AssemblyModes {
+    modes: [AssemblyMode; MAX_MODES],
+    len: usize,
+}
+
+impl AssemblyModes {
+    fn empty() -> Self {
+        Self {
+            modes: [AssemblyMode {
+                pose: PlanarPose::identity(),
+                cond: f64::INFINITY,
+            }; MAX_MODES],
+            len: 0,
+        }
+    }
+
+    /// Number of modes found (0 if the leg lengths cannot be assembled).
+    ///
+    /// ```
+    /// let w = hybrid3rpr::Wrist3RPR::example();
+    /// // Legs far too short to reach: no assembly.
+    /// assert_eq!(w.forward_kinematics(&nalgebra::Vector3::new(1e-3, 1e-3, 0.5)).unwrap().len(), 0);
+    /// ```
+    pub fn len(&self) -> usize {
+        self.len
+    }
+
+    /// `true` if no mode was found.
+    ///
+    /// ```
+    /// let w = hybrid3rpr::Wrist3RPR::example();
+    /// assert!(w.forward_kinematics(&nalgebra::Vector3::new(1e-3, 1e-3, 0.5)).unwrap().is_empty());
+    /// ```
+    pub fn is_empty(&self) -> bool {
+        self.len == 0
+    }
+
+    /// The modes as a slice.
+    ///
+    /// ```
+    /// use hybrid3rpr::{PlanarPose, Wrist3RPR};
+    /// let w = Wrist3RPR::example();
+    /// let l = w.inverse_kinematics(&PlanarPose::new(0.0, -0.12, 0.0)).unwrap().lengths;
+    /// assert!(!w.forward_kinematics(&l).unwrap().as_slice().is_empty());
+    /// ```
+    pub fn as_slice(&self) -> &[AssemblyMode] {
+        &self.modes[..self.len]
+    }
+
+    /// Iterator over the modes.
+    ///
+    /// ```
+    /// use hybrid3rpr::{PlanarPose, Wrist3RPR};
+    /// let w = Wrist3RPR::example();
+    /// let l = w.inverse_kinematics(&PlanarPose::new(0.0, -0.12, 0.0)).unwrap().lengths;
+    /// assert!(w.forward_kinematics(&l).unwrap().iter().all(|m| m.pose.phi.is_finite()));
+    /// ```
+    pub fn iter(&self) -> std::slice::Iter<'_, AssemblyMode> {
+        self.as_slice().iter()
+    }
+
+    /// The mode nearest `pose` in the metric of [`PlanarPose::distance`] with `scale`, if any.
+    ///
+    /// ```
+    /// use hybrid3rpr::{PlanarPose, Wrist3RPR};
+    /// let w = Wrist3RPR::example();
+    /// let truth = PlanarPose::new(0.0, -0.11, 0.05);
+    /// let modes = w.forward_kinematics(&w.inverse_kinematics(&truth).unwrap().lengths).unwrap();
+    /// assert!(modes.nearest(&truth, 0.1).unwrap().pose.distance(&truth, 0.1) < 1e-9);
+    /// ```
+    pub fn nearest(&self, pose: &PlanarPose, scale: f64) -> Option<&AssemblyMode> {
+        self.iter().min_by(|a, b| {
+            a.pose
+                .distance(pose, scale)
+                .total_cmp(&b.pose.distance(pose, scale))
+        })
+    }
+
+    fn push_unique(&mut self, mode: AssemblyMode, scale: f64) {
+        // Two roots of Q can polish to the same pose (a double root at a singularity, or a nearly-real pair).
+        let dup = self
+            .as_slice()
+            .iter()
+            .any(|m| m.pose.distance(&mode.pose, scale) < 1e-7 * scale.max(1.0));
+        if !dup && self.len < MAX_MODES {
+            self.modes[self.len] = mode;
+            self.len += 1;
+        }
+    }
+}
+
+impl<'a> IntoIterator for &'a AssemblyModes {
+    type Item = &'a AssemblyMode;
+    type IntoIter = std::slice::Iter<'a, AssemblyMode>;
+    fn into_iter(self) -> Self::IntoIter {
+        self.iter()
+    }
+}
+
+/// Trigonometric polynomial of degree 4: `P(φ) = a₀ + Σ_{k=1..4} (a_k cos kφ + b_k sin kφ)`.
+struct TrigPoly {
+    a: [f64; 5],
+    b: [f64; 5],
+}
+
+impl TrigPoly {
+    fn eval(&self, phi: f64) -> f64 {
+        let mut s = self.a[0];
+        for k in 1..5 {
+            let (sk, ck) = (k as f64 * phi).sin_cos();
+            s += self.a[k] * ck + self.b[k] * sk;
+        }
+        s
+    }
+
+    fn max_coefficient(&self) -> f64 {
+        self.a
+            .iter()
+            .chain(self.b.iter())
+            .map(|v| v.abs())
+            .fold(0.0, f64::max)
+    }
+}
+
+fn cmul_poly(
+    p: &[Complex<f64>; 9],
+    q: Complex<f64>,
+    shift_coeff: Complex<f64>,
+) -> [Complex<f64>; 9] {
+    // p · (q + shift_coeff·t), truncated to degree 8 (callers never exceed it).
+    let mut out = [Complex::new(0.0, 0.0); 9];
+    for i in 0..9 {
+        out[i] += p[i] * q;
+        if i + 1 < 9 {
+            out[i + 1] += p[i] * shift_coeff;
+        }
+    }
+    out
+}
+
+impl Wrist3RPR {
+    /// `P(φ)` of the module docs for leg lengths `l`, with the back-substitution data.
+    fn fk_linear_system(&self, l: &Vector3<f64>, phi: f64) -> (Matrix2<f64>, Vector2<f64>) {
+        let rot = PlanarPose::new(0.0, 0.0, phi).rotation();
+        let mut m = Matrix2::zeros();
+        let mut h = Vector2::zeros();
+        for (row, i) in [1usize, 2].into_iter().enumerate() {
+            let g = self.base_points()[0] - self.base_points()[i]
+                + rot * (self.platform_points()[i] - self.platform_points()[0]);
+            m[(row, 0)] = g.x;
+            m[(row, 1)] = g.y;
+            h[row] = 0.5 * (l[i] * l[i] - l[0] * l[0] - g.norm_squared());
+        }
+        (m, h)
+    }
+
+    fn fk_residual(&self, l: &Vector3<f64>, phi: f64) -> f64 {
+        let (m, h) = self.fk_linear_system(l, phi);
+        let adj = Matrix2::new(m[(1, 1)], -m[(0, 1)], -m[(1, 0)], m[(0, 0)]);
+        let det = m.determinant();
+        (adj * h).norm_squared() - l[0] * l[0] * det * det
+    }
+
+    fn fk_trig_poly(&self, l: &Vector3<f64>) -> TrigPoly {
+        // P is a trigonometric polynomial of degree 4, so 9 equispaced samples determine its Fourier
+        // coefficients exactly (no aliasing): a discrete Fourier transform of the samples.
+        const N: usize = 9;
+        let mut a = [0.0; 5];
+        let mut b = [0.0; 5];
+        for j in 0..N {
+            let phi = 2.0 * std::f64::consts::PI * j as f64 / N as f64;
+            let p = self.fk_residual(l, phi);
+            a[0] += p / N as f64;
+            for k in 1..5 {
+                let (s, c) = (k as f64 * phi).sin_cos();
+                a[k] += 2.0 * p * c / N as f64;
+                b[k] += 2.0 * p * s / N as f64;
+            }
+        }
+        TrigPoly { a, b }
+    }
+
+    fn fk_equations(&self, l: &Vector3<f64>, p: &PlanarPose) -> (Vector3<f64>, Matrix3<f64>) {
+        // F_i = (|C_i − B_i|² − l_i²)/2 and its Jacobian in (x, y, φ).
+        let mut f = Vector3::zeros();
+        let mut jac = Matrix3::zeros();
+        let rot = p.rotation();
+        for i in 0..3 {
+            let rc = rot * self.platform_points()[i];
+            let d = p.origin() + rc - self.base_points()[i];
+            f[i] = 0.5 * (d.norm_squared() - l[i] * l[i]);
+            jac[(i, 0)] = d.x;
+            jac[(i, 1)] = d.y;
+            jac[(i, 2)] = d.x * (-rc.y) + d.y * rc.x;
+        }
+        (f, jac)
+    }
+
+    fn leg_length_error(&self, l: &Vector3<f64>, p: &PlanarPose) -> f64 {
+        let rot = p.rotation();
+        (0..3)
+            .map(|i| {
+                ((p.origin() + rot * self.platform_points()[i] - self.base_points()[i]).norm()
+                    - l[i])
+                    .abs()
+            })
+            .fold(0.0, f64::max)
+    }
+
+    /// Newton on the three leg equations from `start`; `None` if it does not reach [`FK_TOLERANCE`].
+    fn fk_newton(
+        &self,
+        l: &Vector3<f64>,
+        start: PlanarPose,
+        max_iter: usize,
+    ) -> Option<PlanarPose> {
+        let tol = FK_TOLERANCE * self.scale().max(1.0);
+        let mut p = start;
+        for _ in 0..max_iter {
+            let (f, jac) = self.fk_equations(l, &p);
+            let step = jac.lu().solve(&(-f))?;
+            if !step.iter().all(|v| v.is_finite()) {
+                return None;
+            }
+            // Limit the step to the wrist size: far from the solution Newton on quadratics can overshoot.
+            let lim = 2.0 * (self.scale() + l.amax());
+            let n = step.fixed_rows::<2>(0).norm() + self.scale() * step.z.abs();
+            let sc = if n > lim { lim / n } else { 1.0 };
+            p = PlanarPose::new(p.x + sc * step.x, p.y + sc * step.y, p.phi + sc * step.z);
+            if n * sc < 1e-15 * (1.0 + self.scale()) {
+                break;
+            }
+        }
+        // Singular poses converge only linearly: accept whatever satisfies the leg lengths.
+        (self.leg_length_error(l, &p) <= tol).then(|| PlanarPose::new(p.x, p.y, wrap_angle(p.phi)))
+    }
+
+    /// All assembly modes for leg lengths `l` (forward kinematics), sorted by `φ`.
+    ///
+    /// Unreachable leg lengths give an **empty** list (not an error).
+    ///
+    /// # Errors
+    /// [`HybridError::NonFinite`], [`HybridError::InvalidParameter`] for a non-positive length,
+    /// [`HybridError::ContinuumOfSolutions`] if `P(φ) ≡ 0` (an architecturally singular wrist or a self-motion),
+    /// [`HybridError::NoConvergence`] if the eigenvalue solver fails (not observed in practice).
+    ///
+    /// ```
+    /// use hybrid3rpr::{PlanarPose, Wrist3RPR};
+    /// let w = Wrist3RPR::example();
+    /// let truth = PlanarPose::new(0.02, -0.1, -0.2);
+    /// let l = w.inverse_kinematics(&truth).unwrap().lengths;
+    /// let modes = w.forward_kinematics(&l).unwrap();
+    /// for m in &modes {
+    ///     let back = w.inverse_kinematics(&m.pose).unwrap().lengths;
+    ///     assert!((back - l).amax() < 1e-9);
+    /// }
+    /// assert!(modes.nearest(&truth, 0.1).unwrap().pose.distance(&truth, 0.1) < 1e-9);
+    /// ```
+    pub fn forward_kinematics(&self, l: &Vector3<f64>) -> Result<AssemblyModes, HybridError> {
+        if !l.iter().all(|v| v.is_finite()) {
+            return Err(HybridError::NonFinite {
+                what: "leg lengths",
+            });
+        }
+        if let Some(&bad) = l.iter().find(|&&v| v <= 0.0) {
+            return Err(HybridError::InvalidParameter {
+                what: "leg length",
+                value: bad,
+            });
+        }
+        let poly = self.fk_trig_poly(l);
+        let size = self.scale() + l.amax();
+        let pmax = poly.max_coefficient();
+        // P has units length⁶; relative to the problem size a vanishing P means every φ solves it.
+        if pmax <= 1e-13 * size.powi(6) {
+            return Err(HybridError::ContinuumOfSolutions);
+        }
+        // φ₀ such that φ₀ + π (t = ∞) is as far from a root as possible among a few candidates.
+        let mut phi0 = 0.0;
+        let mut best = -1.0;
+        for j in 0..16 {
+            let cand = 2.0 * std::f64::consts::PI * j as f64 / 16.0;
+            let v = poly.eval(cand + std::f64::consts::PI).abs();
+            if v > best {
+                best = v;
+                phi0 = cand;
+            }
+        }
+        // Q(t) = Σ_k Re(A_k e^{ikφ₀} (1+it)^{4+k} (1−it)^{4−k}),  A_0 = a₀, A_k = a_k − i b_k.
+        let one = Complex::new(1.0, 0.0);
+        let it = Complex::new(0.0, 1.0);
+        let mut q = [0.0; 9];
+        for k in 0..5 {
+            let ak = if k == 0 {
+                Complex::new(poly.a[0], 0.0)
+            } else {
+                Complex::new(poly.a[k], -poly.b[k])
+            };
+            let rot = Complex::from_polar(1.0, k as f64 * phi0);
+            let mut p = [Complex::new(0.0, 0.0); 9];
+            p[0] = ak * rot;
+            for _ in 0..(4 + k) {
+                p = cmul_poly(&p, one, it);
+            }
+            for _ in 0..(4 - k) {
+                p = cmul_poly(&p, one, -it);
+            }
+            for (qi, pi) in q.iter_mut().zip(p.iter()) {
+                *qi += pi.re;
+            }
+        }
+        let lead = q[8];
+        let mut modes = AssemblyModes::empty();
+        if lead.abs() <= 1e-300 || !lead.is_finite() {
+            return Err(HybridError::ContinuumOfSolutions);
+        }
+        // Companion matrix of the monic Q: its eigenvalues are the roots.
+        let mut comp = SMatrix::<f64, 8, 8>::zeros();
+        for i in 1..8 {
+            comp[(i, i - 1)] = 1.0;
+        }
+        for i in 0..8 {
+            comp[(i, 7)] = -q[i] / lead;
+        }
+        let schur = nalgebra::linalg::Schur::try_new(comp, 1e-15, 10_000).ok_or(
+            HybridError::NoConvergence {
+                what: "companion-matrix eigenvalues",
+                iterations: 10_000,
+            },
+        )?;
+        let roots = schur.complex_eigenvalues();
+        for r in roots.iter() {
+            // Accept nearly-real roots generously: a double root at a singular pose splits into a complex pair
+            // of size √ε; Newton below decides which candidates are true modes.
+            if r.im.abs() > 1e-3 * (1.0 + r.re.abs()) {
+                continue;
+            }
+            let phi = phi0 + 2.0 * r.re.atan();
+            for start in self.fk_back_substitute(l, phi) {
+                if let Some(p) = start.and_then(|s| self.fk_newton(l, s, 60)) {
+                    let cond = self.singularity(&p);
+                    modes.push_unique(AssemblyMode { pose: p, cond }, self.scale());
+                }
+            }
+        }
+        modes.modes[..modes.len].sort_by(|a, b| a.pose.phi.total_cmp(&b.pose.phi));
+        Ok(modes)
+    }
+
+    /// Candidate poses for a root `φ` of `P`: `u = M⁻¹ h` when `M` is regular; otherwise the two intersections of
+    /// the circle `|u| = l_1` with the better-conditioned line `g_iᵀ u = h_i`.
+    fn fk_back_substitute(&self, l: &Vector3<f64>, phi: f64) -> [Option<PlanarPose>; 2] {
+        let (m, h) = self.fk_linear_system(l, phi);
+        let rot = PlanarPose::new(0.0, 0.0, phi).rotation();
+        let pose_from_u = |u: Vector2<f64>| {
+            // C_1 = B_1 + u = origin + R c_1.
+            let o = self.base_points()[0] + u - rot * self.platform_points()[0];
+            PlanarPose::new(o.x, o.y, phi)
+        };
+        let det = m.determinant();
+        let mnorm = m.norm_squared().max(f64::MIN_POSITIVE);
+        if det.abs() > 1e-8 * mnorm {
+            let u = Vector2::new(
+                m[(1, 1)] * h[0] - m[(0, 1)] * h[1],
+                -m[(1, 0)] * h[0] + m[(0, 0)] * h[1],
+            ) / det;
+            return [Some(pose_from_u(u)), None];
+        }
+        let row = if m.row(0).norm() >= m.row(1).norm() {
+            0
+        } else {
+            1
+        };
+        let g = Vector2::new(m[(row, 0)], m[(row, 1)]);
+        let gn = g.norm();
+        if gn <= f64::MIN_POSITIVE {
+            return [None, None];
+        }
+        let n = g / gn;
+        let d = h[row] / gn;
+        let rest = l[0] * l[0] - d * d;
+        if rest < -1e-6 * l[0] * l[0] {
+            return [None, None];
+        }
+        let s = rest.max(0.0).sqrt();
+        let tangent = Vector2::new(-n.y, n.x);
+        [
+            Some(pose_from_u(n * d + tangent * s)),
+            Some(pose_from_u(n * d - tangent * s)),
+        ]
+    }
+
+    /// The assembly mode nearest a previous pose: Newton from `previous` (allocation-free, the per-tick sensor
+    /// path); if Newton fails (a large jump, a nearby singularity), the nearest of all modes.
+    ///
+    /// # Errors
+    /// As [`Wrist3RPR::forward_kinematics`], plus [`HybridError::NoAssembly`] if no mode exists and
+    /// [`HybridError::Singular`] if the tracked pose is singular (`cond >` [`SINGULAR_COND`]): there, modes
+    /// merge and tracking is ambiguous.
+    ///
+    /// ```
+    /// use hybrid3rpr::{PlanarPose, Wrist3RPR};
+    /// let w = Wrist3RPR::example();
+    /// let truth = PlanarPose::new(0.003, -0.118, 0.02);
+    /// let l = w.inverse_kinematics(&truth).unwrap().lengths;
+    /// let found = w.forward_kinematics_near(&l, &PlanarPose::new(0.0, -0.12, 0.0)).unwrap();
+    /// assert!(found.distance(&truth, 0.1) < 1e-10);
+    /// ```
+    pub fn forward_kinematics_near(
+        &self,
+        l: &Vector3<f64>,
+        previous: &PlanarPose,
+    ) -> Result<PlanarPose, HybridError> {
+        if !l.iter().all(|v| v.is_finite()) {
+            return Err(HybridError::NonFinite {
+                what: "leg lengths",
+            });
+        }
+        if let Some(&bad) = l.iter().find(|&&v| v <= 0.0) {
+            return Err(HybridError::InvalidParameter {
+                what: "leg length",
+                value: bad,
+            });
+        }
+        previous.check_finite("previous pose")?;
+        let pose = match self.fk_newton(l, *previous, 30) {
+            // Newton can jump to another mode from a far start: accept only a pose near the previous one
+            // (within the wrist size), otherwise fall back to the full solve.
+            Some(p) if p.distance(previous, self.scale()) < 0.5 * self.scale() => {
+                PlanarPose::new(p.x, p.y, previous.phi + wrap_angle(p.phi - previous.phi))
+            }
+            _ => {
+                let modes = self.forward_kinematics(l)?;
+                let m = modes
+                    .nearest(previous, self.scale())
+                    .ok_or(HybridError::NoAssembly)?;
+                m.pose
+            }
+        };
+        let cond = self.singularity(&pose);
+        if cond > SINGULAR_COND {
+            return Err(HybridError::Singular {
+                what: "leg-line matrix j",
+                cond,
+            });
+        }
+        Ok(pose)
+    }
+
+    /// The wrench a sensorized wrist reports from measured leg lengths: forward kinematics (the mode nearest
+    /// `previous`), then eq. 5.6. Returns the platform pose and the wrench, wrist-base coordinates.
+    ///
+    /// # Errors
+    /// As [`Wrist3RPR::forward_kinematics_near`].
+    ///
+    /// ```
+    /// use hybrid3rpr::{PlanarPose, Wrist3RPR};
+    /// let w = Wrist3RPR::example();
+    /// let truth = PlanarPose::new(0.004, -0.11, 0.03);
+    /// let l = w.inverse_kinematics(&truth).unwrap().lengths;
+    /// let (_, measured) = w.measured_wrench(&l, &PlanarPose::new(0.0, -0.12, 0.0)).unwrap();
+    /// assert!((measured - w.wrench(&truth).unwrap()).norm() < 1e-6);
+    /// ```
+    pub fn measured_wrench(
+        &self,
+        l: &Vector3<f64>,
+        previous: &PlanarPose,
+    ) -> Result<(PlanarPose, screw_core::planar::PlanarWrench), HybridError> {
+        let pose = self.forward_kinematics_near(l, previous)?;
+        Ok((pose, self.wrench(&pose)?))
+    }
+}
