@@ -112,6 +112,32 @@ fn trans(x: f64, y: f64, z: f64) -> Isometry3<f64> {
     Isometry3::translation(x, y, z)
 }
 
+/// `pose` with a finite translation and a unit rotation quaternion (re-normalised if it is not unit to
+/// rounding, as after `new_unchecked`).
+fn checked_pose(pose: &Isometry3<f64>, what: &'static str) -> Result<Isometry3<f64>, ScrewError> {
+    if !pose
+        .translation
+        .vector
+        .iter()
+        .chain(pose.rotation.coords.iter())
+        .all(|x| x.is_finite())
+    {
+        return Err(ScrewError::NonFinite { what });
+    }
+    let q = pose.rotation.into_inner();
+    let n = q.norm();
+    if (n - 1.0).abs() <= 4.0 * f64::EPSILON {
+        return Ok(*pose);
+    }
+    if n == 0.0 || !n.is_finite() {
+        return Err(ScrewError::ZeroDirection { what });
+    }
+    Ok(Isometry3::from_parts(
+        pose.translation,
+        UnitQuaternion::new_unchecked(q / n),
+    ))
+}
+
 fn check_finite(values: &[f64], what: &'static str) -> Result<(), ScrewError> {
     if values.iter().all(|x| x.is_finite()) {
         Ok(())
@@ -154,28 +180,42 @@ pub struct DhOptions {
 impl SerialChain {
     /// Build a chain from joints and the tip pose in the last joint frame.
     ///
+    /// Joint axes and pose rotations built with `new_unchecked` are re-normalised here, so that every later
+    /// computation can rely on unit axes and unit quaternions.
+    ///
     /// # Errors
-    /// [`ScrewError::EmptyChain`] for no joints; [`ScrewError::NonFinite`] for non-finite poses or offsets.
-    pub fn new(joints: Vec<Joint>, tip: Isometry3<f64>) -> Result<Self, ScrewError> {
+    /// [`ScrewError::EmptyChain`] for no joints; [`ScrewError::NonFinite`] for non-finite poses, axes or offsets;
+    /// [`ScrewError::ZeroDirection`] for a zero joint axis or a zero rotation quaternion.
+    ///
+    /// ```
+    /// use nalgebra::{Isometry3, Vector3};
+    /// use screw_core::{Joint, JointKind, ScrewError, SerialChain};
+    /// let shoulder = Joint::new("shoulder", JointKind::Revolute, Isometry3::identity(), Vector3::z_axis());
+    /// let arm = SerialChain::new(vec![shoulder], Isometry3::translation(1.0, 0.0, 0.0)).unwrap();
+    /// assert_eq!(arm.dof(), 1);
+    /// assert_eq!(SerialChain::new(vec![], Isometry3::identity()), Err(ScrewError::EmptyChain));
+    /// ```
+    pub fn new(mut joints: Vec<Joint>, tip: Isometry3<f64>) -> Result<Self, ScrewError> {
         if joints.is_empty() {
             return Err(ScrewError::EmptyChain);
         }
-        let finite = |p: &Isometry3<f64>| {
-            p.translation
-                .vector
-                .iter()
-                .chain(p.rotation.coords.iter())
-                .all(|x| x.is_finite())
-        };
-        for j in &joints {
-            if !finite(&j.origin) || !j.offset.is_finite() || !j.axis.iter().all(|x| x.is_finite())
-            {
-                return Err(ScrewError::NonFinite { what: "joint" });
+        for j in &mut joints {
+            j.origin = checked_pose(&j.origin, "joint origin")?;
+            if !j.offset.is_finite() {
+                return Err(ScrewError::NonFinite {
+                    what: "joint offset",
+                });
+            }
+            if !j.axis.iter().all(|x| x.is_finite()) {
+                return Err(ScrewError::NonFinite { what: "joint axis" });
+            }
+            if (j.axis.norm() - 1.0).abs() > 4.0 * f64::EPSILON {
+                let (axis, _) = crate::screw::unit_and_norm(&j.axis.into_inner())
+                    .ok_or(ScrewError::ZeroDirection { what: "joint axis" })?;
+                j.axis = axis;
             }
         }
-        if !finite(&tip) {
-            return Err(ScrewError::NonFinite { what: "tip pose" });
-        }
+        let tip = checked_pose(&tip, "tip pose")?;
         Ok(Self { joints, tip })
     }
 
@@ -282,6 +322,26 @@ impl SerialChain {
             joints: self.joints.clone(),
             tip: self.tip * tip_from_tool,
         }
+    }
+
+    /// [`SerialChain::with_tool`], checking the tool pose first.
+    ///
+    /// # Errors
+    /// [`ScrewError::NonFinite`] for a non-finite tool pose, [`ScrewError::ZeroDirection`] for a zero quaternion.
+    ///
+    /// ```
+    /// use nalgebra::Isometry3;
+    /// use screw_core::{ScrewError, SerialChain};
+    /// let arm = SerialChain::from_dh(&[0.0], &[1.0], &[0.0]).unwrap();
+    /// assert!(arm.try_with_tool(Isometry3::translation(0.1, 0.0, 0.0)).is_ok());
+    /// assert_eq!(
+    ///     arm.try_with_tool(Isometry3::translation(f64::NAN, 0.0, 0.0)),
+    ///     Err(ScrewError::NonFinite { what: "tool pose" })
+    /// );
+    /// ```
+    pub fn try_with_tool(&self, tip_from_tool: Isometry3<f64>) -> Result<Self, ScrewError> {
+        let tool = checked_pose(&tip_from_tool, "tool pose")?;
+        Ok(self.with_tool(tool))
     }
 
     fn check_q(&self, q: &[f64]) -> Result<(), ScrewError> {

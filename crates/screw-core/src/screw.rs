@@ -44,7 +44,7 @@ impl Line {
         {
             return Err(ScrewError::NonFinite { what: "line" });
         }
-        let direction = Unit::try_new(direction, 0.0).ok_or(ScrewError::ZeroDirection {
+        let (direction, _) = unit_and_norm(&direction).ok_or(ScrewError::ZeroDirection {
             what: "line direction",
         })?;
         let l = Self {
@@ -119,8 +119,30 @@ pub enum Screw {
     },
 }
 
+/// The unit vector along `v` and `|v|`, computed on `v / max|vᵢ|` so that neither `|v|²` overflows for huge
+/// components nor underflows for tiny ones. `None` for the zero vector or when a component is not finite.
+/// The returned norm is `+∞` only if `|v|` itself exceeds `f64::MAX`.
+pub(crate) fn unit_and_norm(v: &Vector3<f64>) -> Option<(Unit<Vector3<f64>>, f64)> {
+    if !v.iter().all(|x| x.is_finite()) {
+        return None;
+    }
+    let scale = v.amax();
+    if scale == 0.0 {
+        return None;
+    }
+    let scaled = v / scale;
+    // |scaled| ∈ [1, √3]: the division is well conditioned and the result has unit norm to rounding.
+    let n = scaled.norm();
+    Some((Unit::new_unchecked(scaled / n), n * scale))
+}
+
 /// Decompose `[primary; secondary]` where `secondary = pitch·primary + point × primary` (wrench: primary = f,
 /// secondary = m; twist: primary = δθ, secondary = δp).
+///
+/// Both parts are first divided by their largest component: pitch and axis offset are ratios, unchanged by a
+/// common scale, and this keeps `|primary|²` from overflowing or underflowing. A primary part smaller than
+/// `f64::MIN_POSITIVE` relative to that scale (or one whose axis would lie beyond the range of `f64`) is a
+/// pure couple / pure translation.
 fn decompose(
     primary: &Vector3<f64>,
     secondary: &Vector3<f64>,
@@ -136,33 +158,49 @@ fn decompose(
             what: "screw input",
         });
     }
-    let magnitude = primary.norm();
-    if magnitude == 0.0 || !magnitude.is_normal() {
-        let m = secondary.norm();
-        return Ok(match Unit::try_new(*secondary, 0.0) {
-            Some(direction) if m > 0.0 => Screw::InfinitePitch {
-                direction,
-                magnitude: m,
-            },
-            _ => Screw::Zero,
-        });
+    let scale = primary.amax().max(secondary.amax());
+    if scale == 0.0 {
+        return Ok(Screw::Zero);
     }
+    let infinite_pitch = || -> Result<Screw, ScrewError> {
+        // The primary part is negligible, so the secondary part carries the largest component: it is non-zero.
+        match unit_and_norm(secondary) {
+            Some((direction, magnitude)) if magnitude.is_finite() => Ok(Screw::InfinitePitch {
+                direction,
+                magnitude,
+            }),
+            Some(_) => Err(ScrewError::NonFinite {
+                what: "screw magnitude",
+            }),
+            None => Ok(Screw::Zero),
+        }
+    };
+    let Some((unit, magnitude)) = unit_and_norm(primary) else {
+        return infinite_pitch();
+    };
+    // |primary| relative to the common scale, in (0, √3]: the divisor of pitch and offset.
+    let relative = magnitude / scale;
+    if relative < f64::MIN_POSITIVE {
+        return infinite_pitch();
+    }
+    let ss = secondary / scale;
     // Divide by |primary| twice rather than by |primary|², which underflows for tiny magnitudes.
-    let unit = primary / magnitude;
-    let pitch = unit.dot(secondary) / magnitude;
-    let offset = unit.cross(secondary) / magnitude;
-    if !pitch.is_finite() || !offset.iter().all(|x| x.is_finite()) {
+    let pitch = unit.dot(&ss) / relative;
+    let offset = unit.cross(&ss) / relative;
+    let point = reference + offset;
+    if !pitch.is_finite() || !point.coords.iter().all(|x| x.is_finite()) {
         // |primary| is so small against |secondary| that the axis lies beyond f64 range: a couple in all but name.
-        let direction = Unit::new_normalize(*secondary);
-        return Ok(Screw::InfinitePitch {
-            direction,
-            magnitude: secondary.norm(),
+        return infinite_pitch();
+    }
+    if !magnitude.is_finite() {
+        return Err(ScrewError::NonFinite {
+            what: "screw magnitude",
         });
     }
     Ok(Screw::Finite {
         axis: Line {
-            direction: Unit::new_unchecked(unit),
-            point: reference + offset,
+            direction: unit,
+            point,
         },
         pitch,
         magnitude,
@@ -239,8 +277,11 @@ impl Screw {
 impl Wrench {
     /// The screw of this wrench (axis, pitch `λ`, magnitude `|f|`), or a pure couple, or zero.
     ///
+    /// A force below `f64::MIN_POSITIVE` relative to the largest component is a pure couple.
+    ///
     /// # Errors
-    /// [`ScrewError::NonFinite`] if any component or the reference point is NaN or infinite.
+    /// [`ScrewError::NonFinite`] if any component or the reference point is NaN or infinite, or if the magnitude
+    /// `|f|` (or `|m|` of a couple) exceeds `f64::MAX`.
     ///
     /// ```
     /// use nalgebra::{Point3, Vector3};
@@ -256,8 +297,11 @@ impl Wrench {
 impl Twist {
     /// The screw of this twist (axis, pitch `ν`, magnitude `|δθ|`), or a pure translation, or zero.
     ///
+    /// A rotation below `f64::MIN_POSITIVE` relative to the largest component is a pure translation.
+    ///
     /// # Errors
-    /// [`ScrewError::NonFinite`] if any component or the reference point is NaN or infinite.
+    /// [`ScrewError::NonFinite`] if any component or the reference point is NaN or infinite, or if the magnitude
+    /// `|δθ|` (or `|δp|` of a translation) exceeds `f64::MAX`.
     ///
     /// ```
     /// use nalgebra::{Point3, Vector3};

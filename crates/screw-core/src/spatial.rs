@@ -19,6 +19,7 @@
 //! Orderings other than linear-first (e.g. the angular-first body vectors of Fasse & Broenink) are converted
 //! at the edges only, with [`Twist::from_angular_first`] / [`Twist::to_angular_first`] and the wrench twins.
 
+use crate::ScrewError;
 use nalgebra::{Isometry3, Matrix3, Matrix6, Point3, Vector3, Vector6};
 
 /// Index range of the linear part (`δp` or `f`) in a linear-first 6-vector.
@@ -89,7 +90,7 @@ pub struct Wrench {
 }
 
 macro_rules! spatial_vector_common {
-    ($T:ident) => {
+    ($T:ident, $what:literal) => {
         impl $T {
             /// Build from its linear and angular parts, referred to `point`.
             pub fn new(linear: Vector3<f64>, angular: Vector3<f64>, point: Point3<f64>) -> Self {
@@ -97,6 +98,23 @@ macro_rules! spatial_vector_common {
                     linear,
                     angular,
                     point,
+                }
+            }
+
+            /// [`Self::new`], checking that every component and the point are finite.
+            ///
+            /// # Errors
+            #[doc = concat!("[`ScrewError::NonFinite`] `{ what: \"", $what, "\" }` for NaN or infinite input.")]
+            pub fn try_new(
+                linear: Vector3<f64>,
+                angular: Vector3<f64>,
+                point: Point3<f64>,
+            ) -> Result<Self, ScrewError> {
+                let v = Self::new(linear, angular, point);
+                if v.is_finite() {
+                    Ok(v)
+                } else {
+                    Err(ScrewError::NonFinite { what: $what })
                 }
             }
 
@@ -156,8 +174,8 @@ macro_rules! spatial_vector_common {
         }
     };
 }
-spatial_vector_common!(Twist);
-spatial_vector_common!(Wrench);
+spatial_vector_common!(Twist, "twist");
+spatial_vector_common!(Wrench, "wrench");
 
 impl Twist {
     /// The same motion referred to the point `q`: `δp_Q = δp_P + δθ × (Q − P)`.
@@ -325,6 +343,22 @@ impl Stiffness {
         Self { matrix, point }
     }
 
+    /// [`Stiffness::new`], checking that the matrix and the point are finite.
+    ///
+    /// # Errors
+    /// [`ScrewError::NonFinite`] `{ what: "stiffness" }` for NaN or infinite input.
+    pub fn try_new(matrix: Matrix6<f64>, point: Point3<f64>) -> Result<Self, ScrewError> {
+        if matrix
+            .iter()
+            .chain(point.coords.iter())
+            .all(|x| x.is_finite())
+        {
+            Ok(Self::new(matrix, point))
+        } else {
+            Err(ScrewError::NonFinite { what: "stiffness" })
+        }
+    }
+
     /// The same stiffness referred to `q`.
     pub fn at(&self, q: Point3<f64>) -> Self {
         let x_inv = twist_shift(&(self.point - q));
@@ -348,6 +382,22 @@ impl Compliance {
     /// Wrap a matrix referred to `point`.
     pub fn new(matrix: Matrix6<f64>, point: Point3<f64>) -> Self {
         Self { matrix, point }
+    }
+
+    /// [`Compliance::new`], checking that the matrix and the point are finite.
+    ///
+    /// # Errors
+    /// [`ScrewError::NonFinite`] `{ what: "compliance" }` for NaN or infinite input.
+    pub fn try_new(matrix: Matrix6<f64>, point: Point3<f64>) -> Result<Self, ScrewError> {
+        if matrix
+            .iter()
+            .chain(point.coords.iter())
+            .all(|x| x.is_finite())
+        {
+            Ok(Self::new(matrix, point))
+        } else {
+            Err(ScrewError::NonFinite { what: "compliance" })
+        }
     }
 
     /// The same compliance referred to `q`.

@@ -4,7 +4,7 @@
 //! tip pose). A joint's `origin` is `Tr(xyz) · Rz(yaw) Ry(pitch) Rx(roll)`, its `axis` is in the joint frame.
 
 use crate::{Joint, JointKind, ScrewError, SerialChain};
-use nalgebra::{Isometry3, Translation3, Unit, UnitQuaternion, Vector3};
+use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
 use std::collections::{HashMap, HashSet};
 
 fn pose_of(p: &urdf_rs::Pose) -> Result<Isometry3<f64>, ScrewError> {
@@ -108,8 +108,8 @@ impl SerialChain {
             if !axis.iter().all(|x| x.is_finite()) {
                 return Err(ScrewError::NonFinite { what: "URDF axis" });
             }
-            let axis =
-                Unit::try_new(axis, 0.0).ok_or(ScrewError::ZeroDirection { what: "URDF axis" })?;
+            let (axis, _) = crate::screw::unit_and_norm(&axis)
+                .ok_or(ScrewError::ZeroDirection { what: "URDF axis" })?;
             joints.push(Joint::new(j.name.clone(), kind, origin, axis));
             carry = Isometry3::identity();
         }
