@@ -1,8 +1,25 @@
-//! The `kinestat._native` extension module.
+//! The `kinestat._native` extension module: pyo3 bindings of `screw-core`, `isocomp` (with
+//! `isocomp::impedance`) and `hybrid3rpr`.
+//!
+//! The public Python API is the pure-Python package `kinestat`, which re-exports these names. Shared pieces:
+//! [`convert`] (numpy ⇄ nalgebra, shape/dtype/finiteness checks) and [`errors`] (Rust error enums → the
+//! exception classes of `kinestat/errors.py`).
 use pyo3::prelude::*;
 
-/// The native module.
+pub mod convert;
+pub mod errors;
+pub mod hybrid;
+pub mod impedance;
+pub mod isocomp;
+pub mod screw;
+
+/// The native module: every area registers its own classes and functions.
 #[pymodule]
-fn _native(_m: &Bound<'_, PyModule>) -> PyResult<()> {
+fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    screw::register(m)?;
+    isocomp::register(m)?;
+    impedance::register(m)?;
+    hybrid::register(m)?;
     Ok(())
 }

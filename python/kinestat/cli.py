@@ -1,0 +1,57 @@
+"""The ``kinestat`` command line (also ``python -m kinestat``).
+
+Subcommands: ``synth`` (isotropic-compliance synthesis, seed 000), and ``simulate``, ``hybrid``,
+``impedance``, which are dispatched to :func:`kinestat.sim.main`, :func:`kinestat.hybrid.main` and
+:func:`kinestat.impedance.main`.
+
+>>> main(["--version"]) == 0
+kinestat ...
+True
+"""
+
+from __future__ import annotations
+
+import importlib
+import sys
+from typing import List, Optional
+
+# Subcommands implemented in other modules: name -> module whose ``main(argv) -> int`` runs them.
+_DISPATCH = {"simulate": "sim", "hybrid": "hybrid", "impedance": "impedance"}
+
+_USAGE = """usage: kinestat <command> [options]
+
+commands:
+  synth       control-stiffness synthesis for isotropic compliance (seed 000); default: the PUMA example
+  simulate    closed-loop simulations
+  hybrid      3-RPR wrist: rigidity, hybrid force/position control (seed 002)
+  impedance   spatial impedance control (seed 001)
+
+Run `kinestat <command> --help` for the options of a command.
+"""
+
+
+def main(argv: Optional[List[str]] = None) -> int:
+    """Run the command line with ``argv`` (default ``sys.argv[1:]``); returns the exit status."""
+    args = list(sys.argv[1:] if argv is None else argv)
+    if not args or args[0] in ("-h", "--help", "help"):
+        print(_USAGE)
+        return 0 if args else 2
+    if args[0] == "--version":
+        from . import __version__
+
+        print(f"kinestat {__version__}")
+        return 0
+    command, rest = args[0], args[1:]
+    if command == "synth":
+        from ._synth_cli import run_synth
+
+        return run_synth(rest)
+    if command in _DISPATCH:
+        module = importlib.import_module(f"kinestat.{_DISPATCH[command]}")
+        return int(module.main(rest))
+    print(f"kinestat: unknown command {command!r}\n\n{_USAGE}", file=sys.stderr)
+    return 2
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

@@ -1,0 +1,679 @@
+//! Bindings of `screw-core`: serial chains, screws, point shifts and adjoints.
+//!
+//! Conventions (unchanged from the Rust core): spatial vectors are linear-first, `t = [δp; δθ]`,
+//! `w = [f; m]`, each referred to a reference point (default: the origin of the frame they are written in).
+
+use crate::convert::{
+    dmatrix, isometry, isometry_to_py, matrix6, matrix_to_py, point3, vector, vector3, vector6,
+    vector_to_py,
+};
+use crate::errors::{invalid_input, raise, ErrorClass, Field, OrRaise};
+use nalgebra::{
+    Isometry3, Matrix6xX, Point3, Quaternion, Translation3, Unit, UnitQuaternion, Vector3,
+};
+use numpy::ndarray::Array3;
+use numpy::{PyArray1, PyArray2, PyArray3};
+use pyo3::prelude::*;
+use pyo3::types::PyTuple;
+use screw_core::{
+    adjoint, adjoint_dual, skew, twist_shift, wrench_shift, Compliance, DhOptions, Joint,
+    JointKind, Line, Screw, SerialChain, Stiffness, Twist, Wrench,
+};
+use std::path::PathBuf;
+
+/// Version tag of the pickled state of [`PySerialChain`], so old pickles fail loudly rather than silently.
+const CHAIN_STATE_VERSION: u32 = 1;
+
+fn kind_name(k: JointKind) -> &'static str {
+    match k {
+        JointKind::Revolute => "revolute",
+        // `JointKind` is non-exhaustive; prismatic is the only other kind today.
+        _ => "prismatic",
+    }
+}
+
+fn parse_kind(s: &str) -> PyResult<JointKind> {
+    match s.to_ascii_lowercase().as_str() {
+        "r" | "revolute" | "continuous" => Ok(JointKind::Revolute),
+        "p" | "prismatic" => Ok(JointKind::Prismatic),
+        other => Err(invalid_input(
+            "joint_types",
+            format!("joint type {other:?}: expected 'revolute' ('R') or 'prismatic' ('P')"),
+        )),
+    }
+}
+
+fn point_or_origin(obj: Option<&Bound<'_, PyAny>>, what: &str) -> PyResult<Point3<f64>> {
+    obj.map_or(Ok(Point3::origin()), |p| point3(p, what))
+}
+
+/// An immutable serial chain of revolute/prismatic joints from a base frame to a tip frame.
+///
+/// Forward kinematics `fk(q)` is the 4×4 pose of the tip frame in the base frame; `jacobian(q, point)` the
+/// geometric Jacobian, linear-first, base axes, at the tip origin or at `point` (tip-frame coordinates):
+/// column `i` is `[z_i × (P − o_i); z_i]` (revolute) or `[z_i; 0]` (prismatic).
+#[pyclass(name = "SerialChain", module = "kinestat._native", frozen)]
+pub struct PySerialChain {
+    /// The Rust chain.
+    pub chain: SerialChain,
+}
+
+impl PySerialChain {
+    /// Joint coordinates from a Python object, checked against `dof`.
+    pub fn q(&self, obj: &Bound<'_, PyAny>) -> PyResult<Vec<f64>> {
+        vector(obj, "q", Some(self.chain.dof()))
+    }
+}
+
+fn iso_state(t: &Isometry3<f64>) -> ([f64; 3], [f64; 4]) {
+    let v = t.translation.vector;
+    let q = t.rotation.coords; // (i, j, k, w)
+    ([v.x, v.y, v.z], [q[0], q[1], q[2], q[3]])
+}
+
+fn iso_from_state(tr: [f64; 3], q: [f64; 4]) -> PyResult<Isometry3<f64>> {
+    if !tr.iter().chain(q.iter()).all(|x| x.is_finite()) {
+        return Err(crate::errors::non_finite("pose"));
+    }
+    let quat = Quaternion::new(q[3], q[0], q[1], q[2]);
+    let norm = quat.norm();
+    // Pickled quaternions are already unit: keep their bits; anything else is normalised or rejected.
+    let rot = if (norm - 1.0).abs() < 1e-12 {
+        UnitQuaternion::new_unchecked(quat)
+    } else if norm > 0.0 {
+        UnitQuaternion::from_quaternion(quat)
+    } else {
+        return Err(invalid_input("pose", "zero quaternion in chain state"));
+    };
+    Ok(Isometry3::from_parts(
+        Translation3::new(tr[0], tr[1], tr[2]),
+        rot,
+    ))
+}
+
+type JointState = (String, String, [f64; 3], [f64; 4], [f64; 3], f64);
+type ChainState = (u32, Vec<JointState>, ([f64; 3], [f64; 4]));
+
+fn chain_state(chain: &SerialChain) -> ChainState {
+    let joints = chain
+        .joints()
+        .iter()
+        .map(|j| {
+            let (t, q) = iso_state(&j.origin);
+            let a = j.axis.into_inner();
+            (
+                j.name.clone(),
+                kind_name(j.kind).to_owned(),
+                t,
+                q,
+                [a.x, a.y, a.z],
+                j.offset,
+            )
+        })
+        .collect();
+    (CHAIN_STATE_VERSION, joints, iso_state(chain.tip()))
+}
+
+/// Rebuild a chain from the state written by `SerialChain.__reduce__` (the unpickling entry point).
+#[pyfunction]
+pub fn _chain_from_state(state: ChainState) -> PyResult<PySerialChain> {
+    let (version, joints, tip) = state;
+    if version != CHAIN_STATE_VERSION {
+        return Err(invalid_input(
+            "state",
+            format!("SerialChain state version {version} is not supported (expected {CHAIN_STATE_VERSION})"),
+        ));
+    }
+    let mut out = Vec::with_capacity(joints.len());
+    for (name, kind, t, q, axis, offset) in joints {
+        let axis = Vector3::new(axis[0], axis[1], axis[2]);
+        let n = axis.norm();
+        let axis = if (n - 1.0).abs() < 1e-12 {
+            Unit::new_unchecked(axis)
+        } else {
+            Unit::try_new(axis, 0.0).ok_or_else(|| invalid_input("state", "zero joint axis"))?
+        };
+        let mut j = Joint::new(name, parse_kind(&kind)?, iso_from_state(t, q)?, axis);
+        j.offset = offset;
+        out.push(j);
+    }
+    let chain = SerialChain::new(out, iso_from_state(tip.0, tip.1)?).or_raise()?;
+    Ok(PySerialChain { chain })
+}
+
+#[pymethods]
+impl PySerialChain {
+    /// Build from a DH table (metres, radians): standard `A_i = Rz(θ_i) Tz(d_i) Tx(a_i) Rx(α_i)`, or modified
+    /// (Craig) `A_i = Rx(α_{i−1}) Tx(a_{i−1}) Rz(θ_i) Tz(d_i)`; `offset` is added to `q`, `joint_types` is a
+    /// list of `'revolute'`/`'prismatic'` (or `'R'`/`'P'`).
+    #[staticmethod]
+    #[pyo3(signature = (d, a, alpha, offset=None, joint_types=None, modified=false))]
+    fn from_dh(
+        d: &Bound<'_, PyAny>,
+        a: &Bound<'_, PyAny>,
+        alpha: &Bound<'_, PyAny>,
+        offset: Option<&Bound<'_, PyAny>>,
+        joint_types: Option<Vec<String>>,
+        modified: bool,
+    ) -> PyResult<Self> {
+        let d = vector(d, "d", None)?;
+        let a = vector(a, "a", None)?;
+        let alpha = vector(alpha, "alpha", None)?;
+        let offset = offset.map(|o| vector(o, "offset", None)).transpose()?;
+        let joint_kinds = joint_types
+            .map(|v| {
+                v.iter()
+                    .map(|s| parse_kind(s))
+                    .collect::<PyResult<Vec<_>>>()
+            })
+            .transpose()?;
+        let opts = DhOptions {
+            offset,
+            joint_kinds,
+            modified,
+        };
+        let chain = SerialChain::from_dh_with(&d, &a, &alpha, &opts).or_raise()?;
+        Ok(Self { chain })
+    }
+
+    /// Load the chain from `base_link` to `tip_link` of a URDF file (fixed joints folded in).
+    #[staticmethod]
+    fn from_urdf(path: PathBuf, base_link: &str, tip_link: &str) -> PyResult<Self> {
+        let chain = SerialChain::from_urdf_file(&path, base_link, tip_link).or_raise()?;
+        Ok(Self { chain })
+    }
+
+    /// Load the chain from `base_link` to `tip_link` of a URDF document given as a string.
+    #[staticmethod]
+    fn from_urdf_string(xml: &str, base_link: &str, tip_link: &str) -> PyResult<Self> {
+        let chain = SerialChain::from_urdf_str(xml, base_link, tip_link).or_raise()?;
+        Ok(Self { chain })
+    }
+
+    /// The number of moving joints `n`.
+    #[getter]
+    fn dof(&self) -> usize {
+        self.chain.dof()
+    }
+
+    /// The joint names, base to tip.
+    #[getter]
+    fn joint_names(&self) -> Vec<String> {
+        self.chain.joints().iter().map(|j| j.name.clone()).collect()
+    }
+
+    /// The joint types (`'revolute'` / `'prismatic'`), base to tip.
+    #[getter]
+    fn joint_types(&self) -> Vec<&'static str> {
+        self.chain
+            .joints()
+            .iter()
+            .map(|j| kind_name(j.kind))
+            .collect()
+    }
+
+    /// Forward kinematics: the 4×4 pose of the tip frame in the base frame.
+    fn fk<'py>(
+        &self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let q = self.q(q)?;
+        let t = self.chain.base_from_tip(&q).or_raise()?;
+        Ok(isometry_to_py(py, &t))
+    }
+
+    /// The 4×4 poses of every joint frame (after its motion) and then the tip, shape `(n + 1, 4, 4)`.
+    fn joint_frames<'py>(
+        &self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyArray3<f64>>> {
+        let q = self.q(q)?;
+        let frames = self.chain.base_from_joints(&q).or_raise()?;
+        let out = Array3::from_shape_fn((frames.len(), 4, 4), |(k, i, j)| {
+            frames[k].to_homogeneous()[(i, j)]
+        });
+        Ok(PyArray3::from_owned_array(py, out))
+    }
+
+    /// Geometric Jacobian `(6, n)`, linear-first, base axes, at the tip origin or at `point` (tip-frame
+    /// coordinates): `[δp_P; δθ] = J δq`.
+    #[pyo3(signature = (q, point=None))]
+    fn jacobian<'py>(
+        &self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+        point: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let q = self.q(q)?;
+        let p = point_or_origin(point, "point")?;
+        let mut j = Matrix6xX::zeros(self.chain.dof());
+        self.chain.jacobian_into(&q, &p, &mut j).or_raise()?;
+        Ok(matrix_to_py(py, &j))
+    }
+
+    /// Body Jacobian `(6, n)`: the tip twist at the tip origin in tip axes, linear-first.
+    fn body_jacobian<'py>(
+        &self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let q = self.q(q)?;
+        let j = self.chain.body_jacobian(&q).or_raise()?;
+        Ok(matrix_to_py(py, &j))
+    }
+
+    /// A copy with the tip frame moved by the 4×4 rigid transform `tip_from_tool`.
+    fn with_tool(&self, tip_from_tool: &Bound<'_, PyAny>) -> PyResult<Self> {
+        let t = isometry(tip_from_tool, "tip_from_tool")?;
+        Ok(Self {
+            chain: self.chain.with_tool(t),
+        })
+    }
+
+    fn __repr__(&self) -> String {
+        let kinds: String = self
+            .chain
+            .joints()
+            .iter()
+            .map(|j| match j.kind {
+                JointKind::Revolute => 'R',
+                _ => 'P',
+            })
+            .collect();
+        format!(
+            "SerialChain(dof={}, joints='{}', names={:?})",
+            self.chain.dof(),
+            kinds,
+            self.joint_names()
+        )
+    }
+
+    fn __eq__(&self, other: &Bound<'_, PyAny>) -> bool {
+        other
+            .cast::<PySerialChain>()
+            .map(|o| o.get().chain == self.chain)
+            .unwrap_or(false)
+    }
+
+    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyTuple>> {
+        let f = py
+            .import("kinestat._native")?
+            .getattr("_chain_from_state")?;
+        let state = chain_state(&self.chain).into_pyobject(py)?;
+        PyTuple::new(py, [f, PyTuple::new(py, [state])?.into_any()])
+    }
+}
+
+/// The screw of a twist or wrench: `kind` is `'finite'`, `'infinite_pitch'` (a pure couple / pure translation)
+/// or `'zero'`.
+///
+/// Finite: `direction` (unit), `point` (the axis point nearest the reference point, absolute coordinates),
+/// `pitch` and `magnitude` (`|f|` or `|δθ|`). Infinite pitch: `direction` and `magnitude` (`|m|` or `|δp|`),
+/// `point is None`, `pitch == inf`. Zero: `direction`, `point` and `pitch` are `None`, `magnitude == 0`.
+#[pyclass(name = "Screw", module = "kinestat._native", frozen)]
+#[derive(Clone)]
+pub struct PyScrew {
+    /// The Rust screw.
+    pub screw: Screw,
+}
+
+fn unit_direction(obj: &Bound<'_, PyAny>) -> PyResult<Unit<Vector3<f64>>> {
+    let d = vector3(obj, "direction")?;
+    Unit::try_new(d, 0.0).ok_or_else(|| {
+        raise(
+            ErrorClass::DegenerateGeometry,
+            "ZeroDirection",
+            "direction has zero length".to_owned(),
+            &[("what", Field::from("direction"))],
+        )
+    })
+}
+
+fn positive(x: f64, what: &str) -> PyResult<f64> {
+    if !x.is_finite() {
+        Err(crate::errors::non_finite(what))
+    } else if x <= 0.0 {
+        Err(invalid_input(what, format!("{what} must be > 0, got {x}")))
+    } else {
+        Ok(x)
+    }
+}
+
+#[pymethods]
+impl PyScrew {
+    /// A finite-pitch screw along the line through `point` with unit `direction` (normalised here).
+    #[new]
+    fn new(
+        direction: &Bound<'_, PyAny>,
+        point: &Bound<'_, PyAny>,
+        pitch: f64,
+        magnitude: f64,
+    ) -> PyResult<Self> {
+        let direction = unit_direction(direction)?;
+        let point = point3(point, "point")?;
+        if !pitch.is_finite() {
+            return Err(crate::errors::non_finite("pitch"));
+        }
+        let magnitude = positive(magnitude, "magnitude")?;
+        Ok(Self {
+            screw: Screw::Finite {
+                axis: Line { direction, point },
+                pitch,
+                magnitude,
+            },
+        })
+    }
+
+    /// A pure couple (wrench) or pure translation (twist) of `magnitude` along `direction`.
+    #[staticmethod]
+    fn infinite_pitch(direction: &Bound<'_, PyAny>, magnitude: f64) -> PyResult<Self> {
+        Ok(Self {
+            screw: Screw::InfinitePitch {
+                direction: unit_direction(direction)?,
+                magnitude: positive(magnitude, "magnitude")?,
+            },
+        })
+    }
+
+    /// The zero screw (no load / no motion).
+    #[staticmethod]
+    fn zero() -> Self {
+        Self { screw: Screw::Zero }
+    }
+
+    /// `'finite'`, `'infinite_pitch'` or `'zero'`.
+    #[getter]
+    fn kind(&self) -> &'static str {
+        match self.screw {
+            Screw::Finite { .. } => "finite",
+            Screw::InfinitePitch { .. } => "infinite_pitch",
+            _ => "zero",
+        }
+    }
+
+    /// The unit direction `(3,)`, or `None` for the zero screw.
+    #[getter]
+    fn direction<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray1<f64>>> {
+        match &self.screw {
+            Screw::Finite { axis, .. } => Some(vector_to_py(py, axis.direction.as_slice())),
+            Screw::InfinitePitch { direction, .. } => Some(vector_to_py(py, direction.as_slice())),
+            _ => None,
+        }
+    }
+
+    /// The axis point `(3,)` nearest the reference point (finite pitch only, else `None`).
+    #[getter]
+    fn point<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray1<f64>>> {
+        self.screw
+            .axis()
+            .map(|a| vector_to_py(py, a.point.coords.as_slice()))
+    }
+
+    /// The pitch: a float, `inf` for infinite pitch, `None` for zero.
+    #[getter]
+    fn pitch(&self) -> Option<f64> {
+        self.screw.pitch()
+    }
+
+    /// `|f|` / `|δθ|` (finite), `|m|` / `|δp|` (infinite pitch), `0.0` (zero).
+    #[getter]
+    fn magnitude(&self) -> f64 {
+        match self.screw {
+            Screw::Finite { magnitude, .. } | Screw::InfinitePitch { magnitude, .. } => magnitude,
+            _ => 0.0,
+        }
+    }
+
+    /// The wrench `[f; m]` `(6,)` of this screw referred to `point` (default the origin).
+    #[pyo3(signature = (point=None))]
+    fn to_wrench<'py>(
+        &self,
+        py: Python<'py>,
+        point: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let p = point_or_origin(point, "point")?;
+        Ok(vector_to_py(
+            py,
+            self.screw.to_wrench(p).to_vector().as_slice(),
+        ))
+    }
+
+    /// The twist `[δp; δθ]` `(6,)` of this screw referred to `point` (default the origin).
+    #[pyo3(signature = (point=None))]
+    fn to_twist<'py>(
+        &self,
+        py: Python<'py>,
+        point: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let p = point_or_origin(point, "point")?;
+        Ok(vector_to_py(
+            py,
+            self.screw.to_twist(p).to_vector().as_slice(),
+        ))
+    }
+
+    fn __eq__(&self, other: &Bound<'_, PyAny>) -> bool {
+        other
+            .cast::<PyScrew>()
+            .map(|o| o.get().screw == self.screw)
+            .unwrap_or(false)
+    }
+
+    fn __repr__(&self) -> String {
+        let v = |x: &[f64]| {
+            format!(
+                "[{}]",
+                x.iter()
+                    .map(|c| format!("{c:?}"))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            )
+        };
+        match &self.screw {
+            Screw::Finite {
+                axis,
+                pitch,
+                magnitude,
+            } => format!(
+                "Screw(direction={}, point={}, pitch={pitch:?}, magnitude={magnitude:?})",
+                v(axis.direction.as_slice()),
+                v(axis.point.coords.as_slice())
+            ),
+            Screw::InfinitePitch {
+                direction,
+                magnitude,
+            } => format!(
+                "Screw.infinite_pitch(direction={}, magnitude={magnitude:?})",
+                v(direction.as_slice())
+            ),
+            _ => "Screw.zero()".to_owned(),
+        }
+    }
+
+    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyTuple>> {
+        let cls = py.get_type::<PyScrew>();
+        match &self.screw {
+            Screw::Finite {
+                axis,
+                pitch,
+                magnitude,
+            } => {
+                let d = axis.direction.into_inner();
+                let args = (
+                    [d.x, d.y, d.z],
+                    [axis.point.x, axis.point.y, axis.point.z],
+                    *pitch,
+                    *magnitude,
+                )
+                    .into_pyobject(py)?;
+                PyTuple::new(py, [cls.into_any(), args.into_any()])
+            }
+            Screw::InfinitePitch {
+                direction,
+                magnitude,
+            } => {
+                let f = cls.getattr("infinite_pitch")?;
+                let args =
+                    ([direction.x, direction.y, direction.z], *magnitude).into_pyobject(py)?;
+                PyTuple::new(py, [f, args.into_any()])
+            }
+            _ => {
+                let f = cls.getattr("zero")?;
+                PyTuple::new(py, [f, PyTuple::empty(py).into_any()])
+            }
+        }
+    }
+}
+
+/// The screw of the wrench `w = [f; m]` `(6,)` referred to `point` (default the origin).
+#[pyfunction]
+#[pyo3(signature = (w, point=None))]
+pub fn screw_of_wrench(
+    w: &Bound<'_, PyAny>,
+    point: Option<&Bound<'_, PyAny>>,
+) -> PyResult<PyScrew> {
+    let v = vector6(w, "w")?;
+    let p = point_or_origin(point, "point")?;
+    let screw = Wrench::from_vector(&v, p).screw().or_raise()?;
+    Ok(PyScrew { screw })
+}
+
+/// The screw of the twist `t = [δp; δθ]` `(6,)` referred to `point` (default the origin).
+#[pyfunction]
+#[pyo3(signature = (t, point=None))]
+pub fn screw_of_twist(t: &Bound<'_, PyAny>, point: Option<&Bound<'_, PyAny>>) -> PyResult<PyScrew> {
+    let v = vector6(t, "t")?;
+    let p = point_or_origin(point, "point")?;
+    let screw = Twist::from_vector(&v, p).screw().or_raise()?;
+    Ok(PyScrew { screw })
+}
+
+/// The skew matrix `S(v)` `(3, 3)` with `S(v) x = v × x`.
+#[pyfunction(name = "skew")]
+pub fn py_skew<'py>(py: Python<'py>, v: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    Ok(matrix_to_py(py, &skew(&vector3(v, "v")?)))
+}
+
+/// `(6, 6)` map of twist coordinates from point `P` to `Q = P + d`: `[[I, −S(d)], [0, I]]`.
+#[pyfunction(name = "twist_shift")]
+pub fn py_twist_shift<'py>(
+    py: Python<'py>,
+    d: &Bound<'py, PyAny>,
+) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    Ok(matrix_to_py(py, &twist_shift(&vector3(d, "d")?)))
+}
+
+/// `(6, 6)` map of wrench coordinates from point `P` to `Q = P + d`: `[[I, 0], [−S(d), I]]`.
+#[pyfunction(name = "wrench_shift")]
+pub fn py_wrench_shift<'py>(
+    py: Python<'py>,
+    d: &Bound<'py, PyAny>,
+) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    Ok(matrix_to_py(py, &wrench_shift(&vector3(d, "d")?)))
+}
+
+/// The twist `t` `(6,)` given at `point`, referred to `new_point`: `δp_Q = δp_P + δθ × (Q − P)`.
+#[pyfunction]
+pub fn twist_at<'py>(
+    py: Python<'py>,
+    t: &Bound<'py, PyAny>,
+    point: &Bound<'py, PyAny>,
+    new_point: &Bound<'py, PyAny>,
+) -> PyResult<Bound<'py, PyArray1<f64>>> {
+    let t = Twist::from_vector(&vector6(t, "t")?, point3(point, "point")?);
+    let q = point3(new_point, "new_point")?;
+    Ok(vector_to_py(py, t.at(q).to_vector().as_slice()))
+}
+
+/// The wrench `w` `(6,)` given at `point`, referred to `new_point`: `m_Q = m_P + (P − Q) × f`.
+#[pyfunction]
+pub fn wrench_at<'py>(
+    py: Python<'py>,
+    w: &Bound<'py, PyAny>,
+    point: &Bound<'py, PyAny>,
+    new_point: &Bound<'py, PyAny>,
+) -> PyResult<Bound<'py, PyArray1<f64>>> {
+    let w = Wrench::from_vector(&vector6(w, "w")?, point3(point, "point")?);
+    let q = point3(new_point, "new_point")?;
+    Ok(vector_to_py(py, w.at(q).to_vector().as_slice()))
+}
+
+/// The compliance `C` `(6, 6)` given at `point`, referred to `new_point`: `C_Q = X C_P Xᵀ`, `X = twist_shift(Q − P)`.
+#[pyfunction]
+pub fn compliance_at<'py>(
+    py: Python<'py>,
+    c: &Bound<'py, PyAny>,
+    point: &Bound<'py, PyAny>,
+    new_point: &Bound<'py, PyAny>,
+) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let c = Compliance::new(matrix6(c, "C")?, point3(point, "point")?);
+    let q = point3(new_point, "new_point")?;
+    Ok(matrix_to_py(py, &c.at(q).matrix))
+}
+
+/// The stiffness `K` `(6, 6)` given at `point`, referred to `new_point`: `K_Q = X⁻ᵀ K_P X⁻¹`.
+#[pyfunction]
+pub fn stiffness_at<'py>(
+    py: Python<'py>,
+    k: &Bound<'py, PyAny>,
+    point: &Bound<'py, PyAny>,
+    new_point: &Bound<'py, PyAny>,
+) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let k = Stiffness::new(matrix6(k, "K")?, point3(point, "point")?);
+    let q = point3(new_point, "new_point")?;
+    Ok(matrix_to_py(py, &k.at(q).matrix))
+}
+
+/// The adjoint `Ad(T)` `(6, 6)` of a 4×4 rigid transform `a_from_b = (R, p)`: `[[R, S(p) R], [0, R]]`.
+#[pyfunction(name = "adjoint")]
+pub fn py_adjoint<'py>(
+    py: Python<'py>,
+    a_from_b: &Bound<'py, PyAny>,
+) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    Ok(matrix_to_py(py, &adjoint(&isometry(a_from_b, "a_from_b")?)))
+}
+
+/// The dual adjoint `Ad(T)⁻ᵀ` `(6, 6)` mapping wrenches: `[[R, 0], [S(p) R, R]]`.
+#[pyfunction(name = "adjoint_dual")]
+pub fn py_adjoint_dual<'py>(
+    py: Python<'py>,
+    a_from_b: &Bound<'py, PyAny>,
+) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    Ok(matrix_to_py(
+        py,
+        &adjoint_dual(&isometry(a_from_b, "a_from_b")?),
+    ))
+}
+
+/// The reciprocal product (pairing) `w · t = f·δp + m·δθ` of a twist and a wrench at the same point.
+#[pyfunction]
+pub fn reciprocal_product(t: &Bound<'_, PyAny>, w: &Bound<'_, PyAny>) -> PyResult<f64> {
+    Ok(vector6(t, "t")?.dot(&vector6(w, "w")?))
+}
+
+/// `(n, n)` matrix reader re-exported for the sibling binding modules' convenience.
+pub fn square(obj: &Bound<'_, PyAny>, what: &str, n: usize) -> PyResult<nalgebra::DMatrix<f64>> {
+    dmatrix(obj, what, Some(n), Some(n))
+}
+
+/// Add the screw-core classes and functions to the native module.
+pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<PySerialChain>()?;
+    m.add_class::<PyScrew>()?;
+    m.add_function(wrap_pyfunction!(_chain_from_state, m)?)?;
+    m.add_function(wrap_pyfunction!(screw_of_wrench, m)?)?;
+    m.add_function(wrap_pyfunction!(screw_of_twist, m)?)?;
+    m.add_function(wrap_pyfunction!(py_skew, m)?)?;
+    m.add_function(wrap_pyfunction!(py_twist_shift, m)?)?;
+    m.add_function(wrap_pyfunction!(py_wrench_shift, m)?)?;
+    m.add_function(wrap_pyfunction!(twist_at, m)?)?;
+    m.add_function(wrap_pyfunction!(wrench_at, m)?)?;
+    m.add_function(wrap_pyfunction!(compliance_at, m)?)?;
+    m.add_function(wrap_pyfunction!(stiffness_at, m)?)?;
+    m.add_function(wrap_pyfunction!(py_adjoint, m)?)?;
+    m.add_function(wrap_pyfunction!(py_adjoint_dual, m)?)?;
+    m.add_function(wrap_pyfunction!(reciprocal_product, m)?)?;
+    Ok(())
+}

@@ -1,0 +1,43 @@
+#!/usr/bin/env bash
+# The whole test suite: Rust format, lints and tests, then the Python package built from source into a fresh
+# virtual environment and its pytest suite (including the clean-venv install test of the built wheel).
+#
+# Needs: a Rust toolchain (cargo, rustfmt, clippy) and CPython >= 3.9 with the venv module. Everything else
+# (maturin, numpy, pytest, hypothesis, matplotlib, mujoco, mypy) comes from PyPI into .venv-test.
+# Runs from any working directory. Environment: PYTHON (default python3).
+set -euo pipefail
+
+ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+cd "$ROOT"
+PYTHON="${PYTHON:-python3}"
+
+step() { printf '\n==> %s\n' "$*"; }
+
+step "cargo fmt --check"
+cargo fmt --all -- --check
+
+step "cargo clippy (workspace, all targets, all features, -D warnings)"
+cargo clippy --workspace --all-targets --all-features -- -D warnings
+
+step "cargo test (workspace, all features)"
+cargo test --workspace --all-features
+
+step "build the kinestat wheel (pip + maturin from PyPI)"
+VENV="$ROOT/.venv-test"
+rm -rf "$VENV"
+"$PYTHON" -m venv "$VENV"
+"$VENV/bin/python" -m pip install --quiet --upgrade pip
+WHEEL_DIR="$ROOT/target/python-wheels"
+rm -rf "$WHEEL_DIR"
+"$VENV/bin/python" -m pip wheel --no-deps --wheel-dir "$WHEEL_DIR" "$ROOT/python"
+WHEEL="$(ls "$WHEEL_DIR"/kinestat-*.whl)"
+
+step "install kinestat[test] into $VENV"
+"$VENV/bin/python" -m pip install --quiet "${WHEEL}[test]"
+
+step "pytest tests/python"
+# Run from a directory that does not contain the source package, so the installed wheel is what is tested.
+cd "$ROOT/tests/python"
+KINESTAT_WHEEL="$WHEEL" "$VENV/bin/python" -m pytest -q -p no:cacheprovider "$ROOT/tests/python"
+
+step "all tests passed"
