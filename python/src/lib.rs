@@ -7,6 +7,7 @@
 use pyo3::prelude::*;
 
 pub mod convert;
+pub mod equilibrium;
 pub mod errors;
 pub mod hybrid;
 pub mod impedance;
@@ -19,6 +20,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     screw::register(m)?;
     isocomp::register(m)?;
+    equilibrium::register(m)?;
     impedance::register(m)?;
     hybrid::register(m)?;
     Ok(())
