@@ -5,8 +5,8 @@
 //! `w_b = [f_b; m_b]` changes by `δw_b = K_b ξ` with, for `M = R_vᵀ R_r`,
 //!
 //! ```text
-//! K_b = [ R_rᵀ K_t R_r    S(f_b)              ]
-//!       [ 0               tr(Λ_o M) I − Λ_o M ]
+//! K_b = [ R_rᵀ K_t R_r    S(f_b)                 ]
+//!       [ 0               tr(Λ_o M) I − (Λ_o M)ᵀ ]
 //! ```
 //!
 //! `K_b` is not symmetric away from equilibrium (the wrench does work through the rotation of the body axes);
@@ -49,7 +49,7 @@ impl SpatialCompliance {
             .copy_from(&(r_r.transpose() * self.translational_stiffness() * r_r));
         k.fixed_view_mut::<3, 3>(0, 3).copy_from(&skew(&w.linear));
         k.fixed_view_mut::<3, 3>(3, 3)
-            .copy_from(&(Matrix3::identity() * a.trace() - a));
+            .copy_from(&(Matrix3::identity() * a.trace() - a.transpose()));
         Ok(k)
     }
 
