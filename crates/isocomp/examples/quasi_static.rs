@@ -3,8 +3,10 @@
 //! `(k_p + k_c)(q − q_e) = J(q)ᵀ w`; then a load sweep showing how far the isotropy holds as loads grow.
 //!
 //! Run: `cargo run -p isocomp --example quasi_static`
-use isocomp::equilibrium::{linear_response, solve, EquilibriumError, EquilibriumParams};
-use nalgebra::{DMatrix, Matrix6, Point3, Vector3};
+use isocomp::equilibrium::{linear_response, solve, EquilibriumParams};
+use isocomp::mapping::JointStiffness;
+use isocomp::synthesis::{synthesize, Arrangement, SynthesisParams, Target};
+use nalgebra::{DMatrix, Point3, Vector3};
 use screw_core::{SerialChain, Wrench};
 
 const C_D: f64 = 2.0e-3;
@@ -17,23 +19,6 @@ fn puma() -> Result<SerialChain, screw_core::ScrewError> {
     SerialChain::from_dh(&d, &a, &alpha)
 }
 
-/// Parallel local-isotropy synthesis (seed 000 eq. 56–70): `K_c = diag(I/c_d, I/c_r) − K_p`, `k_c = Jᵀ K_c J`.
-fn control_stiffness(chain: &SerialChain, q_e: &[f64], k_p: &DMatrix<f64>) -> Option<DMatrix<f64>> {
-    let j = chain.jacobian(q_e, &Point3::origin()).ok()?;
-    let c_p = &j * k_p.clone().try_inverse()? * j.transpose();
-    let k_p_cart: Matrix6<f64> = Matrix6::from_iterator(c_p.iter().copied()).try_inverse()?;
-    let target = Matrix6::from_diagonal(&nalgebra::Vector6::new(
-        1.0 / C_D,
-        1.0 / C_D,
-        1.0 / C_D,
-        1.0 / C_R,
-        1.0 / C_R,
-        1.0 / C_R,
-    ));
-    let k_c_cart = target - k_p_cart;
-    Some(j.transpose() * k_c_cart * &j)
-}
-
 fn angle_deg(a: &Vector3<f64>, b: &Vector3<f64>) -> f64 {
     (a.dot(b) / (a.norm() * b.norm()))
         .clamp(-1.0, 1.0)
@@ -41,16 +26,21 @@ fn angle_deg(a: &Vector3<f64>, b: &Vector3<f64>) -> f64 {
         .to_degrees()
 }
 
-fn main() -> Result<(), EquilibriumError> {
+fn main() -> Result<(), Box<dyn std::error::Error>> {
     let chain = puma()?;
     let q_e = [0.0f64, 15.0, -40.0, 30.0, 44.0, 66.0].map(f64::to_radians);
-    let k_p = DMatrix::from_diagonal(&nalgebra::DVector::from_vec(vec![
-        550.0, 470.0, 630.0, 770.0, 660.0, 530.0,
-    ]));
-    let Some(k_c) = control_stiffness(&chain, &q_e, &k_p) else {
-        eprintln!("PUMA posture is singular");
-        return Ok(());
-    };
+    let k_p_diag = [550.0, 470.0, 630.0, 770.0, 660.0, 530.0];
+    let k_p = DMatrix::from_diagonal(&nalgebra::DVector::from_row_slice(&k_p_diag));
+    // The paper's control (eq. 89): parallel arrangement, local isotropic compliance.
+    let synthesis = synthesize(
+        &chain,
+        &q_e,
+        &JointStiffness::diagonal(&k_p_diag)?,
+        &Target::local(C_D, C_R),
+        Arrangement::Parallel,
+        &SynthesisParams::default(),
+    )?;
+    let k_c = synthesis.kc_joint;
     let p_e = Point3::from(chain.base_from_tip(&q_e)?.translation.vector);
     let params = EquilibriumParams::default();
     println!("PUMA (seed 000 §11), tool point = origin of frame 6 = {p_e:.4}");

@@ -1,6 +1,8 @@
 //! Seed 000 §11.2, quasi-static limit: the PUMA example with the local-isotropy control of eq. 89, loaded by
 //! 0.2 N along each axis and 0.5 N m about each axis, solved as a nonlinear equilibrium.
 use isocomp::equilibrium::{linear_response, solve, Equilibrium, EquilibriumParams};
+use isocomp::mapping::JointStiffness;
+use isocomp::synthesis::{synthesize, Arrangement, SynthesisParams, Target};
 use nalgebra::{DMatrix, DVector, Matrix6, Point3, Vector3, Vector6};
 use screw_core::{SerialChain, Wrench};
 
@@ -23,9 +25,25 @@ fn k_p() -> DMatrix<f64> {
     DMatrix::from_diagonal(&DVector::from_row_slice(&K_P))
 }
 
-/// Parallel local-isotropy synthesis done by hand (seed 000 eq. 56–70): `K_c = diag(I/c_d, I/c_r) − K_p`,
-/// `k_c = Jᵀ K_c J`, checked against eq. 89 in `synthesis_by_hand_matches_eq89`.
+/// The paper's control: parallel arrangement, local isotropic compliance (seed 000 §9.1, eq. 56–70), from
+/// `isocomp::synthesis`; checked against eq. 89 in `control_matches_eq89`.
 fn k_c() -> DMatrix<f64> {
+    let kp = JointStiffness::diagonal(&K_P).unwrap();
+    synthesize(
+        &puma(),
+        &q_e(),
+        &kp,
+        &Target::local(C_D, C_R),
+        Arrangement::Parallel,
+        &SynthesisParams::default(),
+    )
+    .unwrap()
+    .kc_joint
+}
+
+/// The same control computed by hand, `K_c = diag(I/c_d, I/c_r) − K_p`, `k_c = Jᵀ K_c J`: an independent
+/// cross-check of the synthesis this simulation verifies.
+fn k_c_by_hand() -> DMatrix<f64> {
     let j = puma().jacobian(&q_e(), &Point3::origin()).unwrap();
     let c_p = &j * k_p().try_inverse().unwrap() * j.transpose();
     let k_p_cart = Matrix6::from_iterator(c_p.iter().copied())
@@ -70,8 +88,9 @@ fn solve_puma(k: &DMatrix<f64>, w: &Wrench) -> Equilibrium {
 }
 
 #[test]
-fn synthesis_by_hand_matches_eq89() {
+fn control_matches_eq89() {
     let k_c = k_c();
+    assert!((&k_c - k_c_by_hand()).norm() < 1e-8 * k_c.norm());
     // Printed to two decimals in eq. 89.
     for (r, c, want) in [
         (0, 0, 221.94),
