@@ -15,9 +15,8 @@ fn spd3(scale: f64) -> impl Strategy<Value = Matrix3<f64>> {
 }
 
 fn sym3(scale: f64) -> impl Strategy<Value = Matrix3<f64>> {
-    prop::array::uniform6(-scale..scale).prop_map(|v| {
-        Matrix3::new(v[0], v[1], v[2], v[1], v[3], v[4], v[2], v[4], v[5])
-    })
+    prop::array::uniform6(-scale..scale)
+        .prop_map(|v| Matrix3::new(v[0], v[1], v[2], v[1], v[3], v[4], v[2], v[4], v[5]))
 }
 
 /// A positive definite stiffness `[[A, B], [B, C]]` with symmetric coupling `B` (so its centre is its point).
@@ -86,24 +85,45 @@ proptest! {
 #[test]
 fn family_at_virtual_frame_has_centre_p_v() {
     let r_t = Rotation3::from_euler_angles(0.3, -0.4, 1.1);
-    let c = SpatialCompliance::new(r_t, Vector3::new(100.0, 200.0, 400.0), Vector3::new(5.0, 3.0, 1.0)).unwrap();
+    let c = SpatialCompliance::new(
+        r_t,
+        Vector3::new(100.0, 200.0, 400.0),
+        Vector3::new(5.0, 3.0, 1.0),
+    )
+    .unwrap();
     let h_v = Isometry3::new(Vector3::new(0.4, -0.1, 0.7), Vector3::new(-0.2, 0.5, 0.3));
-    let k = c.stiffness(&h_v, &h_v).unwrap().at(Point3::new(-1.0, 2.0, 0.5));
+    let k = c
+        .stiffness(&h_v, &h_v)
+        .unwrap()
+        .at(Point3::new(-1.0, 2.0, 0.5));
     let cc = centre_of_compliance(&k).unwrap();
     assert!((cc.point.coords - h_v.translation.vector).norm() < 1e-10);
     assert!(cc.coupling.norm() < 1e-9);
     // Ascending compliance = descending stiffness: 1/400, 1/200, 1/100 along e_3t, e_2t, e_1t.
-    assert!((cc.translational_compliances - Vector3::new(1.0 / 400.0, 1.0 / 200.0, 1.0 / 100.0)).norm() < 1e-12);
+    assert!(
+        (cc.translational_compliances - Vector3::new(1.0 / 400.0, 1.0 / 200.0, 1.0 / 100.0)).norm()
+            < 1e-12
+    );
     let rt = r_t.matrix();
     for (k_axis, t_col) in [(0usize, 2usize), (1, 1), (2, 0)] {
-        let dot = cc.translational_axes.column(k_axis).dot(&rt.column(t_col)).abs();
+        let dot = cc
+            .translational_axes
+            .column(k_axis)
+            .dot(&rt.column(t_col))
+            .abs();
         assert!((dot - 1.0).abs() < 1e-9);
     }
     // Rotational stiffnesses (λ2+λ3, λ3+λ1, λ1+λ2) = (4, 6, 8) about e_1v, e_2v, e_3v.
-    assert!((cc.rotational_compliances - Vector3::new(1.0 / 8.0, 1.0 / 6.0, 1.0 / 4.0)).norm() < 1e-12);
+    assert!(
+        (cc.rotational_compliances - Vector3::new(1.0 / 8.0, 1.0 / 6.0, 1.0 / 4.0)).norm() < 1e-12
+    );
     let rv = h_v.rotation.to_rotation_matrix().into_inner();
     for (k_axis, v_col) in [(0usize, 2usize), (1, 1), (2, 0)] {
-        let dot = cc.rotational_axes.column(k_axis).dot(&rv.column(v_col)).abs();
+        let dot = cc
+            .rotational_axes
+            .column(k_axis)
+            .dot(&rv.column(v_col))
+            .abs();
         assert!((dot - 1.0).abs() < 1e-9);
     }
 }
@@ -118,7 +138,10 @@ fn degenerate_stiffnesses_are_typed_errors() {
     k[(4, 0)] = 0.3;
     assert_eq!(
         centre_of_compliance(&Stiffness::new(k, Point3::origin())),
-        Err(ImpedanceError::NoUniqueCentre { trace: 1.0, eigenvalue: 1.0 })
+        Err(ImpedanceError::NoUniqueCentre {
+            trace: 1.0,
+            eigenvalue: 1.0
+        })
     );
     // Indefinite A = diag(1, −1, 0): tr = 0 = eigenvalue.
     let k = Matrix6::from_diagonal(&nalgebra::Vector6::new(1.0, -1.0, 0.0, 1.0, 1.0, 1.0));
@@ -142,7 +165,10 @@ fn degenerate_stiffnesses_are_typed_errors() {
     let k = Matrix6::from_diagonal(&nalgebra::Vector6::new(1.0, 2.0, 3.0, 0.0, 0.0, 0.0));
     assert!(matches!(
         centre_of_compliance(&Stiffness::new(k, Point3::origin())),
-        Err(ImpedanceError::Singular { what: "stiffness", .. })
+        Err(ImpedanceError::Singular {
+            what: "stiffness",
+            ..
+        })
     ));
     // Non-finite.
     let mut k = Matrix6::identity();

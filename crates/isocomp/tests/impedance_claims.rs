@@ -19,7 +19,10 @@ fn se3_exp(xi: &Vector6<f64>) -> Isometry3<f64> {
     let (a, b) = if th < 1e-6 {
         (0.5 - th * th / 24.0, 1.0 / 6.0 - th * th / 120.0)
     } else {
-        ((1.0 - th.cos()) / (th * th), (th - th.sin()) / (th * th * th))
+        (
+            (1.0 - th.cos()) / (th * th),
+            (th - th.sin()) / (th * th * th),
+        )
     };
     let vmat = Matrix3::identity() + wx * a + wx * wx * b;
     Isometry3::from_parts(
@@ -29,7 +32,12 @@ fn se3_exp(xi: &Vector6<f64>) -> Isometry3<f64> {
 }
 
 /// `H exp(ε e_i)`-perturbed potential, as a function of exponential coordinates.
-fn u_at(c: &SpatialCompliance, h_r: &Isometry3<f64>, h_v: &Isometry3<f64>, x: &Vector6<f64>) -> f64 {
+fn u_at(
+    c: &SpatialCompliance,
+    h_r: &Isometry3<f64>,
+    h_v: &Isometry3<f64>,
+    x: &Vector6<f64>,
+) -> f64 {
     c.potential(&(h_r * se3_exp(x)), h_v).unwrap()
 }
 
@@ -47,7 +55,9 @@ fn fd_hessian(c: &SpatialCompliance, h_r: &Isometry3<f64>, h_v: &Isometry3<f64>)
     let h = 1e-4;
     Matrix6::from_fn(|i, j| {
         let (ei, ej) = (Vector6::ith(i, h), Vector6::ith(j, h));
-        (u_at(c, h_r, h_v, &(ei + ej)) - u_at(c, h_r, h_v, &(ei - ej)) - u_at(c, h_r, h_v, &(ej - ei))
+        (u_at(c, h_r, h_v, &(ei + ej))
+            - u_at(c, h_r, h_v, &(ei - ej))
+            - u_at(c, h_r, h_v, &(ej - ei))
             + u_at(c, h_r, h_v, &(-ei - ej)))
             / (4.0 * h * h)
     })
@@ -67,9 +77,14 @@ fn distinct_lambdas() -> impl Strategy<Value = Vector3<f64>> {
 }
 
 fn compliance() -> impl Strategy<Value = SpatialCompliance> {
-    (rotation(), prop::array::uniform3(1.0..100.0f64), distinct_lambdas()).prop_map(|(r, g, l)| {
-        SpatialCompliance::new(r, Vector3::from(g), l).expect("valid parameters")
-    })
+    (
+        rotation(),
+        prop::array::uniform3(1.0..100.0f64),
+        distinct_lambdas(),
+    )
+        .prop_map(|(r, g, l)| {
+            SpatialCompliance::new(r, Vector3::from(g), l).expect("valid parameters")
+        })
 }
 
 fn damping() -> impl Strategy<Value = SpatialDamping> {
@@ -94,7 +109,11 @@ fn body_twist() -> impl Strategy<Value = Twist> {
 }
 
 fn positive_count(m: &Matrix6<f64>) -> usize {
-    SymmetricEigen::new(*m).eigenvalues.iter().filter(|&&e| e > 0.0).count()
+    SymmetricEigen::new(*m)
+        .eigenvalues
+        .iter()
+        .filter(|&&e| e > 0.0)
+        .count()
 }
 
 proptest! {
@@ -234,7 +253,8 @@ proptest! {
 #[test]
 fn golden_rotational_blocks_eq53_eq56() {
     let l = Vector3::new(5.0, 3.0, 1.0);
-    let c = SpatialCompliance::new(Rotation3::identity(), Vector3::new(10.0, 20.0, 30.0), l).unwrap();
+    let c =
+        SpatialCompliance::new(Rotation3::identity(), Vector3::new(10.0, 20.0, 30.0), l).unwrap();
     let h_v = Isometry3::new(Vector3::new(0.3, -0.2, 0.1), Vector3::new(0.2, 0.4, -0.3));
     let [_, h1, h2, h3] = c.critical_points(&h_v).unwrap();
     let rot = |h: &Isometry3<f64>| {
@@ -245,7 +265,7 @@ fn golden_rotational_blocks_eq53_eq56() {
     assert!((rot(&h1) - Vector3::new(-4.0, 4.0, 2.0)).norm() < 1e-12); // eq. 56: −λ2−λ3, λ1−λ3, λ1−λ2
     assert!((rot(&h2) - Vector3::new(2.0, -6.0, -2.0)).norm() < 1e-12); // λ2−λ3, −λ3−λ1, λ2−λ1
     assert!((rot(&h3) - Vector3::new(-2.0, -4.0, -8.0)).norm() < 1e-12); // λ3−λ2, λ3−λ1, −λ1−λ2
-    // Morse indices 6, 5, 4, 3 in this ordering.
+                                                                         // Morse indices 6, 5, 4, 3 in this ordering.
     let idx: Vec<usize> = [h_v, h1, h2, h3]
         .iter()
         .map(|h| positive_count(&fd_hessian(&c, h, &h_v)))
@@ -258,15 +278,23 @@ fn golden_rotational_blocks_eq53_eq56() {
 /// A small rotation about e_iv meets the effective stiffness λ_j + λ_k (the meaning of eq. 53).
 #[test]
 fn effective_rotational_stiffness_from_small_rotation() {
-    let c = SpatialCompliance::new(Rotation3::identity(), Vector3::repeat(100.0), Vector3::new(3.0, 2.0, 0.5))
-        .unwrap();
+    let c = SpatialCompliance::new(
+        Rotation3::identity(),
+        Vector3::repeat(100.0),
+        Vector3::new(3.0, 2.0, 0.5),
+    )
+    .unwrap();
     let h_v = Isometry3::new(Vector3::new(1.0, 2.0, 3.0), Vector3::new(0.5, -0.3, 0.8));
     let eps = 1e-5;
     for i in 0..3 {
         let h_r = h_v * Isometry3::new(Vector3::zeros(), Vector3::ith(i, eps));
         let m = c.body_wrench(&h_r, &h_v).unwrap().angular;
         let k = c.effective_rotational_stiffnesses()[i];
-        assert!((m[i] / eps - k).abs() < 1e-6 * k, "axis {i}: {} vs {k}", m[i] / eps);
+        assert!(
+            (m[i] / eps - k).abs() < 1e-6 * k,
+            "axis {i}: {} vs {k}",
+            m[i] / eps
+        );
         assert!(m.norm() - m[i].abs() < 1e-12);
     }
 }
@@ -277,15 +305,26 @@ fn rejects_invalid_parameters() {
     let l = Vector3::new(3.0, 2.0, 1.0);
     assert_eq!(
         SpatialCompliance::new(r, Vector3::new(1.0, 0.0, 1.0), l),
-        Err(ImpedanceError::NonPositive { what: "gamma_t", index: 1, value: 0.0 })
+        Err(ImpedanceError::NonPositive {
+            what: "gamma_t",
+            index: 1,
+            value: 0.0
+        })
     );
     assert_eq!(
         SpatialCompliance::new(r, Vector3::repeat(1.0), Vector3::new(3.0, -2.0, 1.0)),
-        Err(ImpedanceError::Negative { what: "lambda_o", index: 1, value: -2.0 })
+        Err(ImpedanceError::Negative {
+            what: "lambda_o",
+            index: 1,
+            value: -2.0
+        })
     );
     assert_eq!(
         SpatialCompliance::new(r, Vector3::repeat(1.0), Vector3::new(0.0, 0.0, 1.0)),
-        Err(ImpedanceError::TooFewPositive { what: "lambda_o", positive: 1 })
+        Err(ImpedanceError::TooFewPositive {
+            what: "lambda_o",
+            positive: 1
+        })
     );
     assert_eq!(
         SpatialCompliance::new(r, Vector3::new(1.0, f64::NAN, 1.0), l),
@@ -297,15 +336,26 @@ fn rejects_invalid_parameters() {
     let c = SpatialCompliance::new(r, Vector3::repeat(1.0), Vector3::new(1.0, 2.0, 1.0)).unwrap();
     assert_eq!(
         c.check_morse(),
-        Err(ImpedanceError::RepeatedCoStiffness { i: 0, j: 2, value: 1.0 })
+        Err(ImpedanceError::RepeatedCoStiffness {
+            i: 0,
+            j: 2,
+            value: 1.0
+        })
     );
     assert!(matches!(
         SpatialDamping::new(r, Vector3::new(1.0, 1.0, -1.0), l),
-        Err(ImpedanceError::NonPositive { what: "gamma_hat_t", index: 2, .. })
+        Err(ImpedanceError::NonPositive {
+            what: "gamma_hat_t",
+            index: 2,
+            ..
+        })
     ));
     assert!(matches!(
         SpatialDamping::new(r, Vector3::repeat(1.0), Vector3::new(1.0, 0.0, 0.0)),
-        Err(ImpedanceError::TooFewPositive { what: "lambda_hat_o", positive: 1 })
+        Err(ImpedanceError::TooFewPositive {
+            what: "lambda_hat_o",
+            positive: 1
+        })
     ));
 }
 
@@ -318,9 +368,22 @@ fn repeated_co_stiffnesses_give_a_critical_circle() {
     let h_v = Isometry3::identity();
     for theta in [0.0f64, 0.4, 1.3, 2.9] {
         // Eq. 51: R(θ) = [[cos, −sin, 0], [−sin, −cos, 0], [0, 0, −1]].
-        let m = Matrix3::new(theta.cos(), -theta.sin(), 0.0, -theta.sin(), -theta.cos(), 0.0, 0.0, 0.0, -1.0);
+        let m = Matrix3::new(
+            theta.cos(),
+            -theta.sin(),
+            0.0,
+            -theta.sin(),
+            -theta.cos(),
+            0.0,
+            0.0,
+            0.0,
+            -1.0,
+        );
         let r = Rotation3::from_matrix_unchecked(m);
-        let h = Isometry3::from_parts(Translation3::identity(), UnitQuaternion::from_rotation_matrix(&r));
+        let h = Isometry3::from_parts(
+            Translation3::identity(),
+            UnitQuaternion::from_rotation_matrix(&r),
+        );
         assert!(c.body_wrench(&h, &h_v).unwrap().to_vector().norm() < 1e-12);
     }
     assert_eq!(positive_count(&c.hessian(&h_v, &h_v).unwrap()), 6);
@@ -328,17 +391,42 @@ fn repeated_co_stiffnesses_give_a_critical_circle() {
 
 #[test]
 fn non_finite_poses_are_errors_not_nan() {
-    let c = SpatialCompliance::new(Rotation3::identity(), Vector3::repeat(1.0), Vector3::new(3.0, 2.0, 1.0))
-        .unwrap();
+    let c = SpatialCompliance::new(
+        Rotation3::identity(),
+        Vector3::repeat(1.0),
+        Vector3::new(3.0, 2.0, 1.0),
+    )
+    .unwrap();
     let bad = Isometry3::translation(f64::NAN, 0.0, 0.0);
     let good = Isometry3::identity();
-    assert_eq!(c.potential(&bad, &good), Err(ImpedanceError::NonFinite { what: "H_r" }));
-    assert_eq!(c.body_wrench(&good, &bad).unwrap_err(), ImpedanceError::NonFinite { what: "H_v" });
+    assert_eq!(
+        c.potential(&bad, &good),
+        Err(ImpedanceError::NonFinite { what: "H_r" })
+    );
+    assert_eq!(
+        c.body_wrench(&good, &bad).unwrap_err(),
+        ImpedanceError::NonFinite { what: "H_v" }
+    );
     assert!(c.body_stiffness(&bad, &good).is_err());
     assert!(c.critical_points(&bad).is_err());
-    let d = SpatialDamping::new(Rotation3::identity(), Vector3::repeat(1.0), Vector3::repeat(1.0)).unwrap();
-    let moving = MovingFrame::new(good, Twist::new(Vector3::new(f64::INFINITY, 0.0, 0.0), Vector3::zeros(), Point3::origin()));
-    assert!(matches!(d.power(&moving, &MovingFrame::at_rest(good)), Err(ImpedanceError::NonFinite { .. })));
+    let d = SpatialDamping::new(
+        Rotation3::identity(),
+        Vector3::repeat(1.0),
+        Vector3::repeat(1.0),
+    )
+    .unwrap();
+    let moving = MovingFrame::new(
+        good,
+        Twist::new(
+            Vector3::new(f64::INFINITY, 0.0, 0.0),
+            Vector3::zeros(),
+            Point3::origin(),
+        ),
+    );
+    assert!(matches!(
+        d.power(&moving, &MovingFrame::at_rest(good)),
+        Err(ImpedanceError::NonFinite { .. })
+    ));
     assert!(d.body_wrench_inertial(&moving).is_err());
 }
 
@@ -351,11 +439,20 @@ fn pose_and_rotation_conversions_validate() {
     assert!((back.to_homogeneous() - h.to_homogeneous()).norm() < 1e-12);
     let mut m = h.to_homogeneous();
     m[(3, 0)] = 0.1;
-    assert!(matches!(pose_from_matrix(&m, "H"), Err(ImpedanceError::NotRigid { what: "H", .. })));
+    assert!(matches!(
+        pose_from_matrix(&m, "H"),
+        Err(ImpedanceError::NotRigid { what: "H", .. })
+    ));
     let mut m = Matrix4::identity();
     m[(0, 0)] = 1.1;
-    assert!(matches!(pose_from_matrix(&m, "H"), Err(ImpedanceError::NotRigid { .. })));
+    assert!(matches!(
+        pose_from_matrix(&m, "H"),
+        Err(ImpedanceError::NotRigid { .. })
+    ));
     m[(0, 0)] = f64::NAN;
-    assert_eq!(pose_from_matrix(&m, "H"), Err(ImpedanceError::NonFinite { what: "H" }));
+    assert_eq!(
+        pose_from_matrix(&m, "H"),
+        Err(ImpedanceError::NonFinite { what: "H" })
+    );
     assert!(rotation_from_matrix(&(Matrix3::identity() * 2.0), "R").is_err());
 }

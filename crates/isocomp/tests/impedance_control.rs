@@ -15,15 +15,25 @@ fn rotation() -> impl Strategy<Value = Rotation3<f64>> {
 }
 
 fn compliance() -> impl Strategy<Value = SpatialCompliance> {
-    (rotation(), prop::array::uniform3(1.0..100.0f64), prop::array::uniform3(0.1..10.0f64)).prop_map(
-        |(r, g, l)| SpatialCompliance::new(r, Vector3::from(g), Vector3::from(l)).expect("valid"),
+    (
+        rotation(),
+        prop::array::uniform3(1.0..100.0f64),
+        prop::array::uniform3(0.1..10.0f64),
     )
+        .prop_map(|(r, g, l)| {
+            SpatialCompliance::new(r, Vector3::from(g), Vector3::from(l)).expect("valid")
+        })
 }
 
 fn damping() -> impl Strategy<Value = SpatialDamping> {
-    (rotation(), prop::array::uniform3(0.1..50.0f64), prop::array::uniform3(0.1..5.0f64)).prop_map(
-        |(r, g, l)| SpatialDamping::new(r, Vector3::from(g), Vector3::from(l)).expect("valid"),
+    (
+        rotation(),
+        prop::array::uniform3(0.1..50.0f64),
+        prop::array::uniform3(0.1..5.0f64),
     )
+        .prop_map(|(r, g, l)| {
+            SpatialDamping::new(r, Vector3::from(g), Vector3::from(l)).expect("valid")
+        })
 }
 
 fn joints(n: usize, scale: f64) -> impl Strategy<Value = Vec<f64>> {
@@ -172,8 +182,13 @@ fn compliance_torque_with_prismatic_joints() {
         ]),
         ..Default::default()
     };
-    let arm = SerialChain::from_dh_with(&[0.1, 0.2, 0.0, 0.3], &[0.3, 0.0, 0.25, 0.1], &[0.5, -1.2, 0.7, 0.0], &opts)
-        .unwrap();
+    let arm = SerialChain::from_dh_with(
+        &[0.1, 0.2, 0.0, 0.3],
+        &[0.3, 0.0, 0.25, 0.1],
+        &[0.5, -1.2, 0.7, 0.0],
+        &opts,
+    )
+    .unwrap();
     let c = SpatialCompliance::new(
         Rotation3::from_euler_angles(0.3, -0.2, 0.9),
         Vector3::new(300.0, 100.0, 50.0),
@@ -185,7 +200,8 @@ fn compliance_torque_with_prismatic_joints() {
     let h_v = Isometry3::new(Vector3::new(0.2, 0.1, 0.4), Vector3::new(0.5, 0.2, -0.3));
     let mut ws = ctl.workspace();
     let mut tau = [0.0; 4];
-    ctl.compliance_torque_into(&q, &h_v, &mut ws, &mut tau).unwrap();
+    ctl.compliance_torque_into(&q, &h_v, &mut ws, &mut tau)
+        .unwrap();
     for i in 0..4 {
         let h = 1e-6;
         let mut qp = q;
@@ -195,7 +211,11 @@ fn compliance_torque_with_prismatic_joints() {
         let fd = (c.potential(&arm.base_from_tip(&qp).unwrap(), &h_v).unwrap()
             - c.potential(&arm.base_from_tip(&qm).unwrap(), &h_v).unwrap())
             / (2.0 * h);
-        assert!((tau[i] - fd).abs() < 1e-6 * (1.0 + fd.abs()), "joint {i}: {} vs {fd}", tau[i]);
+        assert!(
+            (tau[i] - fd).abs() < 1e-6 * (1.0 + fd.abs()),
+            "joint {i}: {} vs {fd}",
+            tau[i]
+        );
     }
     // A prismatic joint's torque is the force along its axis only: J_ω column zero.
     assert!(ws.jacobian().fixed_view::<3, 1>(3, 1).norm() == 0.0);
@@ -204,14 +224,25 @@ fn compliance_torque_with_prismatic_joints() {
 #[test]
 fn joint_damping_is_b_j_qdot() {
     let arm = SerialChain::from_dh(&[0.0; 3], &[0.4, 0.3, 0.2], &[0.0; 3]).unwrap();
-    let c = SpatialCompliance::new(Rotation3::identity(), Vector3::repeat(10.0), Vector3::new(1.0, 2.0, 3.0)).unwrap();
+    let c = SpatialCompliance::new(
+        Rotation3::identity(),
+        Vector3::repeat(10.0),
+        Vector3::new(1.0, 2.0, 3.0),
+    )
+    .unwrap();
     let b = DMatrix::from_row_slice(3, 3, &[3.0, 0.5, 0.0, 0.5, 2.0, 0.1, 0.0, 0.1, 1.0]);
     let ctl = ImpedanceController::new(arm, c, DampingLaw::Joint(b.clone()), 1.0).unwrap();
     let qdot = [0.3, -0.2, 0.7];
     let mut ws = ctl.workspace();
     let mut tau = [0.0; 3];
-    ctl.damping_torque_into(&[0.1, 0.2, 0.3], &qdot, &MovingFrame::at_rest(Isometry3::identity()), &mut ws, &mut tau)
-        .unwrap();
+    ctl.damping_torque_into(
+        &[0.1, 0.2, 0.3],
+        &qdot,
+        &MovingFrame::at_rest(Isometry3::identity()),
+        &mut ws,
+        &mut tau,
+    )
+    .unwrap();
     let expected = &b * nalgebra::DVector::from_column_slice(&qdot);
     for i in 0..3 {
         assert!((tau[i] - expected[i]).abs() < 1e-15);
@@ -221,9 +252,24 @@ fn joint_damping_is_b_j_qdot() {
 /// At the virtual frame, at rest, with no contact, the law outputs exactly the compensation torques.
 #[test]
 fn at_equilibrium_only_compensation_remains() {
-    let arm = SerialChain::from_dh(&[0.3, 0.0, 0.0], &[0.0, 0.4, 0.3], &[1.5707963267948966, 0.0, 0.0]).unwrap();
-    let c = SpatialCompliance::new(Rotation3::identity(), Vector3::repeat(100.0), Vector3::new(3.0, 2.0, 1.0)).unwrap();
-    let d = SpatialDamping::new(Rotation3::identity(), Vector3::repeat(10.0), Vector3::repeat(1.0)).unwrap();
+    let arm = SerialChain::from_dh(
+        &[0.3, 0.0, 0.0],
+        &[0.0, 0.4, 0.3],
+        &[std::f64::consts::FRAC_PI_2, 0.0, 0.0],
+    )
+    .unwrap();
+    let c = SpatialCompliance::new(
+        Rotation3::identity(),
+        Vector3::repeat(100.0),
+        Vector3::new(3.0, 2.0, 1.0),
+    )
+    .unwrap();
+    let d = SpatialDamping::new(
+        Rotation3::identity(),
+        Vector3::repeat(10.0),
+        Vector3::repeat(1.0),
+    )
+    .unwrap();
     let ctl = ImpedanceController::new(arm.clone(), c, DampingLaw::Spatial(d), 1.5).unwrap();
     let q = [0.2, 0.5, -0.4];
     let grav = [1.0, -2.0, 0.5];
@@ -244,25 +290,53 @@ fn at_equilibrium_only_compensation_remains() {
 #[test]
 fn invalid_inputs_are_typed_errors() {
     let arm = SerialChain::from_dh(&[0.0; 2], &[0.4, 0.3], &[0.0; 2]).unwrap();
-    let c = SpatialCompliance::new(Rotation3::identity(), Vector3::repeat(10.0), Vector3::new(1.0, 2.0, 3.0)).unwrap();
+    let c = SpatialCompliance::new(
+        Rotation3::identity(),
+        Vector3::repeat(10.0),
+        Vector3::new(1.0, 2.0, 3.0),
+    )
+    .unwrap();
     assert_eq!(
         ImpedanceController::new(arm.clone(), c, DampingLaw::None, 0.0),
-        Err(ImpedanceError::NonPositive { what: "gamma", index: 0, value: 0.0 })
+        Err(ImpedanceError::NonPositive {
+            what: "gamma",
+            index: 0,
+            value: 0.0
+        })
     );
     assert_eq!(
         ImpedanceController::new(arm.clone(), c, DampingLaw::None, f64::NAN),
         Err(ImpedanceError::NonFinite { what: "gamma" })
     );
     assert!(matches!(
-        ImpedanceController::new(arm.clone(), c, DampingLaw::Joint(DMatrix::identity(3, 3)), 1.0),
-        Err(ImpedanceError::DimensionMismatch { what: "B_j rows", expected: 2, found: 3 })
+        ImpedanceController::new(
+            arm.clone(),
+            c,
+            DampingLaw::Joint(DMatrix::identity(3, 3)),
+            1.0
+        ),
+        Err(ImpedanceError::DimensionMismatch {
+            what: "B_j rows",
+            expected: 2,
+            found: 3
+        })
     ));
     assert!(matches!(
-        ImpedanceController::new(arm.clone(), c, DampingLaw::Joint(DMatrix::from_row_slice(2, 2, &[1.0, 2.0, 0.0, 1.0])), 1.0),
+        ImpedanceController::new(
+            arm.clone(),
+            c,
+            DampingLaw::Joint(DMatrix::from_row_slice(2, 2, &[1.0, 2.0, 0.0, 1.0])),
+            1.0
+        ),
         Err(ImpedanceError::NotSymmetric { what: "B_j", .. })
     ));
     assert!(matches!(
-        ImpedanceController::new(arm.clone(), c, DampingLaw::Joint(DMatrix::from_row_slice(2, 2, &[1.0, 2.0, 2.0, 1.0])), 1.0),
+        ImpedanceController::new(
+            arm.clone(),
+            c,
+            DampingLaw::Joint(DMatrix::from_row_slice(2, 2, &[1.0, 2.0, 2.0, 1.0])),
+            1.0
+        ),
         Err(ImpedanceError::NotPositiveDefinite { what: "B_j", .. })
     ));
     let ctl = ImpedanceController::new(arm, c, DampingLaw::None, 1.0).unwrap();
@@ -271,15 +345,24 @@ fn invalid_inputs_are_typed_errors() {
     let h_v = Isometry3::identity();
     assert_eq!(
         ctl.compliance_torque_into(&[0.0; 3], &h_v, &mut ws, &mut tau),
-        Err(ImpedanceError::Kinematics(ScrewError::DimensionMismatch { what: "q", expected: 2, found: 3 }))
+        Err(ImpedanceError::Kinematics(ScrewError::DimensionMismatch {
+            what: "q",
+            expected: 2,
+            found: 3
+        }))
     );
     assert_eq!(
         ctl.compliance_torque_into(&[0.0, f64::NAN], &h_v, &mut ws, &mut tau),
-        Err(ImpedanceError::Kinematics(ScrewError::NonFinite { what: "q" }))
+        Err(ImpedanceError::Kinematics(ScrewError::NonFinite {
+            what: "q"
+        }))
     );
     assert!(matches!(
         ctl.compliance_torque_into(&[0.0; 2], &h_v, &mut ws, &mut [0.0; 3]),
-        Err(ImpedanceError::DimensionMismatch { what: "torque output", .. })
+        Err(ImpedanceError::DimensionMismatch {
+            what: "torque output",
+            ..
+        })
     ));
     let mut input = ControlInput {
         q: &[0.1, 0.2],
@@ -289,20 +372,37 @@ fn invalid_inputs_are_typed_errors() {
         gravity_compensation: None,
         friction_compensation: None,
     };
-    assert_eq!(ctl.torque_into(&input, &mut ws, &mut tau), Err(ImpedanceError::NonFinite { what: "qdot" }));
+    assert_eq!(
+        ctl.torque_into(&input, &mut ws, &mut tau),
+        Err(ImpedanceError::NonFinite { what: "qdot" })
+    );
     input.qdot = &[0.0, 0.0];
     input.gravity_compensation = Some(&[1.0]);
     assert!(matches!(
         ctl.torque_into(&input, &mut ws, &mut tau),
-        Err(ImpedanceError::DimensionMismatch { what: "gravity compensation", .. })
+        Err(ImpedanceError::DimensionMismatch {
+            what: "gravity compensation",
+            ..
+        })
     ));
     input.gravity_compensation = None;
-    input.sensed_wrench = Wrench::new(Vector3::new(f64::NAN, 0.0, 0.0), Vector3::zeros(), Point3::origin());
-    assert_eq!(ctl.torque_into(&input, &mut ws, &mut tau), Err(ImpedanceError::NonFinite { what: "sensed wrench" }));
+    input.sensed_wrench = Wrench::new(
+        Vector3::new(f64::NAN, 0.0, 0.0),
+        Vector3::zeros(),
+        Point3::origin(),
+    );
+    assert_eq!(
+        ctl.torque_into(&input, &mut ws, &mut tau),
+        Err(ImpedanceError::NonFinite {
+            what: "sensed wrench"
+        })
+    );
     // A workspace for a different arm is rejected, not written out of bounds.
     let mut wrong = isocomp::impedance::ControlWorkspace::new(3);
     assert!(matches!(
         ctl.compliance_torque_into(&[0.0; 2], &h_v, &mut wrong, &mut tau),
-        Err(ImpedanceError::Kinematics(ScrewError::DimensionMismatch { .. }))
+        Err(ImpedanceError::Kinematics(
+            ScrewError::DimensionMismatch { .. }
+        ))
     ));
 }

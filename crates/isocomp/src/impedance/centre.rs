@@ -140,20 +140,24 @@ pub fn centre_of_compliance(k: &Stiffness) -> Result<CentreOfCompliance, Impedan
     let full = SymmetricEigen::new(at_centre.matrix);
     let (kmax, kmin) = (
         full.eigenvalues.amax(),
-        full.eigenvalues.iter().fold(f64::INFINITY, |m, x| m.min(x.abs())),
+        full.eigenvalues
+            .iter()
+            .fold(f64::INFINITY, |m, x| m.min(x.abs())),
     );
     if kmin <= SINGULARITY_TOLERANCE * kmax {
         return Err(ImpedanceError::Singular {
             what: "stiffness",
-            cond: if kmin > 0.0 { kmax / kmin } else { f64::INFINITY },
+            cond: if kmin > 0.0 {
+                kmax / kmin
+            } else {
+                f64::INFINITY
+            },
         });
     }
-    let c = at_centre
-        .try_inverse()
-        .ok_or(ImpedanceError::Singular {
-            what: "stiffness",
-            cond: f64::INFINITY,
-        })?;
+    let c = at_centre.try_inverse().ok_or(ImpedanceError::Singular {
+        what: "stiffness",
+        cond: f64::INFINITY,
+    })?;
     let Compliance { matrix: cm, .. } = c;
     let (translational_axes, translational_compliances) =
         sorted_eigen(&cm.fixed_view::<3, 3>(0, 0).into_owned());

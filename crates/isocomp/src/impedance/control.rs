@@ -225,7 +225,11 @@ impl ImpedanceController {
         ControlWorkspace::new(self.chain.dof())
     }
 
-    fn jacobian(&self, q: &[f64], ws: &mut ControlWorkspace) -> Result<Isometry3<f64>, ImpedanceError> {
+    fn jacobian(
+        &self,
+        q: &[f64],
+        ws: &mut ControlWorkspace,
+    ) -> Result<Isometry3<f64>, ImpedanceError> {
         Ok(self
             .chain
             .jacobian_into(q, &Point3::origin(), &mut ws.jacobian)?)
@@ -250,11 +254,9 @@ impl ImpedanceController {
         self.check_out(out)?;
         super::frames::check_pose(h_v, "H_v")?;
         let h_r = self.jacobian(q, ws)?;
-        let w = self.compliance.wrench_unchecked(
-            &rotation_matrix(&h_r),
-            &h_r.translation.vector,
-            h_v,
-        );
+        let w =
+            self.compliance
+                .wrench_unchecked(&rotation_matrix(&h_r), &h_r.translation.vector, h_v);
         out.fill(0.0);
         add_jt(&ws.jacobian, &w.to_vector(), 1.0, out);
         Ok(w)
@@ -419,7 +421,8 @@ impl ImpedanceController {
         // τ_damp enters eq. 31 with a minus sign: joint damping is accumulated as −B_j θ̇.
         let w_damp = self.damping_wrench(&h_r, input.qdot, &input.virtual_frame, ws, -1.0, out)?;
         let w_int = input.sensed_wrench.at(Point3::origin()).expressed_in(&h_r);
-        let total = -(w_comp.to_vector() + w_damp.to_vector()) + w_int.to_vector() * (self.gamma - 1.0);
+        let total =
+            -(w_comp.to_vector() + w_damp.to_vector()) + w_int.to_vector() * (self.gamma - 1.0);
         add_jt(&ws.jacobian, &total, 1.0, out);
         Ok(TickReport {
             world_from_tool: h_r,

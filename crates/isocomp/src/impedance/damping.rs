@@ -116,10 +116,14 @@ impl SpatialDamping {
 
     fn check(r: &MovingFrame, v: &MovingFrame) -> Result<(), ImpedanceError> {
         if !r.is_finite() {
-            return Err(ImpedanceError::NonFinite { what: "end-effector frame" });
+            return Err(ImpedanceError::NonFinite {
+                what: "end-effector frame",
+            });
         }
         if !v.is_finite() {
-            return Err(ImpedanceError::NonFinite { what: "virtual frame" });
+            return Err(ImpedanceError::NonFinite {
+                what: "virtual frame",
+            });
         }
         Ok(())
     }
@@ -145,9 +149,7 @@ impl SpatialDamping {
     /// # Errors
     /// As [`SpatialDamping::body_wrench`].
     pub fn wrench(&self, r: &MovingFrame, v: &MovingFrame) -> Result<Wrench, ImpedanceError> {
-        Ok(self
-            .body_wrench(r, v)?
-            .expressed_in(&r.pose))
+        Ok(self.body_wrench(r, v)?.expressed_in(&r.pose))
     }
 
     /// The body wrench of the variant `D'` of eq. 29, which resists motion with respect to the inertial frame
@@ -169,7 +171,9 @@ impl SpatialDamping {
     /// ```
     pub fn body_wrench_inertial(&self, r: &MovingFrame) -> Result<Wrench, ImpedanceError> {
         if !r.is_finite() {
-            return Err(ImpedanceError::NonFinite { what: "end-effector frame" });
+            return Err(ImpedanceError::NonFinite {
+                what: "end-effector frame",
+            });
         }
         let (v_r, w_r) = r.body_velocity();
         let r_r = rotation_matrix(&r.pose);

@@ -67,7 +67,9 @@ pub enum ImpedanceError {
     },
     /// Two orientational co-stiffnesses are equal, so the potential is not a Morse function: its critical
     /// points are not isolated (Claim 2 and eq. 51). `H_v` is still the global minimum.
-    #[error("lambda_o[{i}] = lambda_o[{j}] = {value}: co-stiffnesses must be distinct for Claim 2")]
+    #[error(
+        "lambda_o[{i}] = lambda_o[{j}] = {value}: co-stiffnesses must be distinct for Claim 2"
+    )]
     RepeatedCoStiffness {
         /// First index.
         i: usize,
@@ -102,7 +104,9 @@ pub enum ImpedanceError {
     },
     /// The centre of compliance is not unique: `tr(K_t)` is (numerically) an eigenvalue of the translational
     /// block `K_t`, so `tr(K_t) I − K_t` is singular (§VI).
-    #[error("no unique centre of compliance: tr(K_t) = {trace} is an eigenvalue ({eigenvalue}) of K_t")]
+    #[error(
+        "no unique centre of compliance: tr(K_t) = {trace} is an eigenvalue ({eigenvalue}) of K_t"
+    )]
     NoUniqueCentre {
         /// `tr(K_t)`.
         trace: f64,

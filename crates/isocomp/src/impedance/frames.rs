@@ -6,7 +6,9 @@
 //! body velocities unchanged (eq. 11).
 
 use super::ImpedanceError;
-use nalgebra::{Isometry3, Matrix3, Matrix4, Point3, Rotation3, Translation3, UnitQuaternion, Vector3};
+use nalgebra::{
+    Isometry3, Matrix3, Matrix4, Point3, Rotation3, Translation3, UnitQuaternion, Vector3,
+};
 use screw_core::Twist;
 
 /// Tolerance of the rotation / pose checks of [`rotation_from_matrix`] and [`pose_from_matrix`].
@@ -136,7 +138,12 @@ pub fn rotation_from_matrix(
         return Err(ImpedanceError::NotRigid { what, deviation });
     }
     // Re-orthonormalise the (already nearly orthonormal) matrix so the stored rotation is exact.
-    Ok(Rotation3::from_matrix_eps(m, 1e-12, 100, Rotation3::identity()))
+    Ok(Rotation3::from_matrix_eps(
+        m,
+        1e-12,
+        100,
+        Rotation3::identity(),
+    ))
 }
 
 /// A pose from a 4×4 homogeneous matrix `[R p; 0ᵀ 1]` (eq. 5), checked as [`rotation_from_matrix`] and for
@@ -153,9 +160,13 @@ pub fn rotation_from_matrix(
 /// let pose = pose_from_matrix(&h, "H_r").unwrap();
 /// assert_eq!(pose.translation.vector.x, 0.5);
 /// ```
-pub fn pose_from_matrix(m: &Matrix4<f64>, what: &'static str) -> Result<Isometry3<f64>, ImpedanceError> {
+pub fn pose_from_matrix(
+    m: &Matrix4<f64>,
+    what: &'static str,
+) -> Result<Isometry3<f64>, ImpedanceError> {
     check_finite(m.iter(), what)?;
-    let bottom = (m[(3, 0)].abs() + m[(3, 1)].abs() + m[(3, 2)].abs() + (m[(3, 3)] - 1.0).abs()).abs();
+    let bottom =
+        (m[(3, 0)].abs() + m[(3, 1)].abs() + m[(3, 2)].abs() + (m[(3, 3)] - 1.0).abs()).abs();
     if bottom > RIGID_TOLERANCE {
         return Err(ImpedanceError::NotRigid {
             what,

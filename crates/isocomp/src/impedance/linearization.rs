@@ -43,7 +43,8 @@ impl SpatialCompliance {
     ) -> Result<Matrix6<f64>, ImpedanceError> {
         let w = self.body_wrench(h_r, h_v)?;
         let r_r = rotation_matrix(h_r);
-        let a = Matrix3::from_diagonal(self.co_stiffnesses()) * rotation_matrix(h_v).transpose() * r_r;
+        let a =
+            Matrix3::from_diagonal(self.co_stiffnesses()) * rotation_matrix(h_v).transpose() * r_r;
         let mut k = Matrix6::zeros();
         k.fixed_view_mut::<3, 3>(0, 0)
             .copy_from(&(r_r.transpose() * self.translational_stiffness() * r_r));

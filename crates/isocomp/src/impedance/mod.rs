@@ -41,7 +41,9 @@ mod error;
 mod frames;
 mod linearization;
 
-pub use centre::{centre_of_compliance, CentreOfCompliance, SINGULARITY_TOLERANCE, SYMMETRY_TOLERANCE};
+pub use centre::{
+    centre_of_compliance, CentreOfCompliance, SINGULARITY_TOLERANCE, SYMMETRY_TOLERANCE,
+};
 pub use compliance::SpatialCompliance;
 pub use control::{ControlInput, ControlWorkspace, DampingLaw, ImpedanceController, TickReport};
 pub use damping::SpatialDamping;
