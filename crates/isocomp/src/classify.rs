@@ -14,7 +14,8 @@
 //! a verdict holds when it is at most [`ClassifyParams::angle_tol_deg`]. A part of a 6-vector counts as zero when
 //! its norm is at most [`ClassifyParams::zero_tol`] times a scale (the 6-norm of `w` for `f`, `m`; `‖C‖_F |w|`
 //! for `δp`, `δθ`). Two zero vectors are parallel (a pure moment on a local compliance gives no displacement);
-//! a zero and a non-zero vector are not. Axis verdicts need finite pitches: a pure couple or a pure translation
+//! a zero and a non-zero vector are not. Distances are compared with a tolerance that grows with the pitch of
+//! the axis (see [`ClassifyParams::distance_tol`]). Axis verdicts need finite pitches: a pure couple or a pure translation
 //! has no axis, so the screw verdicts are then `false` and the axis quantities `None`.
 //!
 //! ```
@@ -46,9 +47,13 @@ pub struct ClassifyParams {
     /// physically meaningful.
     pub angle_tol_deg: f64,
     /// Largest distance between two axes (or from `P` to an axis) still called coincident (or through `P`),
-    /// metres. Default `1e-8` m.
+    /// metres, for a zero pitch. Default `1e-8` m. The tolerance actually applied to an axis of pitch `h` is
+    /// `distance_tol + |h| sin(angle_tol)`: an angular error `α` of the rotation (or moment) moves the computed
+    /// axis by about `|h| α`, so a large-pitch twist locates its axis less precisely.
     pub distance_tol: f64,
-    /// Relative size below which a force, moment, displacement or rotation counts as zero. Default `1e-9`.
+    /// Relative size below which a force, moment, displacement or rotation counts as zero. Default `1e-6`,
+    /// about `sin(1e-4°)`: a part smaller than that, relative to the whole, would tilt the other part by less
+    /// than the angle tolerance, so calling it zero is consistent with [`ClassifyParams::angle_tol_deg`].
     pub zero_tol: f64,
 }
 
@@ -57,7 +62,7 @@ impl Default for ClassifyParams {
         Self {
             angle_tol_deg: 1e-4,
             distance_tol: 1e-8,
-            zero_tol: 1e-9,
+            zero_tol: 1e-6,
         }
     }
 }
@@ -247,10 +252,15 @@ pub fn classify(
         _ => (None, None),
     };
     let screw = axes_deg.is_some_and(|a| a <= params.angle_tol_deg);
-    let screw_a = screw && axes_distance.is_some_and(|d| d <= params.distance_tol);
+    // An angular error α of δθ (or m) moves the computed axis by about |pitch|·α: the distance tolerance of an
+    // axis grows with its pitch, at the same α the parallelism verdicts accept.
+    let sin_tol = params.angle_tol_deg.to_radians().sin();
+    let wrench_tol = params.distance_tol + sin_tol * wa.map_or(0.0, |(_, p)| p.abs());
+    let twist_tol = params.distance_tol + sin_tol * ta.map_or(0.0, |(_, p)| p.abs());
+    let screw_a = screw && axes_distance.is_some_and(|d| d <= wrench_tol.max(twist_tol));
     let screw_b = screw_a
-        && wrench_axis_distance.is_some_and(|d| d <= params.distance_tol)
-        && twist_axis_distance.is_some_and(|d| d <= params.distance_tol);
+        && wrench_axis_distance.is_some_and(|d| d <= wrench_tol)
+        && twist_axis_distance.is_some_and(|d| d <= twist_tol);
     Ok(Classification {
         wrench: w,
         twist: t,
@@ -270,8 +280,9 @@ pub fn classify(
     })
 }
 
-/// Default relative tolerance of [`local_form`].
-pub const LOCAL_FORM_TOL: f64 = 1e-9;
+/// Default relative tolerance of [`local_form`]: the same `1e-6` as [`ClassifyParams::zero_tol`] (a coupling
+/// term that small tilts a twist by less than the default angle tolerance).
+pub const LOCAL_FORM_TOL: f64 = 1e-6;
 
 /// Whether a 6×6 compliance (or stiffness) has the local form `diag(c_d I, c_r I)` (seed 000 eq. 20), and with
 /// which `(c_d, c_r)`, at the default relative tolerance [`LOCAL_FORM_TOL`]; see [`local_form_tol`].
