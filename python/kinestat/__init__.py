@@ -37,6 +37,16 @@ from ._native import (
     wrench_at,
     wrench_shift,
 )
+from .synthesis import (
+    ARRANGEMENTS,
+    KINDS,
+    BatchResult,
+    Classification,
+    SynthesisResult,
+    classify,
+    synthesize,
+    synthesize_batch,
+)
 from .errors import (
     ConvergenceError,
     DegenerateGeometryError,
@@ -68,6 +78,14 @@ __all__ = [
     "adjoint",
     "adjoint_dual",
     "reciprocal_product",
+    "synthesize",
+    "synthesize_batch",
+    "classify",
+    "SynthesisResult",
+    "BatchResult",
+    "Classification",
+    "KINDS",
+    "ARRANGEMENTS",
     "examples",
     "errors",
     "KinestatError",

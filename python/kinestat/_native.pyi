@@ -77,3 +77,67 @@ def stiffness_at(k: _ArrayLike, point: _ArrayLike, new_point: _ArrayLike) -> _F6
 def adjoint(a_from_b: _ArrayLike) -> _F64Array: ...
 def adjoint_dual(a_from_b: _ArrayLike) -> _F64Array: ...
 def reciprocal_product(t: _ArrayLike, w: _ArrayLike) -> float: ...
+
+# isocomp (wrapped by kinestat.synthesis)
+def _synthesize(
+    arm: SerialChain,
+    q: _ArrayLike,
+    kp: _ArrayLike,
+    cd: float,
+    cr: float,
+    kind: str = "local",
+    arrangement: str = "parallel",
+    wrench: Optional[_ArrayLike] = None,
+    twist_axis_offset: Optional[_ArrayLike] = None,
+    wrench_point: Optional[_ArrayLike] = None,
+    tool_point: Optional[_ArrayLike] = None,
+    max_cond: float = 1e4,
+    project_offset: bool = False,
+) -> dict[str, Any]: ...
+def _synthesize_batch(
+    arm: SerialChain,
+    qs: _ArrayLike,
+    kp: _ArrayLike,
+    cd: float,
+    cr: float,
+    kind: str = "local",
+    arrangement: str = "parallel",
+    wrench: Optional[_ArrayLike] = None,
+    twist_axis_offset: Optional[_ArrayLike] = None,
+    wrench_point: Optional[_ArrayLike] = None,
+    tool_point: Optional[_ArrayLike] = None,
+    max_cond: float = 1e4,
+    project_offset: bool = False,
+    on_error: str = "raise",
+) -> dict[str, Any]: ...
+def _classify(
+    c: _ArrayLike,
+    w: _ArrayLike,
+    point: Optional[_ArrayLike] = None,
+    wrench_point: Optional[_ArrayLike] = None,
+    angle_tol_deg: Optional[float] = None,
+    distance_tol: Optional[float] = None,
+) -> dict[str, Any]: ...
+
+# isocomp::equilibrium (python/src/equilibrium.rs, used by kinestat.sim)
+def equilibrium_solve(
+    chain: SerialChain,
+    q_e: _ArrayLike,
+    k: _ArrayLike,
+    force: _ArrayLike,
+    moment: _ArrayLike,
+    tool_point: Optional[_ArrayLike] = None,
+    *,
+    abs_tolerance: float = 1e-12,
+    rel_tolerance: float = 1e-10,
+    max_iterations: int = 50,
+    load_steps: int = 1,
+) -> dict[str, Any]: ...
+def equilibrium_linear_response(
+    chain: SerialChain,
+    q_e: _ArrayLike,
+    k: _ArrayLike,
+    force: _ArrayLike,
+    moment: _ArrayLike,
+    tool_point: Optional[_ArrayLike] = None,
+) -> _F64Array: ...
