@@ -7,6 +7,10 @@
 //!   (eq. 5.6), rigidity `K = j k jᵀ + B k(1−ρ) Cᵀ` (eq. 5.7–5.8), forward kinematics (all assembly modes, and a
 //!   Newton tracker), the wrench a sensorized wrist reports.
 //! - [`PlanarPose`]: poses `(x, y, φ)`, frame changes `E`, `e`, `K'' = Eᵀ K E` (§5.4).
+//! - [`ContactModel`]: Table 1's twists of freedom `T` and wrenches of constraint `W`, placed at any contact point
+//!   and normal, the anchored case, custom models; the split of any increment into its controllable part.
+//! - [`HybridController`]: the hybrid step `δD_G = −K⁻¹ δŵ_a + δD_E` (eq. 5.13, Table 2) and its unique
+//!   decomposition; [`Arm3R`]: the planar 3R arm with `δψ = J⁻¹ δD_G` (eq. 5.14).
 //!
 //! ```
 //! use hybrid3rpr::{PlanarPose, Wrist3RPR};
@@ -20,12 +24,18 @@
 //! assert!((w2 - w - k * d).norm() < 1e-6);
 //! ```
 
+pub mod arm;
+pub mod contact;
+pub mod control;
 mod error;
 pub mod forward;
 mod linalg;
 pub mod pose;
 pub mod wrist;
 
+pub use arm::{Arm3R, Elbow};
+pub use contact::{ContactModel, SUBSPACE_TOL};
+pub use control::{Decomposition, HybridController, HybridStep, OutsidePolicy};
 pub use error::HybridError;
 pub use forward::{AssemblyMode, AssemblyModes, FK_TOLERANCE};
 pub use pose::PlanarPose;

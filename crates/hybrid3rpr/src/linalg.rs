@@ -20,7 +20,6 @@ pub(crate) fn cond1(m: &Matrix3<f64>) -> f64 {
 
 /// `M⁻¹` if `M` is finite and its condition number is at most [`SINGULAR_COND`], else
 /// [`HybridError::Singular`] naming `what`.
-#[allow(dead_code)] // used by the control module
 pub(crate) fn checked_inverse(
     m: &Matrix3<f64>,
     what: &'static str,
