@@ -399,14 +399,13 @@ proptest! {
             let params = ClassifyParams::default();
             prop_assert!(classify(&s.c, &w, &params).unwrap().local);
             prop_assert!(local_form(&s.c_p.matrix).is_none());
-            let unit_wrenches = (0..6).map(|i| {
+            let mut unit_wrenches = (0..6).map(|i| {
                 let mut v = nalgebra::Vector6::zeros();
                 v[i] = 1.0;
                 Wrench::from_vector(&v, s.point)
             });
             let passive_local = unit_wrenches
-                .map(|w| classify(&s.c_p, &w, &params).unwrap().local)
-                .all(|l| l);
+                .all(|w| classify(&s.c_p, &w, &params).unwrap().local);
             prop_assert!(!passive_local, "a random passive compliance should not be local");
         }
     }
