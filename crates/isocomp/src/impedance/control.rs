@@ -19,7 +19,9 @@
 
 use super::frames::{check_finite, rotation_matrix, MovingFrame};
 use super::{ImpedanceError, SpatialCompliance, SpatialDamping};
-use nalgebra::{DMatrix, DVector, Isometry3, Matrix6xX, Point3, SymmetricEigen, Vector6};
+use nalgebra::{
+    DMatrix, DVector, Isometry3, Matrix3, Matrix6xX, Point3, SymmetricEigen, Vector3, Vector6,
+};
 use screw_core::{SerialChain, Twist, Wrench};
 
 /// The damping term `τ_damp` of eq. 31.
@@ -284,26 +286,29 @@ impl ImpedanceController {
             });
         }
         let h_r = self.jacobian(q, ws)?;
+        let (r_r, p_r) = (rotation_matrix(&h_r), h_r.translation.vector);
+        let velocity = Self::world_velocity(&p_r, qdot, ws);
         out.fill(0.0);
-        let w = self.damping_wrench(&h_r, qdot, virtual_frame, ws, 1.0, out)?;
+        let w = self.damping_wrench(&r_r, &p_r, &velocity, qdot, virtual_frame, 1.0, out);
         add_jt(&ws.jacobian, &w.to_vector(), 1.0, out);
         Ok(())
     }
 
     /// Joint-velocity damping adds `joint_sign · B_j θ̇` to `out` directly; spatial damping returns its wrench
-    /// (otherwise the zero wrench).
+    /// (otherwise the zero wrench). `velocity` is `J θ̇` (world axes, at `p_r`).
+    #[allow(clippy::too_many_arguments)]
     fn damping_wrench(
         &self,
-        h_r: &Isometry3<f64>,
+        r_r: &Matrix3<f64>,
+        p_r: &Vector3<f64>,
+        velocity: &Twist,
         qdot: &[f64],
         virtual_frame: &MovingFrame,
-        ws: &ControlWorkspace,
         joint_sign: f64,
         out: &mut [f64],
-    ) -> Result<Wrench, ImpedanceError> {
-        let p_r = Point3::from(h_r.translation.vector);
+    ) -> Wrench {
         match &self.damping {
-            DampingLaw::None => Ok(Wrench::zero(p_r)),
+            DampingLaw::None => Wrench::zero(Point3::from(*p_r)),
             DampingLaw::Joint(b) => {
                 for (i, o) in out.iter_mut().enumerate() {
                     let mut s = 0.0;
@@ -312,34 +317,34 @@ impl ImpedanceController {
                     }
                     *o += joint_sign * s;
                 }
-                Ok(Wrench::zero(p_r))
+                Wrench::zero(Point3::from(*p_r))
             }
-            DampingLaw::Spatial(d) | DampingLaw::Inertial(d) => {
-                let r = MovingFrame::new(*h_r, self.body_velocity(h_r, qdot, ws));
-                let wb = if matches!(self.damping, DampingLaw::Spatial(_)) {
-                    d.body_wrench(&r, virtual_frame)?
-                } else {
-                    d.body_wrench_inertial(&r)?
-                };
-                Ok(wb.expressed_in(h_r))
-            }
+            DampingLaw::Spatial(d) => d.wrench_unchecked(
+                r_r,
+                p_r,
+                &velocity.linear,
+                &velocity.angular,
+                virtual_frame,
+                false,
+            ),
+            DampingLaw::Inertial(d) => d.wrench_unchecked(
+                r_r,
+                p_r,
+                &velocity.linear,
+                &velocity.angular,
+                virtual_frame,
+                true,
+            ),
         }
     }
 
     /// `J θ̇` as a world-axes twist at `p_r`.
-    fn world_velocity(h_r: &Isometry3<f64>, qdot: &[f64], ws: &ControlWorkspace) -> Twist {
+    fn world_velocity(p_r: &Vector3<f64>, qdot: &[f64], ws: &ControlWorkspace) -> Twist {
         let mut v = Vector6::zeros();
         for (col, &qd) in ws.jacobian.column_iter().zip(qdot) {
             v += col * qd;
         }
-        Twist::from_vector(&v, Point3::from(h_r.translation.vector))
-    }
-
-    /// The body velocity `[R_rᵀ ṗ_r; R_rᵀ ω]` of the end-effector frame.
-    fn body_velocity(&self, h_r: &Isometry3<f64>, qdot: &[f64], ws: &ControlWorkspace) -> Twist {
-        let t = Self::world_velocity(h_r, qdot, ws);
-        let rt = h_r.rotation.inverse();
-        Twist::new(rt * t.linear, rt * t.angular, Point3::origin())
+        Twist::from_vector(&v, Point3::from(*p_r))
     }
 
     /// The scaling force feedback `τ_ff = (γ − 1) τ_int = (γ − 1) Jᵀ [R_r f_s; R_r m_s]` (eq. 39–40) into `out`.
@@ -403,12 +408,11 @@ impl ImpedanceController {
             }
         }
         let h_r = self.jacobian(input.q, ws)?;
-        let r_r = rotation_matrix(&h_r);
-        let w_comp = self.compliance.wrench_unchecked(
-            &r_r,
-            &h_r.translation.vector,
-            &input.virtual_frame.pose,
-        );
+        let (r_r, p_r) = (rotation_matrix(&h_r), h_r.translation.vector);
+        let w_comp = self
+            .compliance
+            .wrench_unchecked(&r_r, &p_r, &input.virtual_frame.pose);
+        let velocity = Self::world_velocity(&p_r, input.qdot, ws);
         out.fill(0.0);
         for c in [input.gravity_compensation, input.friction_compensation]
             .into_iter()
@@ -419,14 +423,22 @@ impl ImpedanceController {
             }
         }
         // τ_damp enters eq. 31 with a minus sign: joint damping is accumulated as −B_j θ̇.
-        let w_damp = self.damping_wrench(&h_r, input.qdot, &input.virtual_frame, ws, -1.0, out)?;
+        let w_damp = self.damping_wrench(
+            &r_r,
+            &p_r,
+            &velocity,
+            input.qdot,
+            &input.virtual_frame,
+            -1.0,
+            out,
+        );
         let w_int = input.sensed_wrench.at(Point3::origin()).expressed_in(&h_r);
         let total =
             -(w_comp.to_vector() + w_damp.to_vector()) + w_int.to_vector() * (self.gamma - 1.0);
         add_jt(&ws.jacobian, &total, 1.0, out);
         Ok(TickReport {
             world_from_tool: h_r,
-            tool_velocity: Self::world_velocity(&h_r, input.qdot, ws),
+            tool_velocity: velocity,
             compliance_wrench: w_comp,
             damping_wrench: w_damp,
             interaction_wrench: w_int,

@@ -152,6 +152,29 @@ impl SpatialDamping {
         Ok(self.body_wrench(r, v)?.expressed_in(&r.pose))
     }
 
+    /// World-axes damping wrench about `p_r` from the world velocity `(ṗ_r, ω_r)` of the end-effector and the
+    /// already-extracted `R_r` (inputs known finite): the hot-path kernel of eq. 35 (`inertial = false`) and
+    /// eq. 36 (`inertial = true`, virtual velocity ignored).
+    pub(crate) fn wrench_unchecked(
+        &self,
+        r_r: &Matrix3<f64>,
+        p_r: &Vector3<f64>,
+        p_dot_r: &Vector3<f64>,
+        omega_r: &Vector3<f64>,
+        v: &MovingFrame,
+        inertial: bool,
+    ) -> Wrench {
+        let w_rb = r_r.transpose() * omega_r;
+        let (dp, dw) = if inertial {
+            (*p_dot_r, w_rb)
+        } else {
+            let (v_v, w_v) = v.body_velocity();
+            (p_dot_r - v.pose.rotation * v_v, w_rb - w_v)
+        };
+        let m_b = pair_sums(&self.lambda_o).component_mul(&dw);
+        Wrench::new(self.b_t * dp, r_r * m_b, Point3::from(*p_r))
+    }
+
     /// The body wrench of the variant `D'` of eq. 29, which resists motion with respect to the inertial frame
     /// and ignores the virtual velocity: `f_b = R_rᵀ B_t R_r v_r`, `m_b = (tr(Λ̂_o) I − Λ̂_o) ω_r`.
     /// It equals [`SpatialDamping::body_wrench`] when `Ḣ_v = 0`.
