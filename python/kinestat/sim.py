@@ -41,6 +41,7 @@ from dataclasses import dataclass, field
 from typing import Any, Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from . import _native
 from ._native import SerialChain
@@ -73,39 +74,35 @@ PAPER_DAMPING_FACTOR = 1e-3
 
 def local_isotropy_control(
     arm: SerialChain,
-    q_e: Sequence[float],
-    k_p: Sequence[float],
+    q_e: ArrayLike,
+    k_p: ArrayLike,
     c_d: float,
     c_r: float,
-    tool_point: Optional[Sequence[float]] = None,
+    tool_point: Optional[ArrayLike] = None,
 ) -> np.ndarray:
     """Joint control stiffness ``k_c`` (n×n) of the parallel arrangement for local isotropic compliance.
 
     Seed 000 eq. 56–70: ``K_c = diag(I/c_d, I/c_r) − K_p`` with ``K_p = (J k_p⁻¹ Jᵀ)⁻¹``, then
-    ``k_c = Jᵀ K_c J``, with ``J`` at the tool point. Uses ``kinestat.synthesize`` when the package provides it
-    (the Rust synthesis), else the same formula in numpy.
+    ``k_c = Jᵀ K_c J``, with ``J`` at the tool point: :func:`kinestat.synthesize` (the Rust synthesis).
 
     >>> import numpy as np
     >>> s = puma_setup()
     >>> round(float(s.k_c[0, 3]), 2), round(float(s.k_c[3, 3]), 2)   # seed 000 eq. 89
     (524.0, -163.36)
     """
-    q = np.asarray(q_e, dtype=float)
-    kp = np.asarray(k_p, dtype=float)
-    synth = getattr(_native, "synthesize", None)
-    if synth is not None and tool_point is None:
-        try:
-            result = synth(arm, q, kp, c_d, c_r)
-            kc = getattr(result, "kc", None)
-            if kc is not None:
-                return np.array(kc, dtype=float)
-        except TypeError:
-            pass  # a different signature: fall back to the formula below
-    j = np.asarray(arm.jacobian(q, tool_point), dtype=float)
-    c_p = j @ np.diag(1.0 / kp) @ j.T
-    k_cart_p = np.linalg.inv(c_p)
-    target = np.diag([1.0 / c_d] * 3 + [1.0 / c_r] * 3)
-    return np.asarray(j.T @ (target - k_cart_p) @ j)
+    from .synthesis import synthesize
+
+    result = synthesize(
+        arm,
+        np.asarray(q_e, dtype=float),
+        np.asarray(k_p, dtype=float),
+        c_d,
+        c_r,
+        kind="local",
+        arrangement="parallel",
+        tool_point=None if tool_point is None else np.asarray(tool_point, dtype=float),
+    )
+    return np.array(result.kc, dtype=float)
 
 
 @dataclass(frozen=True)
@@ -161,11 +158,11 @@ def puma_setup() -> PumaSetup:
 
 def quasi_static(
     arm: SerialChain,
-    q_e: Sequence[float],
+    q_e: ArrayLike,
     k: np.ndarray,
-    force: Sequence[float] = (0.0, 0.0, 0.0),
-    moment: Sequence[float] = (0.0, 0.0, 0.0),
-    tool_point: Optional[Sequence[float]] = None,
+    force: ArrayLike = (0.0, 0.0, 0.0),
+    moment: ArrayLike = (0.0, 0.0, 0.0),
+    tool_point: Optional[ArrayLike] = None,
     **solver: Any,
 ) -> Dict[str, Any]:
     """Nonlinear static equilibrium ``k (q − q_e) = J(q)ᵀ w`` (the Rust ``isocomp::equilibrium::solve``).
@@ -294,7 +291,7 @@ def paper_load_sequence(
 
 def _require_mujoco() -> Any:
     try:
-        import mujoco
+        import mujoco  # type: ignore[import-untyped, unused-ignore]
     except ImportError as e:  # pragma: no cover - exercised only without the extra
         raise ImportError(
             "kinestat.sim.simulate needs MuJoCo: pip install 'kinestat[sim]' (or pip install mujoco)"
@@ -349,17 +346,17 @@ def _full_inertia(mass: float, seg: np.ndarray, radius: float) -> Tuple[np.ndarr
     return 0.5 * seg, inertia
 
 
-def _fmt(v: Sequence[float]) -> str:
-    return " ".join(f"{float(x):.17g}" for x in v)
+def _fmt(v: ArrayLike) -> str:
+    return " ".join(f"{float(x):.17g}" for x in np.asarray(v, dtype=float).ravel())
 
 
 def build_mjcf(
     arm: SerialChain,
-    q_e: Sequence[float],
-    k_p: Sequence[float],
-    tool_point: Optional[Sequence[float]] = None,
+    q_e: ArrayLike,
+    k_p: ArrayLike,
+    tool_point: Optional[ArrayLike] = None,
     damping_factor: float = PAPER_DAMPING_FACTOR,
-    link_masses: Optional[Sequence[float]] = None,
+    link_masses: Optional[ArrayLike] = None,
     link_radius: float = 0.03,
     armature: float = 1e-3,
     timestep: float = 5e-4,
@@ -479,11 +476,11 @@ class SimulationResult:
 
 def simulate(
     arm: SerialChain,
-    q_e: Sequence[float],
-    k_p: Sequence[float],
+    q_e: ArrayLike,
+    k_p: ArrayLike,
     k_c: Optional[np.ndarray] = None,
     sequence: Optional[LoadSequence] = None,
-    tool_point: Optional[Sequence[float]] = None,
+    tool_point: Optional[ArrayLike] = None,
     timestep: float = 5e-4,
     stride: int = 10,
     **model: Any,
@@ -496,10 +493,10 @@ def simulate(
 
     >>> import numpy as np
     >>> arm = SerialChain.from_dh([0.0], [1.0], [0.0])
-    >>> seq = LoadSequence((Load("Mz", (0, 0, 0, 0, 0, 1.0), 0.0, 0.2, 0.8),), 1.4)
-    >>> r = simulate(arm, [0.0], [10.0], sequence=seq, link_masses=[0.1])
+    >>> seq = LoadSequence((Load("Mz", (0, 0, 0, 0, 0, 1.0), 0.0, 0.5, 1.0),), 2.0)
+    >>> r = simulate(arm, [0.0], [10.0], sequence=seq, link_masses=[0.01])
     >>> d, th = r.window_mean(*seq.loads[0].hold_window)
-    >>> bool(abs(th[2] - 0.1) < 1e-3)   # k θ = m
+    >>> bool(abs(th[2] - 0.1) < 1e-4)   # k θ = m
     True
     """
     mujoco = _require_mujoco()
@@ -588,7 +585,7 @@ def summarize(
     setup: PumaSetup,
     runs: Sequence[SimulationResult],
     sequence: LoadSequence,
-    tool_point: Optional[Sequence[float]] = None,
+    tool_point: Optional[ArrayLike] = None,
 ) -> List[Dict[str, Any]]:
     """For each load and each run: the static response at the end of the hold (MuJoCo) and the quasi-static
     solution, as ``ratio = |twist part|/|load|`` (m/N for a force, rad/(N m) for a moment), ``angle_deg``
