@@ -122,7 +122,7 @@ class PumaSetup:
     @property
     def k_total(self) -> np.ndarray:
         """``diag(k_p) + k_c``."""
-        return np.diag(self.k_p) + self.k_c
+        return np.asarray(np.diag(self.k_p) + self.k_c)
 
     @property
     def k_passive(self) -> np.ndarray:
@@ -235,7 +235,7 @@ class Load:
         t = np.asarray(t, dtype=float)
         up = np.clip((t - self.start) / self.ramp, 0.0, 1.0)
         down = np.clip((t - self.start - self.ramp - self.hold) / self.ramp, 0.0, 1.0)
-        return _smooth_step(up) - _smooth_step(down)
+        return np.asarray(_smooth_step(up) - _smooth_step(down))
 
 
 @dataclass(frozen=True)
@@ -247,7 +247,7 @@ class LoadSequence:
 
     def wrench(self, t: float) -> np.ndarray:
         """The total wrench ``[f; m]`` at time ``t``."""
-        return self.wrench_series(np.array([t]))[0]
+        return np.asarray(self.wrench_series(np.array([t]))[0])
 
     def wrench_series(self, t: np.ndarray) -> np.ndarray:
         """The total wrench at each of the times ``t`` (T,), shape (T, 6)."""
