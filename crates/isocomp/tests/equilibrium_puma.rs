@@ -227,3 +227,21 @@ fn linear_prediction_is_the_isotropic_compliance() {
     assert!((t.linear - w.linear * C_D).norm() < 1e-9);
     assert!((t.angular - w.angular * C_R).norm() < 1e-9);
 }
+
+/// How far the isotropy holds as loads grow: the direction error of the finite response grows linearly with
+/// the load (second-order displacement over first-order displacement), so doubling a small load doubles the
+/// angle; the paper's 0.2 N is well inside the isotropic range, 5 N is not.
+#[test]
+fn isotropy_degrades_linearly_with_load() {
+    let k = k_p() + k_c();
+    let angle = |f: f64| {
+        let w = force(0, f);
+        let eq = solve_puma(&k, &w);
+        angle_deg(&eq.displacement, &w.linear)
+    };
+    let (a1, a2, a4) = (angle(0.1), angle(0.2), angle(0.4));
+    assert!((a2 / a1 - 2.0).abs() < 0.05, "{a1} {a2}");
+    assert!((a4 / a2 - 2.0).abs() < 0.05, "{a2} {a4}");
+    // Measured: 0.116° at 0.2 N, 0.58° at 1 N, 2.83° at 5 N (see `cargo run --example quasi_static`).
+    assert!(a2 < 0.5 && angle(5.0) > 2.0);
+}
