@@ -146,6 +146,20 @@ fn check_finite(values: &[f64], what: &'static str) -> Result<(), ScrewError> {
     }
 }
 
+/// Finite inputs can still overflow (lengths near `f64::MAX`): refuse an infinite result instead of returning it.
+fn check_finite_pose(t: Isometry3<f64>, what: &'static str) -> Result<Isometry3<f64>, ScrewError> {
+    if t.translation
+        .vector
+        .iter()
+        .chain(t.rotation.coords.iter())
+        .all(|x| x.is_finite())
+    {
+        Ok(t)
+    } else {
+        Err(ScrewError::NonFinite { what })
+    }
+}
+
 fn check_len(what: &'static str, expected: usize, found: usize) -> Result<(), ScrewError> {
     if expected == found {
         Ok(())
@@ -341,7 +355,10 @@ impl SerialChain {
     /// ```
     pub fn try_with_tool(&self, tip_from_tool: Isometry3<f64>) -> Result<Self, ScrewError> {
         let tool = checked_pose(&tip_from_tool, "tool pose")?;
-        Ok(self.with_tool(tool))
+        let moved = self.with_tool(tool);
+        // The composed tip pose can overflow even when both factors are finite.
+        check_finite_pose(moved.tip, "tool pose")?;
+        Ok(moved)
     }
 
     fn check_q(&self, q: &[f64]) -> Result<(), ScrewError> {
@@ -359,7 +376,7 @@ impl SerialChain {
         for (j, &qi) in self.joints.iter().zip(q) {
             t = t * j.origin * j.motion(qi);
         }
-        Ok(t * self.tip)
+        check_finite_pose(t * self.tip, "forward kinematics (overflow)")
     }
 
     /// The pose of every joint frame (after its motion) in the base frame, base to tip, followed by the tip.
@@ -372,9 +389,12 @@ impl SerialChain {
         let mut out = Vec::with_capacity(self.dof() + 1);
         for (j, &qi) in self.joints.iter().zip(q) {
             t = t * j.origin * j.motion(qi);
-            out.push(t);
+            out.push(check_finite_pose(t, "forward kinematics (overflow)")?);
         }
-        out.push(t * self.tip);
+        out.push(check_finite_pose(
+            t * self.tip,
+            "forward kinematics (overflow)",
+        )?);
         Ok(out)
     }
 
@@ -418,6 +438,12 @@ impl SerialChain {
             col.fixed_rows_mut::<3>(0).copy_from(&lin);
             col.fixed_rows_mut::<3>(3).copy_from(&ang);
             t *= j.motion(qi);
+        }
+        if !out.iter().all(|x| x.is_finite()) {
+            // Finite poses can still give an overflowing column z × (P − o) for points near ±f64::MAX.
+            return Err(ScrewError::NonFinite {
+                what: "jacobian (overflow)",
+            });
         }
         Ok(tip)
     }
@@ -469,6 +495,8 @@ impl SerialChain {
             col.fixed_rows_mut::<3>(0).copy_from(&lin);
             col.fixed_rows_mut::<3>(3).copy_from(&ang);
         }
+        // A rotation preserves norms, not components: a column near f64::MAX can overflow when rotated.
+        check_finite(j.as_slice(), "body jacobian (overflow)")?;
         Ok(j)
     }
 }

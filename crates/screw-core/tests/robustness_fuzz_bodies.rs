@@ -1,0 +1,58 @@
+//! The bodies of the cargo-fuzz targets (`fuzz/bodies/screw_core.rs`) run by `cargo test` on proptest inputs:
+//! arbitrary bytes and arbitrary `f64` bit patterns. The same invariants as the fuzzer (no panic, every `Ok`
+//! finite, round-trips), without nightly flags. The long run is `scripts/fuzz.sh`.
+
+#[path = "../../../fuzz/bodies/screw_core.rs"]
+mod body;
+#[allow(dead_code)]
+#[path = "../../../fuzz/bodies/bytes.rs"]
+mod bytes;
+
+use proptest::prelude::*;
+
+fn config() -> ProptestConfig {
+    ProptestConfig {
+        cases: 256,
+        ..ProptestConfig::default()
+    }
+}
+
+proptest! {
+    #![proptest_config(config())]
+
+    #[test]
+    fn urdf_text_arbitrary_bytes(data in prop::collection::vec(any::<u8>(), 0..400)) {
+        body::urdf_text(&data);
+    }
+
+    #[test]
+    fn urdf_structured_arbitrary_bytes(data in prop::collection::vec(any::<u8>(), 0..400)) {
+        body::urdf_structured(&data);
+    }
+
+    #[test]
+    fn screws_arbitrary_bytes(data in prop::collection::vec(any::<u8>(), 0..120)) {
+        body::screws(&data);
+    }
+
+    #[test]
+    fn screws_arbitrary_bit_patterns(bits in prop::collection::vec(any::<u64>(), 12)) {
+        body::screws(&bytes::encode_bits(&bits));
+    }
+
+    #[test]
+    fn dh_chain_arbitrary_bytes(data in prop::collection::vec(any::<u8>(), 0..400)) {
+        body::dh_chain(&data);
+    }
+}
+
+/// The URDF fixture of the project parses through the text body (seeds the fuzzer's corpus too).
+#[test]
+fn urdf_text_on_the_puma_fixture() {
+    let xml = std::fs::read(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../tests/data/puma.urdf"
+    ))
+    .unwrap();
+    body::urdf_text(&xml);
+}
