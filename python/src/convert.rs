@@ -37,6 +37,12 @@ pub fn as_f64_array<'py>(
         return Ok(arr.clone());
     }
     let py = obj.py();
+    if obj.is_none() {
+        return Err(invalid_input(
+            what,
+            format!("{what}: expected a float64 array, got None"),
+        ));
+    }
     if let Ok(untyped) = obj.cast::<PyUntypedArray>() {
         let dt = untyped.dtype();
         // A float64 array in non-native byte order is still float64: convert it. Anything else is rejected.

@@ -321,6 +321,10 @@ pub struct PyScrew {
 
 fn unit_direction(obj: &Bound<'_, PyAny>) -> PyResult<Unit<Vector3<f64>>> {
     let d = vector3(obj, "direction")?;
+    // An already-unit direction keeps its bits, so that pickling round-trips exactly.
+    if (d.norm() - 1.0).abs() <= 4.0 * f64::EPSILON {
+        return Ok(Unit::new_unchecked(d));
+    }
     Unit::try_new(d, 0.0).ok_or_else(|| {
         raise(
             ErrorClass::DegenerateGeometry,
