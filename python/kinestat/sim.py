@@ -45,6 +45,7 @@ from numpy.typing import ArrayLike
 
 from . import _native
 from ._native import SerialChain
+from .errors import DimensionError, InvalidInputError, NonFiniteError
 
 __all__ = [
     "Load",
@@ -346,6 +347,15 @@ def _full_inertia(mass: float, seg: np.ndarray, radius: float) -> Tuple[np.ndarr
     return 0.5 * seg, inertia
 
 
+def _check_array(what: str, a: np.ndarray, shape: Tuple[int, ...]) -> None:
+    """Raise kinestat's DimensionError / NonFiniteError (both ValueError) for a wrong shape or NaN/inf."""
+    if a.shape != shape:
+        raise DimensionError(f"{what}: expected shape {shape}, found {a.shape}", what=what,
+                             expected=shape, found=a.shape)
+    if not np.all(np.isfinite(a)):
+        raise NonFiniteError(f"{what} is not finite", what=what)
+
+
 def _fmt(v: ArrayLike) -> str:
     return " ".join(f"{float(x):.17g}" for x in np.asarray(v, dtype=float).ravel())
 
@@ -379,17 +389,25 @@ def build_mjcf(
     q = np.asarray(q_e, dtype=float)
     kp = np.asarray(k_p, dtype=float)
     n = int(arm.dof)
-    if kp.shape != (n,):
-        raise ValueError(f"k_p: expected shape ({n},), found {kp.shape}")
+    _check_array("k_p", kp, (n,))
+    if np.any(kp < 0.0):
+        raise InvalidInputError("k_p: joint stiffnesses must be ≥ 0", what="k_p")
+    for name, value in (("damping_factor", damping_factor), ("link_radius", link_radius),
+                        ("armature", armature), ("timestep", timestep)):
+        if not (math.isfinite(value) and value >= 0.0) or (name in ("link_radius", "timestep") and value == 0.0):
+            raise InvalidInputError(f"{name} must be finite and positive (≥ 0 for damping and armature)",
+                                    what=name)
     frames = np.asarray(arm.joint_frames(q), dtype=float)  # (n + 1, 4, 4): joints after motion, then the tip
     jac = np.asarray(arm.jacobian(q), dtype=float)
     kinds = list(arm.joint_types)
     masses = np.asarray(
         link_masses if link_masses is not None else np.linspace(1.0, 0.1, n), dtype=float
     )
-    if masses.shape != (n,) or np.any(masses <= 0.0):
-        raise ValueError(f"link_masses: expected {n} positive masses")
+    _check_array("link_masses", masses, (n,))
+    if np.any(masses <= 0.0):
+        raise InvalidInputError("link_masses must be positive", what="link_masses")
     tool_local = np.zeros(3) if tool_point is None else np.asarray(tool_point, dtype=float)
+    _check_array("tool_point", tool_local, (3,))
     tool_world = frames[-1][:3, :3] @ tool_local + frames[-1][:3, 3]
 
     lines = [
@@ -504,8 +522,10 @@ def simulate(
     q0 = np.asarray(q_e, dtype=float)
     n = int(arm.dof)
     kc = None if k_c is None else np.asarray(k_c, dtype=float)
-    if kc is not None and kc.shape != (n, n):
-        raise ValueError(f"k_c: expected shape ({n}, {n}), found {kc.shape}")
+    if kc is not None:
+        _check_array("k_c", kc, (n, n))
+    if stride < 1:
+        raise InvalidInputError("stride must be ≥ 1", what="stride")
     xml = build_mjcf(arm, q0, k_p, tool_point=tool_point, timestep=timestep, **model)
     m = mujoco.MjModel.from_xml_string(xml)
     d = mujoco.MjData(m)

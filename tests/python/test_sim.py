@@ -192,12 +192,23 @@ def test_mjcf_springs_and_damping_follow_the_paper(setup):
 
 
 def test_mjcf_rejects_bad_inputs(setup):
-    with pytest.raises(ValueError):
+    with pytest.raises(ks.DimensionError) as e:
         sim.build_mjcf(setup.arm, setup.q_e, setup.k_p[:5])
-    with pytest.raises(ValueError):
+    assert e.value.what == "k_p" and e.value.expected == (6,)
+    with pytest.raises(ks.NonFiniteError):
+        sim.build_mjcf(setup.arm, setup.q_e, np.full(6, np.nan))
+    with pytest.raises(ks.InvalidInputError):
+        sim.build_mjcf(setup.arm, setup.q_e, -setup.k_p)
+    with pytest.raises(ks.InvalidInputError):
         sim.build_mjcf(setup.arm, setup.q_e, setup.k_p, link_masses=[1.0, 1.0, 1.0, 1.0, 1.0, 0.0])
-    with pytest.raises(ValueError):
+    with pytest.raises(ks.InvalidInputError):
+        sim.build_mjcf(setup.arm, setup.q_e, setup.k_p, timestep=0.0)
+    with pytest.raises(ks.NonFiniteError):
+        sim.build_mjcf(setup.arm, [np.nan] * 6, setup.k_p)
+    with pytest.raises(ks.DimensionError):
         sim.simulate(setup.arm, setup.q_e, setup.k_p, np.eye(5))
+    with pytest.raises(ks.InvalidInputError):
+        sim.simulate(setup.arm, setup.q_e, setup.k_p, setup.k_c, stride=0)
 
 
 # ---------------------------------------------------------------- the paper's experiment
