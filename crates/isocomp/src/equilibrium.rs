@@ -600,27 +600,36 @@ fn fill_residual(
 }
 
 /// The geometric stiffness of the dead load, `G_ij = ∂(J(q)ᵀ w)_i / ∂q_j`, from the Jacobian columns at the
-/// current tool point (formulas in the [module docs](self)).
+/// current tool point (formulas in the [module docs](self)); `load = [f; m]` with `m` about that point.
+///
+/// # Errors
+/// [`EquilibriumError::DimensionMismatch`] if `jacobian` has not one column per joint of `chain`.
 ///
 /// ```
-/// use nalgebra::{DMatrix, Point3, Vector3, Vector6};
+/// use nalgebra::{Point3, Vector6};
 /// use screw_core::SerialChain;
 /// use isocomp::equilibrium::load_geometric_stiffness;
 /// // 1R arm of length 1, force −x at the tip: τ = f·(z × P(q)) = sin q, so ∂τ/∂q = cos 0 = 1 at q = 0.
 /// let arm = SerialChain::from_dh(&[0.0], &[1.0], &[0.0]).unwrap();
 /// let j = arm.jacobian(&[0.0], &Point3::origin()).unwrap();
-/// let g = load_geometric_stiffness(&arm, &j, &Vector6::new(-1.0, 0.0, 0.0, 0.0, 0.0, 0.0));
+/// let g = load_geometric_stiffness(&arm, &j, &Vector6::new(-1.0, 0.0, 0.0, 0.0, 0.0, 0.0)).unwrap();
 /// assert!((g[(0, 0)] - 1.0).abs() < 1e-15);
 /// ```
 pub fn load_geometric_stiffness(
     chain: &SerialChain,
     jacobian: &Matrix6xX<f64>,
     load: &Vector6<f64>,
-) -> DMatrix<f64> {
-    let n = chain.dof().min(jacobian.ncols());
+) -> Result<DMatrix<f64>, EquilibriumError> {
+    let n = chain.dof();
+    check_dim("jacobian columns", n, jacobian.ncols())?;
+    if !load.iter().chain(jacobian.iter()).all(|x| x.is_finite()) {
+        return Err(EquilibriumError::NonFinite {
+            what: "jacobian or load",
+        });
+    }
     let mut g = DMatrix::zeros(n, n);
     geometric_stiffness_into(chain, load, jacobian, |i, j, v| g[(i, j)] = v);
-    g
+    Ok(g)
 }
 
 fn geometric_stiffness_into(
@@ -632,6 +641,7 @@ fn geometric_stiffness_into(
     let f: Vector3<f64> = load.fixed_rows::<3>(0).into_owned();
     let m: Vector3<f64> = load.fixed_rows::<3>(3).into_owned();
     let joints = chain.joints();
+    // Callers check that `jacobian` has one column per joint; `min` keeps indexing in bounds regardless.
     let n = joints.len().min(jacobian.ncols());
     for i in 0..n {
         let a_i: Vector3<f64> = jacobian.fixed_view::<3, 1>(0, i).into_owned();

@@ -58,7 +58,7 @@ proptest! {
         let tool = Point3::from(tool);
         let w = Vector6::new(f.x, f.y, f.z, m.x, m.y, m.z);
         let j = chain.jacobian(q, &tool).unwrap();
-        let g = load_geometric_stiffness(&chain, &j, &w);
+        let g = load_geometric_stiffness(&chain, &j, &w).unwrap();
         let h = 1e-6;
         for col in 0..n {
             let mut qp = q.to_vec();
@@ -85,7 +85,7 @@ proptest! {
     ) {
         let n = chain.dof();
         let j = chain.jacobian(&q_seed[..n], &Point3::origin()).unwrap();
-        let g = load_geometric_stiffness(&chain, &j, &Vector6::new(f.x, f.y, f.z, 0.0, 0.0, 0.0));
+        let g = load_geometric_stiffness(&chain, &j, &Vector6::new(f.x, f.y, f.z, 0.0, 0.0, 0.0)).unwrap();
         prop_assert!((&g - g.transpose()).norm() < 1e-12 * (1.0 + g.norm()));
     }
 
@@ -267,6 +267,26 @@ fn dimension_errors() {
             found: 3
         }
     );
+}
+
+#[test]
+fn geometric_stiffness_checks_its_inputs() {
+    let arm = SerialChain::from_dh(&[0.0, 0.0], &[1.0, 1.0], &[0.0, 0.0]).unwrap();
+    let j3 = nalgebra::Matrix6xX::zeros(3);
+    assert_eq!(
+        load_geometric_stiffness(&arm, &j3, &Vector6::zeros()).unwrap_err(),
+        EquilibriumError::DimensionMismatch {
+            what: "jacobian columns",
+            expected: 2,
+            found: 3
+        }
+    );
+    let j2 = arm.jacobian(&[0.0, 0.0], &Point3::origin()).unwrap();
+    let bad = Vector6::new(f64::NAN, 0.0, 0.0, 0.0, 0.0, 0.0);
+    assert!(matches!(
+        load_geometric_stiffness(&arm, &j2, &bad).unwrap_err(),
+        EquilibriumError::NonFinite { .. }
+    ));
 }
 
 #[test]
