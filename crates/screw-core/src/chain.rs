@@ -10,8 +10,8 @@
 
 use crate::ScrewError;
 use nalgebra::{
-    Dim, Isometry3, Matrix, Matrix6xX, Point3, StorageMut, Translation3, Unit, UnitQuaternion,
-    Vector3, U6,
+    Dim, Isometry3, Matrix, Matrix3, Matrix6xX, Point3, Rotation3, StorageMut, Translation3, Unit,
+    UnitQuaternion, Vector3, U6,
 };
 
 /// How a joint moves.
@@ -88,11 +88,157 @@ impl Joint {
 /// let tip = arm.base_from_tip(&[std::f64::consts::FRAC_PI_2, 0.0]).unwrap();
 /// assert!((tip.translation.vector - nalgebra::Vector3::new(0.0, 2.0, 0.0)).norm() < 1e-12);
 /// ```
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Clone, PartialEq)]
 pub struct SerialChain {
     joints: Vec<Joint>,
     /// Pose of the tip frame in the last joint's moving frame.
     tip: Isometry3<f64>,
+    /// The same chain in the form the hot paths evaluate (derived from `joints` and `tip`).
+    canonical: Canonical,
+}
+
+impl core::fmt::Debug for SerialChain {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        // The canonical form is derived data: leave it out.
+        f.debug_struct("SerialChain")
+            .field("joints", &self.joints)
+            .field("tip", &self.tip)
+            .finish()
+    }
+}
+
+/// A rigid transform as a rotation matrix and a translation: composing two costs 36 multiplications and
+/// rotating a vector 9, with no quaternion ↔ matrix conversion on the way.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Frame {
+    rotation: Matrix3<f64>,
+    translation: Vector3<f64>,
+}
+
+impl Frame {
+    const IDENTITY: Frame = Frame {
+        rotation: Matrix3::new(1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0),
+        translation: Vector3::new(0.0, 0.0, 0.0),
+    };
+
+    fn from_isometry(t: &Isometry3<f64>) -> Self {
+        Self {
+            rotation: t.rotation.to_rotation_matrix().into_inner(),
+            translation: t.translation.vector,
+        }
+    }
+
+    /// `self · other`.
+    #[inline(always)]
+    fn then(&self, other: &Frame) -> Frame {
+        Frame {
+            rotation: self.rotation * other.rotation,
+            translation: self.translation + self.rotation * other.translation,
+        }
+    }
+
+    fn is_finite(&self) -> bool {
+        self.rotation
+            .iter()
+            .chain(self.translation.iter())
+            .all(|x| x.is_finite())
+    }
+
+    /// The pose, or `NonFinite` if the composition overflowed.
+    fn to_isometry(self, what: &'static str) -> Result<Isometry3<f64>, ScrewError> {
+        if !self.is_finite() {
+            return Err(ScrewError::NonFinite { what });
+        }
+        // A product of rotation matrices: orthonormal to rounding, so the closed-form conversion is accurate
+        // to rounding as well.
+        let r = Rotation3::from_matrix_unchecked(self.rotation);
+        Ok(Isometry3::from_parts(
+            Translation3::from(self.translation),
+            UnitQuaternion::from_rotation_matrix(&r),
+        ))
+    }
+}
+
+/// The chain rewritten so that every joint moves about / along its local `z`:
+///
+/// ```text
+/// origin_i · M_{a_i}(s) = origin_i · Q_i M_z(s) Q_iᵀ   with Q_i ẑ = a_i, so
+/// base_from_tip = F_1 M_z(s_1) F_2 M_z(s_2) … F_n M_z(s_n) · tip',
+/// F_i = Q_{i−1}ᵀ origin_i Q_i,  tip' = Q_nᵀ tip  (Q_0 = I).
+/// ```
+/// After `F_i` the accumulated frame's `z` column is joint `i`'s axis in base axes and its origin a point of
+/// that axis: exactly what a Jacobian column needs. `Q_i = I` for DH chains (all axes are `z`).
+#[derive(Debug, Clone, PartialEq)]
+struct Canonical {
+    /// `(F_i, kind_i, offset_i)`.
+    links: Vec<(Frame, JointKind, f64)>,
+    tip: Frame,
+}
+
+/// A rotation `Q` with `Q ẑ = a` for a unit `a` (the identity for `a = ẑ`).
+fn rotation_z_to(a: &Unit<Vector3<f64>>) -> Matrix3<f64> {
+    if *a.as_ref() == Vector3::z() {
+        return Matrix3::identity();
+    }
+    let q = UnitQuaternion::rotation_between(&Vector3::z(), a.as_ref())
+        // `rotation_between` is undefined only for opposite vectors: a = −ẑ, reached by a half turn about x.
+        .unwrap_or_else(|| {
+            UnitQuaternion::from_axis_angle(&Vector3::x_axis(), core::f64::consts::PI)
+        });
+    q.to_rotation_matrix().into_inner()
+}
+
+impl Canonical {
+    fn new(joints: &[Joint], tip: &Isometry3<f64>) -> Self {
+        let mut prev_q_t = Matrix3::identity();
+        let mut links = Vec::with_capacity(joints.len());
+        for j in joints {
+            let q = rotation_z_to(&j.axis);
+            let origin = Frame::from_isometry(&j.origin);
+            let f = Frame {
+                rotation: prev_q_t * origin.rotation * q,
+                translation: prev_q_t * origin.translation,
+            };
+            links.push((f, j.kind, j.offset));
+            prev_q_t = q.transpose();
+        }
+        let tip = Frame::from_isometry(tip);
+        Self {
+            links,
+            tip: Frame {
+                rotation: prev_q_t * tip.rotation,
+                translation: prev_q_t * tip.translation,
+            },
+        }
+    }
+
+    /// Apply a joint's motion `M_z(s)` on the right of `t`.
+    #[inline(always)]
+    fn apply_motion(t: &mut Frame, kind: JointKind, s: f64) {
+        match kind {
+            JointKind::Revolute => {
+                // R · Rz(s): only the first two columns change.
+                let (sn, cs) = s.sin_cos();
+                let c0 = t.rotation.column(0).into_owned();
+                let c1 = t.rotation.column(1).into_owned();
+                t.rotation.set_column(0, &(c0 * cs + c1 * sn));
+                t.rotation.set_column(1, &(c1 * cs - c0 * sn));
+            }
+            JointKind::Prismatic => {
+                t.translation += t.rotation.column(2) * s;
+            }
+        }
+    }
+
+    /// `base_from_tip` for a posture already checked against the chain.
+    fn base_from_tip(&self, q: &[f64]) -> Frame {
+        let mut t = Frame::IDENTITY;
+        for ((f, kind, offset), &qi) in self.links.iter().zip(q) {
+            t = t.then(f);
+            Self::apply_motion(&mut t, *kind, qi + offset);
+        }
+        t.then(&self.tip)
+    }
 }
 
 /// `Rz(θ) Tz(d) Tx(a) Rx(α)` pieces used by the DH builders.
@@ -230,7 +376,7 @@ impl SerialChain {
             }
         }
         let tip = checked_pose(&tip, "tip pose")?;
-        Ok(Self { joints, tip })
+        Ok(Self::from_checked_parts(joints, tip))
     }
 
     /// Standard DH (seed 000 Table 2), all revolute: `A_i = Rz(θ_i) Tz(d_i) Tx(a_i) Rx(α_i)`, `θ_i = q_i`.
@@ -308,6 +454,16 @@ impl SerialChain {
         Self::new(joints, carry)
     }
 
+    /// Assemble a chain from validated joints and tip, deriving the canonical form.
+    fn from_checked_parts(joints: Vec<Joint>, tip: Isometry3<f64>) -> Self {
+        let canonical = Canonical::new(&joints, &tip);
+        Self {
+            joints,
+            tip,
+            canonical,
+        }
+    }
+
     /// The number of moving joints `n`.
     pub fn dof(&self) -> usize {
         self.joints.len()
@@ -332,10 +488,7 @@ impl SerialChain {
     /// assert!((arm.base_from_tip(&[0.0]).unwrap().translation.vector.x - 1.5).abs() < 1e-15);
     /// ```
     pub fn with_tool(&self, tip_from_tool: Isometry3<f64>) -> Self {
-        Self {
-            joints: self.joints.clone(),
-            tip: self.tip * tip_from_tool,
-        }
+        Self::from_checked_parts(self.joints.clone(), self.tip * tip_from_tool)
     }
 
     /// [`SerialChain::with_tool`], checking the tool pose first.
@@ -372,11 +525,9 @@ impl SerialChain {
     /// [`ScrewError::DimensionMismatch`] if `q.len() != dof()`, [`ScrewError::NonFinite`] for NaN/inf in `q`.
     pub fn base_from_tip(&self, q: &[f64]) -> Result<Isometry3<f64>, ScrewError> {
         self.check_q(q)?;
-        let mut t = Isometry3::identity();
-        for (j, &qi) in self.joints.iter().zip(q) {
-            t = t * j.origin * j.motion(qi);
-        }
-        check_finite_pose(t * self.tip, "forward kinematics (overflow)")
+        self.canonical
+            .base_from_tip(q)
+            .to_isometry("forward kinematics (overflow)")
     }
 
     /// The pose of every joint frame (after its motion) in the base frame, base to tip, followed by the tip.
@@ -422,23 +573,32 @@ impl SerialChain {
         self.check_q(q)?;
         check_len("jacobian columns", self.dof(), out.ncols())?;
         check_finite(point_in_tip.coords.as_slice(), "point")?;
-        // First pass: the tip pose, needed for P; second pass: the columns. Poses are recomputed rather than
-        // stored so the function needs no scratch memory.
-        let tip = self.base_from_tip(q)?;
-        let p = tip * point_in_tip;
-        let mut t = Isometry3::identity();
-        for (i, (j, &qi)) in self.joints.iter().zip(q).enumerate() {
-            t *= j.origin;
-            let z = t.rotation * j.axis.into_inner();
-            let (lin, ang) = match j.kind {
-                JointKind::Revolute => (z.cross(&(p - Point3::from(t.translation.vector))), z),
-                JointKind::Prismatic => (z, Vector3::zeros()),
-            };
+        // One pass of FK stores each joint's axis z_i and origin o_i in its own output column (the output is
+        // the scratch memory: nothing is allocated); once the tool point P is known the columns are finished
+        // in place.
+        let mut t = Frame::IDENTITY;
+        for (i, ((f, kind, offset), &qi)) in self.canonical.links.iter().zip(q).enumerate() {
+            t = t.then(f);
             let mut col = out.column_mut(i);
-            col.fixed_rows_mut::<3>(0).copy_from(&lin);
-            col.fixed_rows_mut::<3>(3).copy_from(&ang);
-            t *= j.motion(qi);
+            col.fixed_rows_mut::<3>(0).copy_from(&t.translation);
+            col.fixed_rows_mut::<3>(3).copy_from(&t.rotation.column(2));
+            Canonical::apply_motion(&mut t, *kind, qi + offset);
         }
+        let tip = t.then(&self.canonical.tip);
+        let p = tip.translation + tip.rotation * point_in_tip.coords;
+        for (i, (_, kind, _)) in self.canonical.links.iter().enumerate() {
+            let mut col = out.column_mut(i);
+            let o: Vector3<f64> = col.fixed_rows::<3>(0).into_owned();
+            let z: Vector3<f64> = col.fixed_rows::<3>(3).into_owned();
+            match kind {
+                JointKind::Revolute => col.fixed_rows_mut::<3>(0).copy_from(&z.cross(&(p - o))),
+                JointKind::Prismatic => {
+                    col.fixed_rows_mut::<3>(0).copy_from(&z);
+                    col.fixed_rows_mut::<3>(3).fill(0.0);
+                }
+            }
+        }
+        let tip = tip.to_isometry("forward kinematics (overflow)")?;
         if !out.iter().all(|x| x.is_finite()) {
             // Finite poses can still give an overflowing column z × (P − o) for points near ±f64::MAX.
             return Err(ScrewError::NonFinite {
