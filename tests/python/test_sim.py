@@ -9,6 +9,8 @@ import os
 
 import numpy as np
 import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 
 import kinestat as ks
 from kinestat import sim
@@ -169,6 +171,35 @@ def test_mjcf_reproduces_forward_kinematics_and_jacobian(arm):
         jp, jr = np.zeros((3, n)), np.zeros((3, n))
         mujoco.mj_jacSite(m, d, jp, jr, site)
         assert np.allclose(np.vstack([jp, jr]), arm.jacobian(q_e + dq, tool), atol=1e-12)
+
+
+dh_row = st.tuples(
+    st.floats(-0.5, 0.5), st.floats(-0.5, 0.5), st.floats(-3.1, 3.1), st.floats(-3.1, 3.1), st.booleans()
+)
+
+
+@settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(
+    rows=st.lists(dh_row, min_size=1, max_size=7),
+    modified=st.booleans(),
+    seed=st.integers(0, 2**31 - 1),
+)
+def test_mjcf_matches_any_dh_chain(rows, modified, seed):
+    """Property: for random standard/modified DH chains with revolute and prismatic joints, the MuJoCo tool
+    site follows the chain's forward kinematics at q_e + qpos."""
+    d, a, alpha, offset, prismatic = (list(c) for c in zip(*rows))
+    kinds = ["P" if p else "R" for p in prismatic]
+    arm = ks.SerialChain.from_dh(d, a, alpha, offset=offset, joint_types=kinds, modified=modified)
+    rng = np.random.default_rng(seed)
+    n = arm.dof
+    q_e = rng.uniform(-2.0, 2.0, n)
+    m, dd, site = model_of(arm, q_e, np.full(n, 100.0))
+    dq = rng.uniform(-0.5, 0.5, n)
+    dd.qpos[:] = dq
+    mujoco.mj_forward(m, dd)
+    T = arm.fk(q_e + dq)
+    assert np.allclose(dd.site_xpos[site], T[:3, 3], atol=1e-11)
+    assert np.allclose(dd.site_xmat[site].reshape(3, 3), T[:3, :3], atol=1e-11)
 
 
 def test_apply_ft_at_the_tool_point_is_jt_w(setup):
