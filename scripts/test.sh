@@ -5,7 +5,18 @@
 # Needs: a Rust toolchain (cargo, rustfmt, clippy) and CPython >= 3.9 with the venv module. Everything else
 # (maturin, numpy, pytest, hypothesis, matplotlib, mujoco, mypy) comes from PyPI into .venv-test.
 # Runs from any working directory. Environment: PYTHON (default python3).
+# Options: --python-only skips the Rust steps (format, clippy, cargo test), --rust-only the Python ones.
 set -euo pipefail
+
+RUST=1
+PY=1
+for arg in "$@"; do
+  case "$arg" in
+    --python-only) RUST=0 ;;
+    --rust-only) PY=0 ;;
+    *) echo "usage: $0 [--python-only | --rust-only]" >&2; exit 2 ;;
+  esac
+done
 
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$ROOT"
@@ -13,14 +24,21 @@ PYTHON="${PYTHON:-python3}"
 
 step() { printf '\n==> %s\n' "$*"; }
 
-step "cargo fmt --check"
-cargo fmt --all -- --check
+if [ "$RUST" = 1 ]; then
+  step "cargo fmt --check"
+  cargo fmt --all -- --check
 
-step "cargo clippy (workspace, all targets, all features, -D warnings)"
-cargo clippy --workspace --all-targets --all-features -- -D warnings
+  step "cargo clippy (workspace, all targets, all features, -D warnings)"
+  cargo clippy --workspace --all-targets --all-features -- -D warnings
 
-step "cargo test (workspace, all features)"
-cargo test --workspace --all-features
+  step "cargo test (workspace, all features)"
+  cargo test --workspace --all-features
+fi
+
+if [ "$PY" = 0 ]; then
+  step "Rust checks passed"
+  exit 0
+fi
 
 step "build the kinestat wheel (pip + maturin from PyPI)"
 VENV="$ROOT/.venv-test"
