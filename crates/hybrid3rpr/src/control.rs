@@ -100,6 +100,8 @@ pub struct HybridController {
     /// `A = [T | −K⁻¹ W]`.
     a: Matrix3<f64>,
     a_inv: Matrix3<f64>,
+    a_cond: f64,
+    k_cond: f64,
     contact: ContactModel,
 }
 
@@ -132,11 +134,14 @@ impl HybridController {
         let a_scaled = a * Matrix3::from_diagonal(&scale);
         let a_scaled_inv = checked_inverse(&a_scaled, "decomposition [T | −K⁻¹W]")?;
         let a_inv = Matrix3::from_diagonal(&scale) * a_scaled_inv;
+        let a_cond = crate::linalg::norm1(&a_scaled) * crate::linalg::norm1(&a_scaled_inv);
         Ok(Self {
             k: *k,
             k_inv,
             a,
             a_inv,
+            a_cond,
+            k_cond: crate::linalg::norm1(k) * crate::linalg::norm1(&k_inv),
             contact: *contact,
         })
     }
@@ -172,6 +177,31 @@ impl HybridController {
     /// ```
     pub fn composition_matrix(&self) -> &Matrix3<f64> {
         &self.a
+    }
+
+    /// The 1-norm condition number of the column-equilibrated `A = [T | −K⁻¹ W]`: how well the decomposition
+    /// of §5.5.2 is determined (relative round-off in [`HybridController::decompose`] is about `cond · ε_mach`).
+    ///
+    /// ```
+    /// use hybrid3rpr::{ContactModel, HybridController};
+    /// let ctl = HybridController::new(&nalgebra::Matrix3::identity(), &ContactModel::anchored()).unwrap();
+    /// assert_eq!(ctl.decomposition_cond(), 1.0);
+    /// ```
+    pub fn decomposition_cond(&self) -> f64 {
+        self.a_cond
+    }
+
+    /// The 1-norm condition number of `K` (as given, units and reference point included): the relative
+    /// round-off of `K⁻¹ δŵ_a` is about `cond · ε_mach`.
+    ///
+    /// ```
+    /// use hybrid3rpr::{ContactModel, HybridController};
+    /// let k = nalgebra::Matrix3::from_diagonal(&nalgebra::Vector3::new(1.0, 2.0, 4.0));
+    /// let ctl = HybridController::new(&k, &ContactModel::anchored()).unwrap();
+    /// assert_eq!(ctl.rigidity_cond(), 4.0);
+    /// ```
+    pub fn rigidity_cond(&self) -> f64 {
+        self.k_cond
     }
 
     fn compose(&self, eps: &Vector3<f64>, mu: &Vector3<f64>) -> HybridStep {

@@ -63,7 +63,8 @@ impl AssemblyMode {
 /// let w = Wrist3RPR::example();
 /// let truth = PlanarPose::new(0.01, -0.11, 0.1);
 /// let modes = w.forward_kinematics(&w.inverse_kinematics(&truth).unwrap().lengths).unwrap();
-/// assert!(modes.len() >= 2); // at least the true pose and its mirror image
+/// // Complex roots pair up, so a generic wrist has an even number of real modes: at least two here.
+/// assert!(modes.len() >= 2 && modes.len() % 2 == 0);
 /// assert!(modes.iter().any(|m| m.pose.distance(&truth, 1.0) < 1e-8));
 /// ```
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -304,6 +305,41 @@ impl Wrist3RPR {
         (self.leg_length_error(l, &p) <= tol).then(|| PlanarPose::new(p.x, p.y, wrap_angle(p.phi)))
     }
 
+    /// Path following in leg-length space from `(start, l_start)` to `l_goal`: Newton from `start`, accepted
+    /// only if its first (linear-prediction) step is shorter than `4 L / cond(start)` and the converged pose stays
+    /// within a quarter of that step of the prediction, i.e. Newton stayed in its quadratic basin rather than
+    /// jumping to a nearby mode; otherwise the leg-length interval is halved (at most 2^12 pieces). `None` if the
+    /// path cannot be followed (a singularity on the way).
+    fn fk_continue(
+        &self,
+        l_goal: &Vector3<f64>,
+        l_start: &Vector3<f64>,
+        start: PlanarPose,
+        depth: usize,
+    ) -> Option<PlanarPose> {
+        let (f, jac) = self.fk_equations(l_goal, &start);
+        let first = jac.lu().solve(&(-f))?;
+        let metric = |v: &Vector3<f64>| v.fixed_rows::<2>(0).norm() + self.scale() * v.z.abs();
+        // Near a singularity two modes are about L/cond apart (they merge where cond = ∞): keep each piece of
+        // the path well inside that distance.
+        let reach = 4.0 * self.scale() / self.singularity(&start).max(1.0);
+        if metric(&first) <= reach {
+            if let Some(p) = self.fk_newton(l_goal, start, 30) {
+                let total =
+                    Vector3::new(p.x - start.x, p.y - start.y, wrap_angle(p.phi - start.phi));
+                if metric(&(total - first)) <= 0.25 * metric(&first) + 1e-12 * self.scale() {
+                    return Some(p);
+                }
+            }
+        }
+        if depth >= 12 {
+            return None;
+        }
+        let l_mid = (l_start + l_goal) * 0.5;
+        let mid = self.fk_continue(&l_mid, l_start, start, depth + 1)?;
+        self.fk_continue(l_goal, &l_mid, mid, depth + 1)
+    }
+
     /// All assembly modes for leg lengths `l` (forward kinematics), sorted by `φ`.
     ///
     /// Unreachable leg lengths give an **empty** list (not an error).
@@ -459,8 +495,10 @@ impl Wrist3RPR {
         ]
     }
 
-    /// The assembly mode nearest a previous pose: Newton from `previous` (allocation-free, the per-tick sensor
-    /// path); if Newton fails (a large jump, a nearby singularity), the nearest of all modes.
+    /// The assembly mode that continues a previous pose: Newton from `previous`, checked against its own linear
+    /// prediction and refined by path following in leg-length space (halving the leg-length increment) so that it
+    /// does not jump to a nearby mode (allocation-free: the per-tick sensor path). If the path cannot be followed
+    /// (a singularity between the two), the nearest of all modes.
     ///
     /// # Errors
     /// As [`Wrist3RPR::forward_kinematics`], plus [`HybridError::NoAssembly`] if no mode exists and
@@ -492,13 +530,10 @@ impl Wrist3RPR {
             });
         }
         previous.check_finite("previous pose")?;
-        let pose = match self.fk_newton(l, *previous, 30) {
-            // Newton can jump to another mode from a far start: accept only a pose near the previous one
-            // (within the wrist size), otherwise fall back to the full solve.
-            Some(p) if p.distance(previous, self.scale()) < 0.5 * self.scale() => {
-                PlanarPose::new(p.x, p.y, previous.phi + wrap_angle(p.phi - previous.phi))
-            }
-            _ => {
+        let l_prev = self.inverse_kinematics(previous)?.lengths;
+        let pose = match self.fk_continue(l, &l_prev, *previous, 0) {
+            Some(p) => PlanarPose::new(p.x, p.y, previous.phi + wrap_angle(p.phi - previous.phi)),
+            None => {
                 let modes = self.forward_kinematics(l)?;
                 let m = modes
                     .nearest(previous, self.scale())

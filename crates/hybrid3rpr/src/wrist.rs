@@ -183,10 +183,12 @@ impl Wrist3RPR {
         })
     }
 
-    /// The wrist used throughout the examples and the closed-loop scenario: base pivots on a circle of radius
-    /// 0.10 m at 90°, 210°, 330°; platform pivots on a circle of radius 0.05 m at 30°, 150°, 270° (platform
-    /// frame); `k = [2000, 2500, 3000]` N/m; rest lengths = leg lengths at the pose `(0, −0.12, 0)` (the platform
-    /// hangs 0.12 m below the base), so that pose is unloaded.
+    /// The wrist used throughout the examples and the closed-loop scenario: a ring 0.12 m below the wrist-base
+    /// origin (the arm's flange). Base pivots on a circle of radius 0.10 m about `(0, −0.12)` at 90°, 210°, 330°;
+    /// platform pivots on a circle of radius 0.05 m about the platform origin at 150°, 270°, 30° (60° ahead of
+    /// their base pivots, so the legs are tangential and resist rotation); `k = [2000, 2500, 3000]` N/m; rest
+    /// lengths = leg lengths at the pose `(0, −0.12, 0)` (the platform centred in the ring), so that pose is
+    /// unloaded. Rotating the platform by −60° makes the legs radial: a singular pose.
     ///
     /// ```
     /// use hybrid3rpr::{PlanarPose, Wrist3RPR};
@@ -198,8 +200,13 @@ impl Wrist3RPR {
             let a = deg.to_radians();
             Vector2::new(r * a.cos(), r * a.sin())
         };
-        let base = [polar(0.10, 90.0), polar(0.10, 210.0), polar(0.10, 330.0)];
-        let platform = [polar(0.05, 30.0), polar(0.05, 150.0), polar(0.05, 270.0)];
+        let centre = Vector2::new(0.0, -0.12);
+        let base = [
+            centre + polar(0.10, 90.0),
+            centre + polar(0.10, 210.0),
+            centre + polar(0.10, 330.0),
+        ];
+        let platform = [polar(0.05, 150.0), polar(0.05, 270.0), polar(0.05, 30.0)];
         let rest = PlanarPose::new(0.0, -0.12, 0.0);
         let mut l0 = [0.0; 3];
         for i in 0..3 {
@@ -256,7 +263,8 @@ impl Wrist3RPR {
     /// [`Wrist3RPR::singularity`].
     ///
     /// ```
-    /// assert!((hybrid3rpr::Wrist3RPR::example().scale() - 0.1).abs() < 1e-15);
+    /// let b0 = hybrid3rpr::Wrist3RPR::example().base_points()[1];
+    /// assert!((hybrid3rpr::Wrist3RPR::example().scale() - b0.norm()).abs() < 1e-15);
     /// ```
     pub fn scale(&self) -> f64 {
         self.scale

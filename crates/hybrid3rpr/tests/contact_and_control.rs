@@ -126,16 +126,23 @@ proptest! {
         let contact = models(Vector2::new(0.02, -0.2), 0.3).swap_remove(contact_ix).1;
         let Ok(ctl) = HybridController::new(&k, &contact) else { return Ok(()); };
         // δD_G → (ε, μ) → δD_G.
+        // Round-off of the decomposition grows with the conditioning of A = [T | −K⁻¹W] and of K (both at most
+        // SINGULAR_COND); a few ε_mach per unit of condition.
+        let tol = 1e-15 * (ctl.decomposition_cond() + ctl.rigidity_cond()).max(1e3);
         let dec = ctl.decompose(&d).unwrap();
-        prop_assert!((dec.delta_d_f + dec.delta_d_e - d).norm() <= 1e-9 * d.norm().max(1e-12));
+        prop_assert!((dec.delta_d_f + dec.delta_d_e - d).norm() <= tol * d.norm().max(1e-12),
+            "residual {} of |d| {}, cond {} condK {}, contact {} K {}", (dec.delta_d_f + dec.delta_d_e - d).norm(), d.norm(), ctl.decomposition_cond(), ctl.rigidity_cond(), contact_ix, k);
         // (ε, μ) → δD_G → (ε, μ).
         let (nt, nw) = (contact.dim_t(), contact.dim_w());
         let mu: Vec<f64> = coords.iter().take(nw).copied().collect();
         let eps: Vec<f64> = coords.iter().skip(nw).take(nt).map(|v| v * 1e-3).collect();
         let step = ctl.step_coordinates(&mu, &eps).unwrap();
         let back = ctl.decompose(&step.delta_d_g).unwrap();
-        for (i, m) in mu.iter().enumerate() { prop_assert!((back.mu[i] - m).abs() <= 1e-7 * (1.0 + m.abs())); }
-        for (i, e) in eps.iter().enumerate() { prop_assert!((back.eps[i] - e).abs() <= 1e-9); }
+        let k_scale = k.norm();
+        for (i, m) in mu.iter().enumerate() {
+            prop_assert!((back.mu[i] - m).abs() <= tol * (1.0 + m.abs()) * k_scale.max(1.0));
+        }
+        for (i, e) in eps.iter().enumerate() { prop_assert!((back.eps[i] - e).abs() <= tol * (1e-3 + step.delta_d_g.norm())); }
     }
 
     #[test]

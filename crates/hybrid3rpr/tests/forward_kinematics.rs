@@ -31,10 +31,17 @@ proptest! {
     fn tracker_follows_a_small_motion((w, pose) in common::wrist_and_pose(),
                                       d in prop::array::uniform3(-1.0..1.0f64)) {
         let moved = pose.displaced_by(&(Vector3::from(d) * 2e-3));
-        prop_assume!(w.singularity(&moved) < 1e4);
+        // Near a singularity two modes merge and "the same mode" becomes ambiguous (a straight leg-length path
+        // between two poses near a fold can leave the workspace): require the whole motion to stay regular.
+        prop_assume!((0..=20).all(|i| {
+            let p = pose.displaced_by(&(Vector3::from(d) * 2e-3 * (i as f64 / 20.0)));
+            w.singularity(&p) < 1e3
+        }));
         let l = w.inverse_kinematics(&moved).unwrap().lengths;
         let found = w.forward_kinematics_near(&l, &pose).unwrap();
-        prop_assert!(found.distance(&moved, w.scale()) < 1e-9);
+        prop_assert!(found.distance(&moved, w.scale()) < 1e-9,
+            "found {found:?} moved {moved:?} cond {} {} modes {:?}", w.singularity(&pose), w.singularity(&moved),
+            w.forward_kinematics(&l).unwrap().iter().map(|m| m.pose.distance(&moved, w.scale())).collect::<Vec<_>>());
     }
 }
 
@@ -44,8 +51,7 @@ fn example_wrist_has_several_modes_and_all_are_distinct() {
     let truth = PlanarPose::new(0.01, -0.11, 0.1);
     let l = w.inverse_kinematics(&truth).unwrap().lengths;
     let modes = w.forward_kinematics(&l).unwrap();
-    // The mirror image through the base line is always a second real mode of a wrist with collinear-free
-    // pivots; the count is even for generic data.
+    // The complex roots of the direct problem pair up: for generic data the number of real modes is even.
     assert!(modes.len() >= 2, "{:?}", modes.as_slice());
     assert_eq!(modes.len() % 2, 0);
     for (i, a) in modes.iter().enumerate() {
