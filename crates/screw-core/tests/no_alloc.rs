@@ -1,0 +1,89 @@
+//! The hot paths allocate nothing: a counting global allocator (this test binary only) around FK and
+//! `jacobian_into` with caller-provided buffers, for the PUMA and a general chain with a prismatic joint.
+//!
+//! One `#[test]` only, so that no other test thread allocates while the count runs.
+use nalgebra::{Isometry3, Matrix6, Matrix6xX, Point3, Unit, Vector3};
+use screw_core::{Joint, JointKind, SerialChain, Twist, Wrench};
+use stats_alloc::{Region, StatsAlloc, INSTRUMENTED_SYSTEM};
+use std::alloc::System;
+use std::hint::black_box;
+
+#[global_allocator]
+static GLOBAL: &StatsAlloc<System> = &INSTRUMENTED_SYSTEM;
+
+fn puma() -> SerialChain {
+    let d = [0.0, 0.0, 0.15, 0.4318, 0.0, 0.0];
+    let a = [0.0, 0.4318, 0.0203, 0.0, 0.0, 0.2];
+    let alpha = [90.0f64, 0.0, -90.0, 90.0, -90.0, 0.0].map(f64::to_radians);
+    SerialChain::from_dh(&d, &a, &alpha).unwrap()
+}
+
+fn general() -> SerialChain {
+    let joints = (0..4)
+        .map(|i| {
+            let kind = if i == 2 {
+                JointKind::Prismatic
+            } else {
+                JointKind::Revolute
+            };
+            let origin = Isometry3::new(
+                Vector3::new(0.1, 0.0, 0.2),
+                Vector3::new(0.3, -0.2, 0.1 * i as f64),
+            );
+            Joint::new(
+                format!("j{i}"),
+                kind,
+                origin,
+                Unit::new_normalize(Vector3::new(0.2, 1.0, 0.5)),
+            )
+        })
+        .collect();
+    SerialChain::new(joints, Isometry3::translation(0.0, 0.0, 0.1)).unwrap()
+}
+
+#[test]
+fn fk_and_jacobian_into_allocate_nothing() {
+    let arm = puma();
+    let arm4 = general();
+    let q = [0.0f64, 15.0, -40.0, 30.0, 44.0, 66.0].map(f64::to_radians);
+    let q4 = [0.3, -0.2, 0.15, 1.0];
+    let p = Point3::new(0.0, 0.0, 0.05);
+    let mut j_dyn = Matrix6xX::zeros(6);
+    let mut j_fixed = Matrix6::zeros();
+    let mut j4 = Matrix6xX::zeros(4);
+    let t = Twist::new(Vector3::x(), Vector3::z(), Point3::origin());
+    let w = Wrench::new(Vector3::y(), Vector3::x(), Point3::new(1.0, 0.0, 0.0));
+
+    let region = Region::new(GLOBAL);
+    for _ in 0..100 {
+        black_box(arm.base_from_tip(black_box(&q)).unwrap());
+        black_box(arm.jacobian_into(black_box(&q), &p, &mut j_dyn).unwrap());
+        black_box(arm.jacobian_into(black_box(&q), &p, &mut j_fixed).unwrap());
+        black_box(arm4.jacobian_into(black_box(&q4), &p, &mut j4).unwrap());
+        // Error paths allocate nothing either (the error variants for posture input carry only &'static str).
+        black_box(arm.base_from_tip(black_box(&q[..5])).unwrap_err());
+        black_box(
+            arm.jacobian_into(black_box(&[f64::NAN; 6]), &p, &mut j_dyn)
+                .unwrap_err(),
+        );
+        // Spatial algebra and screw decomposition are allocation-free too.
+        black_box(t.pairing(&w));
+        black_box(w.screw().unwrap());
+        black_box(screw_core::adjoint(&Isometry3::translation(1.0, 2.0, 3.0)) * t.to_vector());
+    }
+    let stats = region.change();
+    assert_eq!(
+        (stats.allocations, stats.reallocations),
+        (0, 0),
+        "hot paths allocated: {stats:?}"
+    );
+
+    // The count works: the allocating variant is seen.
+    let region = Region::new(GLOBAL);
+    black_box(arm.jacobian(&q, &p).unwrap());
+    assert!(region.change().allocations >= 1);
+    // And the buffers hold the same Jacobian as the allocating call.
+    let j = arm.jacobian(&q, &p).unwrap();
+    assert_eq!(j, j_dyn);
+    assert_eq!(j.as_slice(), j_fixed.as_slice());
+}
