@@ -2,7 +2,7 @@
 //! point, on random arms away from singularity.
 
 use isocomp::mapping::{
-    cartesian_compliance, compliance_at, joint_stiffness, stiffness_at, stiffness_blocks,
+    cartesian_compliance, compliance_at, cond6, joint_stiffness, stiffness_at, stiffness_blocks,
     ComplianceBlocks, JointStiffness,
 };
 use nalgebra::{DMatrix, Matrix6, Point3, Vector3};
@@ -97,11 +97,25 @@ proptest! {
     ) {
         let j = arm.jacobian(&q, &Point3::origin()).unwrap();
         let c = cartesian_compliance(&j, &JointStiffness::full(k.clone()).unwrap(), Point3::origin()).unwrap();
-        let blocks = stiffness_blocks(&ComplianceBlocks::of(&c.matrix)).unwrap();
-        let kc = blocks.to_matrix();
-        prop_assert!((kc * c.matrix - Matrix6::identity()).norm() < 1e-8);
-        let back = joint_stiffness(&j, &kc);
-        prop_assert!((&back - &k).norm() <= 1e-8 * k.norm());
+        // A backward-stable inverse satisfies ‖K C − I‖ ≲ ε·cond(C); the pull-back scales that error by ‖J‖²‖K‖.
+        let cond = cond6(&c.matrix);
+        let k_direct = c.matrix.cholesky().unwrap().inverse();
+        let err = (k_direct * c.matrix - Matrix6::identity()).norm();
+        prop_assert!(err < 100.0 * f64::EPSILON * cond, "{err}, cond {cond}");
+        let back = joint_stiffness(&j, &k_direct);
+        let bound = 100.0 * f64::EPSILON * cond * j.norm_squared() * k_direct.norm();
+        prop_assert!((&back - &k).norm() <= bound, "{} > {bound}", (&back - &k).norm());
+        // The Schur complements of eq. 52–54 give the same blocks; they also amplify rounding by the
+        // conditioning of the diagonal blocks A and B.
+        let blocks = ComplianceBlocks::of(&c.matrix);
+        let cond3 = |m: &nalgebra::Matrix3<f64>| {
+            let sv = m.svd_unordered(false, false).singular_values;
+            sv.max() / sv.min()
+        };
+        let schur = stiffness_blocks(&blocks).unwrap().to_matrix();
+        let gap = (schur - k_direct).norm() / k_direct.norm();
+        let bound = 100.0 * f64::EPSILON * cond * cond3(&blocks.a).max(cond3(&blocks.b));
+        prop_assert!(gap <= bound, "{gap} > {bound}");
         // ComplianceBlocks round-trips a symmetric matrix.
         prop_assert_eq!(ComplianceBlocks::of(&c.matrix).to_matrix(), c.matrix);
     }

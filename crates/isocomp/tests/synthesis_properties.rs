@@ -5,7 +5,7 @@
 //! direct subtraction, and the redundant-arm (n = 7) statements of the module docs hold.
 
 use isocomp::classify::{classify, local_form, ClassifyParams};
-use isocomp::mapping::{joint_stiffness, ComplianceBlocks, JointStiffness, StiffnessBlocks};
+use isocomp::mapping::{cond6, joint_stiffness, ComplianceBlocks, JointStiffness, StiffnessBlocks};
 use isocomp::synthesis::{
     synthesize, Arrangement, IsotropyKind, Synthesis, SynthesisParams, Target,
 };
@@ -124,6 +124,8 @@ fn check_class(
     let residual = s.report.target_residual;
     prop_assert!(residual < 1e-6, "residual {}", residual);
     prop_assert!(s.report.all_checks_hold, "{}", s.report);
+    // sym(K_target) is positive definite for every kind, so the controlled arm is always stable (Report::stable).
+    prop_assert!(s.report.stable, "{}", s.report);
     for d in dirs {
         let p = match kind {
             IsotropyKind::ScrewB => Vector3::zeros(),
@@ -338,7 +340,7 @@ proptest! {
 
     /// Redundant arms (module docs of `synthesis`): the parallel arrangement is exact through the Woodbury
     /// identity, although `Jᵀ (K_p + K_c) J ≠ k_p + k_c`; the serial `k_c` has rank 6 and the joint control
-    /// compliance `J⁺ C_c J⁺ᵀ = k_c⁺` realises `C_c` exactly.
+    /// compliance `J_w⁺ C_c J_w⁺ᵀ` realises `C_c` exactly and keeps the arm stable.
     #[test]
     fn redundant_arm_statements(
         (arm, q, kp, cd, cr) in setup(7),
@@ -362,14 +364,30 @@ proptest! {
                     let cc = s.cc_joint.clone().unwrap();
                     let c_c = s.c_c.unwrap().matrix;
                     let realised: Matrix6<f64> = j * &cc * j.transpose();
-                    prop_assert!(rel(&realised, &c_c) < 1e-9);
+                    // Rounding: J J_w⁺ = C_p K_p = I up to ε·cond(C_p) on the terms of C_t − C_p, plus the rounding
+                    // of the products themselves, of size ε‖J‖²‖c_c,joint‖.
+                    let scale = s.c_p.matrix.norm().max(c_t.norm());
+                    let bound = 100.0
+                        * f64::EPSILON
+                        * (cond6(&s.c_p.matrix) * scale + j.norm_squared() * cc.norm());
+                    let err = (realised - c_c).norm();
+                    prop_assert!(err <= bound, "{err} > {bound}");
                     let sv = s.kc_joint.clone().svd(false, false).singular_values;
                     let (min, max) = (sv.min(), sv.max());
                     prop_assert!(min < 1e-10 * max, "k_c should have rank 6: {sv:?}");
-                    let pinv = s.kc_joint.clone().pseudo_inverse(1e-10 * max).unwrap();
-                    let gap = (&pinv - &cc).norm() / cc.norm();
-                    prop_assert!(gap < 1e-6, "k_c^+ vs J^+ C_c J^+T: {gap}");
-                    prop_assert!(rel(&s.c.matrix, &c_t) < 1e-9);
+                    // c_c,joint = J_w⁺ C_c J_w⁺ᵀ with J_w⁺ = k_p⁻¹ Jᵀ (J k_p⁻¹ Jᵀ)⁻¹, rebuilt here by a solve.
+                    let kp_inv = s.kp_joint.clone().try_inverse().unwrap();
+                    let a = &kp_inv * j.transpose();
+                    let c_p_inv = s.c_p.matrix.try_inverse().unwrap();
+                    let jw = &a * c_p_inv;
+                    let want = &jw * c_c * jw.transpose();
+                    prop_assert!((&want - &cc).norm() <= 1e-8 * cc.norm());
+                    // Stable: the total joint compliance k_p⁻¹ + c_c,joint has a positive definite symmetric part.
+                    let t = &kp_inv + &cc;
+                    let ev = ((&t + t.transpose()) * 0.5).symmetric_eigenvalues();
+                    prop_assert!(ev.min() > 0.0, "{ev:?}");
+                    // Same bound as the parallel case (see check_class).
+                    prop_assert!(rel(&s.c.matrix, &c_t) < 1e-6, "{}", rel(&s.c.matrix, &c_t));
                 }
             }
         }
@@ -381,7 +399,17 @@ proptest! {
         if let Some(s) = run(&arm, &q, &kp, &Target::local(cd, cr), Arrangement::Parallel)? {
             let back = joint_stiffness(&s.j, &s.k_p.matrix);
             let gap = (&back - &s.kp_joint).norm() / s.kp_joint.norm();
-            prop_assert!(gap < 1e-8, "{gap}");
+            // K_p = C_p⁻¹ carries a relative rounding error of order ε·cond(C_p), which the pull-back scales by
+            // ‖J‖²‖K_p‖ (relative to ‖k_p‖).
+            let bound = 100.0 * f64::EPSILON * cond6(&s.c_p.matrix) * s.j.norm_squared()
+                * s.k_p.matrix.norm()
+                / s.kp_joint.norm();
+            prop_assert!(gap < bound, "{gap} > {bound}");
+            // The total: Jᵀ (K_p + K_c) J = Jᵀ K_target J = k_p + k_c.
+            let total = joint_stiffness(&s.j, &(s.k_p.matrix + s.k_c.matrix));
+            let joint_total = &s.kp_joint + &s.kc_joint;
+            let gap = (&total - &joint_total).norm() / s.kp_joint.norm();
+            prop_assert!(gap < bound, "{gap} > {bound}");
         }
     }
 

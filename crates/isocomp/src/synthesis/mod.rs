@@ -5,7 +5,7 @@
 //! ```text
 //! 1. C_target, K_target from c_d, c_r (and the task wrench)           (resolve_target, eq. 20, 39–49)
 //! 2. J at the tool point P, cond(J) ≤ max_cond (§10.1), C_p = J k_p⁻¹ Jᵀ (eq. 5)
-//! parallel:  K_p = [[E, G], [Gᵀ, H]] by eq. 52–54,   K_c = K_target − K_p          (eq. 56–67)
+//! parallel:  K_p = C_p⁻¹ = [[E, G], [Gᵀ, H]] (eq. 51–54), K_c = K_target − K_p      (eq. 56–67)
 //! serial:    C_p = [[A, D], [Dᵀ, B]],                C_c = C_target − C_p, K_c = C_c⁻¹ (eq. 71–84)
 //! 6. k_c = Jᵀ K_c J                                                                   (eq. 70)
 //! ```
@@ -26,9 +26,14 @@
 //! * **Serial**: the joints carry `k_p` in series with the control, total joint compliance `k_p⁻¹ + c_c,joint`.
 //!   For `n = 6`, `c_c,joint = k_c⁻¹` and `C = C_p + J k_c⁻¹ Jᵀ = C_p + C_c = C_target`. For `n > 6` the joint
 //!   stiffness `k_c = Jᵀ K_c J` of eq. 70 is singular (rank 6): it is still returned, but the series
-//!   arrangement is realised by the joint control *compliance* `c_c,joint = J⁺ C_c J⁺ᵀ = k_c⁺`
-//!   (`J⁺ = Jᵀ (J Jᵀ)⁻¹`), which gives `J c_c,joint Jᵀ = C_c` exactly. It is zero along the self-motion
-//!   directions: there the controller is rigid and only the passive springs yield.
+//!   arrangement is realised by the joint control *compliance* `c_c,joint = J_w⁺ C_c J_w⁺ᵀ` with the
+//!   `k_p`-weighted pseudo-inverse `J_w⁺ = k_p⁻¹ Jᵀ K_p = k_p⁻¹ Jᵀ (J k_p⁻¹ Jᵀ)⁻¹`: it gives
+//!   `J c_c,joint Jᵀ = C_c` exactly, and it is the solution of least `‖k_p^½ c_c,joint k_p^½‖_F`.
+//!   The choice matters: the total joint compliance is then
+//!   `k_p^-½ (I − Π) k_p^-½ + J_w⁺ C_target J_w⁺ᵀ` (`Π` the orthogonal projector on the range of
+//!   `k_p^-½ Jᵀ`), positive definite, so the arm stays stable. The unweighted `J⁺ C_c J⁺ᵀ = k_c⁺`
+//!   (`J⁺ = Jᵀ (J Jᵀ)⁻¹`) also gives `C_c` at the tool, but its total joint stiffness can be indefinite
+//!   (found by the property tests on random 7R arms): the self-motion would be unstable.
 //!
 //! ```
 //! use isocomp::mapping::JointStiffness;
@@ -56,7 +61,7 @@ pub use target::{resolve_target, ResolvedTarget, Target};
 use crate::classify::ClassifyParams;
 use crate::mapping::{
     cartesian_compliance, cartesian_compliance_general, cond6, jacobian_cond, joint_stiffness,
-    stiffness_blocks, ComplianceBlocks, JointStiffness,
+    symmetrize, JointStiffness,
 };
 use crate::IsotropyError;
 use nalgebra::{DMatrix, Matrix6, Matrix6xX, Point3};
@@ -178,7 +183,8 @@ pub struct Synthesis {
     pub kp_joint: DMatrix<f64>,
     /// The joint control stiffness `k_c = Jᵀ K_c J` (eq. 70), n×n.
     pub kc_joint: DMatrix<f64>,
-    /// Serial arrangement: the joint control compliance `J⁺ C_c J⁺ᵀ` (`= k_c⁻¹` for n = 6); `None` for parallel.
+    /// Serial arrangement: the joint control compliance `J_w⁺ C_c J_w⁺ᵀ`, `J_w⁺ = k_p⁻¹ Jᵀ K_p` (`= k_c⁻¹` for
+    /// n = 6; see the module docs for n > 6); `None` for parallel.
     pub cc_joint: Option<DMatrix<f64>>,
     /// The total joint stiffness: parallel `k_p + k_c`, serial `(k_p⁻¹ + c_c,joint)⁻¹`.
     pub total_joint: DMatrix<f64>,
@@ -270,9 +276,19 @@ pub fn synthesize_from_jacobian(
             max_cond: params.max_cond,
         });
     }
-    // Steps 3–5: blocks (eq. 50–54) and the control in Cartesian space.
-    let blocks = ComplianceBlocks::of(&c_p.matrix);
-    let k_p = Stiffness::new(stiffness_blocks(&blocks)?.to_matrix(), point);
+    // Steps 3–5: K_p = C_p⁻¹ (eq. 51) and the control in Cartesian space. The blocks E, G, H of eq. 52–54 are
+    // the blocks of this inverse (`mapping::stiffness_blocks` computes them by the Schur complements); the
+    // inverse itself is taken through the Cholesky factor of C_p, which is backward stable
+    // (‖K_p C_p − I‖ ≈ ε·cond(C_p)) where the block formulas also amplify by the conditioning of A and B.
+    // C_p is symmetric positive definite: k_p was validated and rank(J) = 6 checked above.
+    let chol = c_p
+        .matrix
+        .cholesky()
+        .ok_or(IsotropyError::SingularPosture {
+            cond,
+            max_cond: params.max_cond,
+        })?;
+    let k_p = Stiffness::new(symmetrize(&chol.inverse()), point);
     let (k_c, c_c) = match arrangement {
         Arrangement::Parallel => {
             let k_c: Matrix6<f64> = resolved.stiffness.matrix - k_p.matrix;
@@ -311,17 +327,6 @@ pub fn synthesize_from_jacobian(
             (None, total, c)
         }
         Arrangement::Serial => {
-            // J⁺ = Jᵀ (J Jᵀ)⁻¹; J J ᵀ is invertible because cond(J) ≤ max_cond was checked above.
-            let gram = &j * j.transpose();
-            let gram_inv: Matrix6<f64> = Matrix6::from_fn(|r, cc| gram[(r, cc)])
-                .try_inverse()
-                .ok_or(IsotropyError::SingularPosture {
-                    cond,
-                    max_cond: params.max_cond,
-                })?;
-            let j_pinv_t: Matrix6xX<f64> = gram_inv * &j; // (J⁺)ᵀ = (J Jᵀ)⁻¹ J
-            let cc = c_c.map(|m| m.matrix).unwrap_or_else(Matrix6::zeros);
-            let cc_joint: DMatrix<f64> = j_pinv_t.transpose() * cc * &j_pinv_t;
             let kp_inv = match kp {
                 JointStiffness::Diagonal(d) => DMatrix::from_diagonal(&d.map(|x| 1.0 / x)),
                 JointStiffness::Full(m) => {
@@ -332,6 +337,12 @@ pub fn synthesize_from_jacobian(
                         })?
                 }
             };
+            // The k_p-weighted pseudo-inverse J_w⁺ = k_p⁻¹ Jᵀ C_p⁻¹; its transpose C_p⁻¹ J k_p⁻¹ is solved with the
+            // Cholesky factor of C_p (rather than multiplied by K_p) so that J J_w⁺ = I holds to ε·cond(C_p), not
+            // ε·cond(C_p)². C_p is symmetric positive definite: k_p was validated and rank(J) = 6 checked above.
+            let jw_pinv_t: Matrix6xX<f64> = chol.solve(&(&j * &kp_inv));
+            let cc = c_c.map(|m| m.matrix).unwrap_or_else(Matrix6::zeros);
+            let cc_joint: DMatrix<f64> = jw_pinv_t.transpose() * cc * &jw_pinv_t;
             let total_compliance = &kp_inv + &cc_joint;
             let jc: Matrix6<f64> = &j * &total_compliance * j.transpose();
             let c = Compliance::new(jc, point);

@@ -165,6 +165,12 @@ pub fn resolve_target(
         return Err(IsotropyError::NonFinite { what: "tool point" });
     }
     let (c_d, c_r) = (target.c_d, target.c_r);
+    // Subnormal coefficients have no finite reciprocal: K_target = diag(I / c_d, I / c_r) would be infinite.
+    for (what, value) in [("c_d", c_d), ("c_r", c_r)] {
+        if !(1.0 / value).is_finite() {
+            return Err(IsotropyError::NonFinite { what });
+        }
+    }
     let local = |wrench, lambda, p, r, nu| {
         let k = assemble(
             &(Matrix3::identity() / c_d),
@@ -265,6 +271,12 @@ pub fn resolve_target(
     let zero = Matrix3::zeros();
     let k: Matrix6<f64> = assemble(&k_tt, &zero, &zero, &k_rr);
     let c: Matrix6<f64> = assemble(&c_tt, &zero, &zero, &c_rr);
+    // Extreme but finite c_d, c_r, λ or offsets overflow the screw blocks: refuse an infinite target.
+    if !k.iter().chain(c.iter()).all(|x| x.is_finite()) {
+        return Err(IsotropyError::NonFinite {
+            what: "screw target (overflow)",
+        });
+    }
     Ok(ResolvedTarget {
         stiffness: Stiffness::new(k, point),
         compliance: Compliance::new(c, point),
