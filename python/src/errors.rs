@@ -181,6 +181,27 @@ pub fn internal(message: impl Into<String>) -> PyErr {
     raise(ErrorClass::Internal, "Internal", message.into(), &[])
 }
 
+/// Run `f`, turning a Rust panic into `Err(message)` instead of letting it unwind into Python.
+///
+/// The library does not panic on user input (every refusal is a typed error), so a panic here is a bug; it
+/// still must not reach Python as pyo3's `PanicException` (a `BaseException`). Safe to call without the GIL:
+/// it touches no Python object. Convert the message with [`internal`] once the GIL is held.
+pub fn catch_panic<T>(f: impl FnOnce() -> T) -> Result<T, String> {
+    std::panic::catch_unwind(std::panic::AssertUnwindSafe(f)).map_err(|payload| {
+        let what = payload
+            .downcast_ref::<&str>()
+            .map(|s| (*s).to_owned())
+            .or_else(|| payload.downcast_ref::<String>().cloned())
+            .unwrap_or_else(|| "unknown panic payload".to_owned());
+        format!("internal error (a Rust panic, please report it): {what}")
+    })
+}
+
+/// [`catch_panic`] for code that holds the GIL: the panic becomes `InternalError`.
+pub fn guard<T>(f: impl FnOnce() -> PyResult<T>) -> PyResult<T> {
+    catch_panic(f).map_err(internal)?
+}
+
 /// The conversion of `screw_core::ScrewError`.
 pub fn screw_error(e: ScrewError) -> PyErr {
     let msg = e.to_string();

@@ -7,7 +7,9 @@ use crate::convert::{
     as_f64_array, dmatrix, matrix6, matrix_to_py, point3, rows, vector, vector3, vector6,
     vector_to_py,
 };
-use crate::errors::{internal, invalid_input, raise, screw_error, ErrorClass, OrRaise};
+use crate::errors::{
+    catch_panic, guard, internal, invalid_input, raise, screw_error, ErrorClass, OrRaise,
+};
 use crate::screw::PySerialChain;
 use isocomp::classify::{classify as classify_rs, Classification, ClassifyParams};
 use isocomp::mapping::JointStiffness;
@@ -410,7 +412,10 @@ pub fn _synthesize<'py>(
         max_cond,
         project_offset,
     )?;
-    let s = py.detach(|| req.run(chain, &q)).or_raise()?;
+    let s = py
+        .detach(|| catch_panic(|| req.run(chain, &q)))
+        .map_err(internal)?
+        .or_raise()?;
     synthesis_dict(py, &s)
 }
 
@@ -494,11 +499,16 @@ pub fn _synthesize_batch<'py>(
         project_offset,
     )?;
     // The heavy part: one synthesis per posture on the rayon pool, without the GIL (other Python threads run).
-    let results: Vec<Result<Synthesis, IsotropyError>> = py.detach(|| {
-        flat.par_chunks(n.max(1))
-            .map(|q| req.run(chain, q))
-            .collect()
-    });
+    // A panic in a worker is re-raised on this thread by rayon, and caught here.
+    let results: Vec<Result<Synthesis, IsotropyError>> = py
+        .detach(|| {
+            catch_panic(|| {
+                flat.par_chunks(n.max(1))
+                    .map(|q| req.run(chain, q))
+                    .collect()
+            })
+        })
+        .map_err(internal)?;
     if results.len() != count {
         return Err(internal("batch: result count differs from posture count"));
     }
@@ -617,11 +627,35 @@ pub fn _classify<'py>(
         distance_tol: distance_tol.unwrap_or(defaults.distance_tol),
         ..defaults
     };
-    let v = classify_rs(&compliance, &wrench, &params).or_raise()?;
+    let v = guard(|| classify_rs(&compliance, &wrench, &params).or_raise())?;
     let d = classification_dict(py, &v)?;
     d.set_item("angle_tol_deg", params.angle_tol_deg)?;
     d.set_item("distance_tol", params.distance_tol)?;
     Ok(d)
+}
+
+/// For the test suite only: panic deliberately (`where_` = `"gil"`: while holding the GIL; `"pool"`: in a
+/// rayon worker with the GIL released), to check that a panic surfaces as `kinestat.InternalError`.
+#[pyfunction]
+pub fn _panic_for_tests(py: Python<'_>, where_: &str) -> PyResult<()> {
+    match where_ {
+        "gil" => guard(|| -> PyResult<()> { panic!("deliberate panic (GIL held)") }),
+        "pool" => py
+            .detach(|| {
+                catch_panic(|| {
+                    (0..64usize).into_par_iter().for_each(|i| {
+                        if i == 37 {
+                            panic!("deliberate panic in a rayon worker");
+                        }
+                    })
+                })
+            })
+            .map_err(internal),
+        other => Err(invalid_input(
+            "where_",
+            format!("{other:?}: expected 'gil' or 'pool'"),
+        )),
+    }
 }
 
 /// Add the isocomp functions to the native module.
@@ -629,5 +663,6 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(_synthesize, m)?)?;
     m.add_function(wrap_pyfunction!(_synthesize_batch, m)?)?;
     m.add_function(wrap_pyfunction!(_classify, m)?)?;
+    m.add_function(wrap_pyfunction!(_panic_for_tests, m)?)?;
     Ok(())
 }

@@ -7,7 +7,7 @@ use crate::convert::{
     dmatrix, isometry, isometry_to_py, matrix6, matrix_to_py, point3, vector, vector3, vector6,
     vector_to_py,
 };
-use crate::errors::{invalid_input, raise, ErrorClass, Field, OrRaise};
+use crate::errors::{guard, invalid_input, raise, ErrorClass, Field, OrRaise};
 use nalgebra::{
     Isometry3, Matrix6xX, Point3, Quaternion, Translation3, Unit, UnitQuaternion, Vector3,
 };
@@ -172,21 +172,21 @@ impl PySerialChain {
             joint_kinds,
             modified,
         };
-        let chain = SerialChain::from_dh_with(&d, &a, &alpha, &opts).or_raise()?;
+        let chain = guard(|| SerialChain::from_dh_with(&d, &a, &alpha, &opts).or_raise())?;
         Ok(Self { chain })
     }
 
     /// Load the chain from `base_link` to `tip_link` of a URDF file (fixed joints folded in).
     #[staticmethod]
     fn from_urdf(path: PathBuf, base_link: &str, tip_link: &str) -> PyResult<Self> {
-        let chain = SerialChain::from_urdf_file(&path, base_link, tip_link).or_raise()?;
+        let chain = guard(|| SerialChain::from_urdf_file(&path, base_link, tip_link).or_raise())?;
         Ok(Self { chain })
     }
 
     /// Load the chain from `base_link` to `tip_link` of a URDF document given as a string.
     #[staticmethod]
     fn from_urdf_string(xml: &str, base_link: &str, tip_link: &str) -> PyResult<Self> {
-        let chain = SerialChain::from_urdf_str(xml, base_link, tip_link).or_raise()?;
+        let chain = guard(|| SerialChain::from_urdf_str(xml, base_link, tip_link).or_raise())?;
         Ok(Self { chain })
     }
 
@@ -219,7 +219,7 @@ impl PySerialChain {
         q: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
         let q = self.q(q)?;
-        let t = self.chain.base_from_tip(&q).or_raise()?;
+        let t = guard(|| self.chain.base_from_tip(&q).or_raise())?;
         Ok(isometry_to_py(py, &t))
     }
 
@@ -230,7 +230,7 @@ impl PySerialChain {
         q: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyArray3<f64>>> {
         let q = self.q(q)?;
-        let frames = self.chain.base_from_joints(&q).or_raise()?;
+        let frames = guard(|| self.chain.base_from_joints(&q).or_raise())?;
         let out = Array3::from_shape_fn((frames.len(), 4, 4), |(k, i, j)| {
             frames[k].to_homogeneous()[(i, j)]
         });
@@ -249,7 +249,7 @@ impl PySerialChain {
         let q = self.q(q)?;
         let p = point_or_origin(point, "point")?;
         let mut j = Matrix6xX::zeros(self.chain.dof());
-        self.chain.jacobian_into(&q, &p, &mut j).or_raise()?;
+        guard(|| self.chain.jacobian_into(&q, &p, &mut j).or_raise())?;
         Ok(matrix_to_py(py, &j))
     }
 
@@ -260,7 +260,7 @@ impl PySerialChain {
         q: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
         let q = self.q(q)?;
-        let j = self.chain.body_jacobian(&q).or_raise()?;
+        let j = guard(|| self.chain.body_jacobian(&q).or_raise())?;
         Ok(matrix_to_py(py, &j))
     }
 
@@ -540,7 +540,7 @@ pub fn screw_of_wrench(
 ) -> PyResult<PyScrew> {
     let v = vector6(w, "w")?;
     let p = point_or_origin(point, "point")?;
-    let screw = Wrench::from_vector(&v, p).screw().or_raise()?;
+    let screw = guard(|| Wrench::from_vector(&v, p).screw().or_raise())?;
     Ok(PyScrew { screw })
 }
 
@@ -550,7 +550,7 @@ pub fn screw_of_wrench(
 pub fn screw_of_twist(t: &Bound<'_, PyAny>, point: Option<&Bound<'_, PyAny>>) -> PyResult<PyScrew> {
     let v = vector6(t, "t")?;
     let p = point_or_origin(point, "point")?;
-    let screw = Twist::from_vector(&v, p).screw().or_raise()?;
+    let screw = guard(|| Twist::from_vector(&v, p).screw().or_raise())?;
     Ok(PyScrew { screw })
 }
 

@@ -351,3 +351,10 @@ def test_many_python_threads(puma):
         results = list(pool.map(work, range(8)))
     for r in results:
         np.testing.assert_array_equal(r, expected.Kc)
+
+
+@pytest.mark.parametrize("where", ["gil", "pool"])
+def test_a_rust_panic_becomes_internal_error(where):
+    """No Rust panic reaches Python as pyo3's PanicException (a BaseException): it is a KinestatError."""
+    with pytest.raises(ks.InternalError, match="deliberate panic"):
+        ks._native._panic_for_tests(where)
