@@ -129,7 +129,18 @@ impl Classification {
 
 /// The angle between the lines spanned by `a` and `b`, degrees in `[0, 90]` (`atan2` form: accurate near 0).
 pub(crate) fn line_angle_deg(a: &Vector3<f64>, b: &Vector3<f64>) -> f64 {
-    a.cross(b).norm().atan2(a.dot(b).abs()).to_degrees()
+    // The angle is scale-free: divide by the largest components first, so that `a × b` and `a · b` of
+    // vectors beyond ~1e154 do not overflow to inf (and atan2(inf, inf) to NaN).
+    let unit_scale = |v: &Vector3<f64>| {
+        let s = v.amax();
+        if s > 0.0 {
+            v / s
+        } else {
+            *v
+        }
+    };
+    let (a, b) = (unit_scale(a), unit_scale(b));
+    a.cross(&b).norm().atan2(a.dot(&b).abs()).to_degrees()
 }
 
 /// Parallelism of two vectors with zero detection: `(holds, angle)`.
@@ -220,6 +231,17 @@ pub fn classify(
     }
     let w = w.at(c.point);
     let t = c.twist(&w);
+    // Finite inputs can overflow in the shift to c.point or in C w: refuse instead of classifying inf/NaN.
+    if !w
+        .to_vector()
+        .iter()
+        .chain(t.to_vector().iter())
+        .all(|x| x.is_finite())
+    {
+        return Err(IsotropyError::NonFinite {
+            what: "twist C w (overflow)",
+        });
+    }
     let w_scale = w.to_vector().norm();
     let t_scale = c.matrix.norm() * w_scale;
     let (e3, force_displacement_deg) = parallel(&w.linear, w_scale, &t.linear, t_scale, params);
@@ -261,6 +283,23 @@ pub fn classify(
     let screw_b = screw_a
         && wrench_axis_distance.is_some_and(|d| d <= wrench_tol)
         && twist_axis_distance.is_some_and(|d| d <= twist_tol);
+    // Norms of finite vectors beyond ~1e154 overflow: refuse rather than report a NaN angle or distance.
+    if [
+        force_displacement_deg,
+        moment_rotation_deg,
+        axes_deg,
+        axes_distance,
+        wrench_axis_distance,
+        twist_axis_distance,
+    ]
+    .iter()
+    .flatten()
+    .any(|v| v.is_nan())
+    {
+        return Err(IsotropyError::NonFinite {
+            what: "classification (overflow)",
+        });
+    }
     Ok(Classification {
         wrench: w,
         twist: t,

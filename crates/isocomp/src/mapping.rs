@@ -34,7 +34,7 @@
 
 use crate::IsotropyError;
 use nalgebra::{DMatrix, DVector, Matrix3, Matrix6, Matrix6xX, Point3, SymmetricEigen};
-use screw_core::{twist_shift, Compliance};
+use screw_core::{twist_shift, Compliance, Stiffness};
 
 /// A joint-space stiffness `k` (n×n, torque per radian or force per metre), passive or total.
 ///
@@ -227,7 +227,19 @@ pub fn cartesian_compliance(
             c
         }
     };
+    check_finite_result(&c)?;
     Ok(Compliance::new(symmetrize(&c), point))
+}
+
+/// Finite inputs can still overflow (`J` near `f64::MAX`, `k` near zero): refuse an infinite result.
+fn check_finite_result(c: &Matrix6<f64>) -> Result<(), IsotropyError> {
+    if c.iter().all(|x| x.is_finite()) {
+        Ok(())
+    } else {
+        Err(IsotropyError::NonFinite {
+            what: "compliance J k^-1 J^T (overflow)",
+        })
+    }
 }
 
 /// The Cartesian compliance `C = J k⁻¹ Jᵀ` of any invertible joint stiffness `k` (not necessarily symmetric,
@@ -276,7 +288,39 @@ pub fn cartesian_compliance_general(
             cond: f64::INFINITY,
         })?;
     let c: Matrix6<f64> = j * x;
+    check_finite_result(&c)?;
     Ok(Compliance::new(c, point))
+}
+
+/// The Cartesian stiffness `K = (J k⁻¹ Jᵀ)⁻¹` of any invertible joint stiffness `k` (passive, control or total),
+/// referred to `point`. For `n = 6` this is `J⁻ᵀ k J⁻¹`, the inverse map of [`joint_stiffness`]; for `n > 6` it
+/// is the stiffness seen at the tool, which does not pull back to `k`.
+///
+/// # Errors
+/// As [`cartesian_compliance_general`]; [`IsotropyError::Singular`] if `J k⁻¹ Jᵀ` is singular.
+///
+/// ```
+/// use isocomp::mapping::{cartesian_stiffness, joint_stiffness};
+/// use nalgebra::{Matrix6, Matrix6xX, Point3};
+/// let j = Matrix6xX::from_fn(6, |r, c| if r == c { 1.0 + r as f64 } else if c == r + 1 { 0.3 } else { 0.0 });
+/// let mut k_cart = Matrix6::identity() * 100.0;
+/// k_cart[(0, 4)] = -30.0; // an indefinite, non-symmetric control stiffness
+/// let k_joint = joint_stiffness(&j, &k_cart);
+/// let back = cartesian_stiffness(&j, &k_joint, Point3::origin()).unwrap();
+/// assert!((back.matrix - k_cart).norm() < 1e-9 * k_cart.norm());
+/// ```
+pub fn cartesian_stiffness(
+    j: &Matrix6xX<f64>,
+    k: &DMatrix<f64>,
+    point: Point3<f64>,
+) -> Result<Stiffness, IsotropyError> {
+    let c = cartesian_compliance_general(j, k, point)?;
+    c.try_inverse()
+        .filter(|s| s.matrix.iter().all(|x| x.is_finite()))
+        .ok_or(IsotropyError::Singular {
+            what: "J k^-1 J^T",
+            cond: cond6(&c.matrix),
+        })
 }
 
 fn check_point(p: &Point3<f64>) -> Result<(), IsotropyError> {

@@ -10,9 +10,15 @@ mod bytes;
 
 use proptest::prelude::*;
 
+/// Seeded, so that CI is deterministic; `KINESTAT_PROPTEST_SEED=<u64>` explores other inputs.
 fn config() -> ProptestConfig {
+    let seed = std::env::var("KINESTAT_PROPTEST_SEED")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(0x6b69_6e65_7374_6174);
     ProptestConfig {
         cases: 256,
+        rng_seed: proptest::test_runner::RngSeed::Fixed(seed),
         ..ProptestConfig::default()
     }
 }

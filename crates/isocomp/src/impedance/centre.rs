@@ -163,6 +163,22 @@ pub fn centre_of_compliance(k: &Stiffness) -> Result<CentreOfCompliance, Impedan
         sorted_eigen(&cm.fixed_view::<3, 3>(0, 0).into_owned());
     let (rotational_axes, rotational_compliances) =
         sorted_eigen(&cm.fixed_view::<3, 3>(3, 3).into_owned());
+    // Finite entries near f64::MAX overflow in the norms and products above: refuse rather than return NaN.
+    if !point
+        .coords
+        .iter()
+        .chain(at_centre.matrix.iter())
+        .chain(cm.iter())
+        .chain(translational_axes.iter())
+        .chain(rotational_axes.iter())
+        .chain(translational_compliances.iter())
+        .chain(rotational_compliances.iter())
+        .all(|x| x.is_finite())
+    {
+        return Err(ImpedanceError::NonFinite {
+            what: "centre of compliance (overflow)",
+        });
+    }
     Ok(CentreOfCompliance {
         point,
         stiffness: at_centre,

@@ -195,7 +195,14 @@ impl SpatialCompliance {
         let orient = self.lambda_o.x * rel[(0, 0)]
             + self.lambda_o.y * rel[(1, 1)]
             + self.lambda_o.z * rel[(2, 2)];
-        Ok(0.5 * dp.dot(&(self.k_t * dp)) - orient)
+        let u = 0.5 * dp.dot(&(self.k_t * dp)) - orient;
+        // Finite poses far apart overflow |Δp|² K_t: refuse rather than return inf or NaN.
+        if !u.is_finite() {
+            return Err(ImpedanceError::NonFinite {
+                what: "potential (overflow)",
+            });
+        }
+        Ok(u)
     }
 
     /// The body wrench `[f_b; m_b]` of eq. 17: components in the end-effector axes `R_r`, about the frame
@@ -227,7 +234,7 @@ impl SpatialCompliance {
         let dp = h_r.translation.vector - h_v.translation.vector;
         let f_b = r_r.transpose() * (self.k_t * dp);
         let a = Matrix3::from_diagonal(&self.lambda_o) * rotation_matrix(h_v).transpose() * r_r;
-        Ok(Wrench::new(f_b, vee_of_difference(&a), Point3::origin()))
+        finite_wrench(Wrench::new(f_b, vee_of_difference(&a), Point3::origin()))
     }
 
     /// The same wrench in world axes about `p_r` (reference point `p_r`): `[K_t Δp; −Σ λ_io e_ir × e_iv]`,
@@ -254,7 +261,7 @@ impl SpatialCompliance {
     ) -> Result<Wrench, ImpedanceError> {
         check_pose(h_r, "H_r")?;
         check_pose(h_v, "H_v")?;
-        Ok(self.wrench_unchecked(&rotation_matrix(h_r), &h_r.translation.vector, h_v))
+        finite_wrench(self.wrench_unchecked(&rotation_matrix(h_r), &h_r.translation.vector, h_v))
     }
 
     /// World-axes wrench from the already-extracted `R_r`, `p_r` (inputs known finite): the hot-path kernel.
@@ -271,5 +278,16 @@ impl SpatialCompliance {
             m -= self.lambda_o[i] * r_r.column(i).cross(&r_v.column(i));
         }
         Wrench::new(f, m, Point3::from(*p_r))
+    }
+}
+
+/// `w`, or [`ImpedanceError::NonFinite`] when finite inputs overflowed (`K_t Δp` for poses near `f64::MAX`).
+fn finite_wrench(w: Wrench) -> Result<Wrench, ImpedanceError> {
+    if w.is_finite() {
+        Ok(w)
+    } else {
+        Err(ImpedanceError::NonFinite {
+            what: "wrench (overflow)",
+        })
     }
 }

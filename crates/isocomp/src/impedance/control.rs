@@ -24,6 +24,18 @@ use nalgebra::{
 };
 use screw_core::{SerialChain, Twist, Wrench};
 
+/// Finite measurements can still overflow (poses or velocities near `f64::MAX`, huge gains): a torque
+/// command must never be inf or NaN, so refuse it.
+fn check_torque(out: &[f64]) -> Result<(), ImpedanceError> {
+    if out.iter().all(|x| x.is_finite()) {
+        Ok(())
+    } else {
+        Err(ImpedanceError::NonFinite {
+            what: "torque (overflow)",
+        })
+    }
+}
+
 /// The damping term `τ_damp` of eq. 31.
 #[derive(Debug, Clone, PartialEq)]
 #[non_exhaustive]
@@ -261,6 +273,7 @@ impl ImpedanceController {
                 .wrench_unchecked(&rotation_matrix(&h_r), &h_r.translation.vector, h_v);
         out.fill(0.0);
         add_jt(&ws.jacobian, &w.to_vector(), 1.0, out);
+        check_torque(out)?;
         Ok(w)
     }
 
@@ -291,7 +304,7 @@ impl ImpedanceController {
         out.fill(0.0);
         let w = self.damping_wrench(&r_r, &p_r, &velocity, qdot, virtual_frame, 1.0, out);
         add_jt(&ws.jacobian, &w.to_vector(), 1.0, out);
-        Ok(())
+        check_torque(out)
     }
 
     /// Joint-velocity damping adds `joint_sign · B_j θ̇` to `out` directly; spatial damping returns its wrench
@@ -368,7 +381,7 @@ impl ImpedanceController {
         let w = sensed_wrench.at(Point3::origin()).expressed_in(&h_r);
         out.fill(0.0);
         add_jt(&ws.jacobian, &w.to_vector(), self.gamma - 1.0, out);
-        Ok(())
+        check_torque(out)
     }
 
     /// The full law of eq. 41 (eq. 31 with the configured damping): `τ_a = τ_−gr + τ_−fr − τ_comp − τ_damp
@@ -436,6 +449,7 @@ impl ImpedanceController {
         let total =
             -(w_comp.to_vector() + w_damp.to_vector()) + w_int.to_vector() * (self.gamma - 1.0);
         add_jt(&ws.jacobian, &total, 1.0, out);
+        check_torque(out)?;
         Ok(TickReport {
             world_from_tool: h_r,
             tool_velocity: velocity,

@@ -141,7 +141,7 @@ impl SpatialDamping {
         let dp = r_r * v_r - rotation_matrix(&v.pose) * v_v;
         let f_b = r_r.transpose() * (self.b_t * dp);
         let m_b = pair_sums(&self.lambda_o).component_mul(&(w_r - w_v));
-        Ok(Wrench::new(f_b, m_b, Point3::origin()))
+        finite_wrench(Wrench::new(f_b, m_b, Point3::origin()))
     }
 
     /// The same wrench in world axes about `p_r`: `[B_t Δṗ; R_r m'_o]`.
@@ -149,7 +149,7 @@ impl SpatialDamping {
     /// # Errors
     /// As [`SpatialDamping::body_wrench`].
     pub fn wrench(&self, r: &MovingFrame, v: &MovingFrame) -> Result<Wrench, ImpedanceError> {
-        Ok(self.body_wrench(r, v)?.expressed_in(&r.pose))
+        finite_wrench(self.body_wrench(r, v)?.expressed_in(&r.pose))
     }
 
     /// World-axes damping wrench about `p_r` from the world velocity `(ṗ_r, ω_r)` of the end-effector and the
@@ -202,7 +202,7 @@ impl SpatialDamping {
         let r_r = rotation_matrix(&r.pose);
         let f_b = r_r.transpose() * (self.b_t * (r_r * v_r));
         let m_b = pair_sums(&self.lambda_o).component_mul(&w_r);
-        Ok(Wrench::new(f_b, m_b, Point3::origin()))
+        finite_wrench(Wrench::new(f_b, m_b, Point3::origin()))
     }
 
     /// The instantaneous damping power of eq. 28, `P = Δṗᵀ B_t ṗ_r − ½ tr(m̃'_o ω̃_r)`, evaluated with the
@@ -221,6 +221,24 @@ impl SpatialDamping {
         let lam = Matrix3::from_diagonal(&self.lambda_o);
         let dw = skew(&(w_r - w_v));
         let m = dw * lam + lam * dw;
-        Ok(dp.dot(&(self.b_t * p_dot_r)) - 0.5 * (m * skew(&w_r)).trace())
+        let power = dp.dot(&(self.b_t * p_dot_r)) - 0.5 * (m * skew(&w_r)).trace();
+        // Finite velocities near f64::MAX overflow: refuse rather than return inf or NaN.
+        if !power.is_finite() {
+            return Err(ImpedanceError::NonFinite {
+                what: "damping power (overflow)",
+            });
+        }
+        Ok(power)
+    }
+}
+
+/// `w`, or [`ImpedanceError::NonFinite`] when finite velocities overflowed (`B_t ṗ` near `f64::MAX`).
+fn finite_wrench(w: Wrench) -> Result<Wrench, ImpedanceError> {
+    if w.is_finite() {
+        Ok(w)
+    } else {
+        Err(ImpedanceError::NonFinite {
+            what: "damping wrench (overflow)",
+        })
     }
 }

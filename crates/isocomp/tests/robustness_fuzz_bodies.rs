@@ -1,0 +1,54 @@
+//! The bodies of the cargo-fuzz targets (`fuzz/bodies/isocomp.rs`) run by `cargo test` on proptest inputs:
+//! arbitrary bytes and arbitrary `f64` bit patterns. Same invariants as the fuzzer (no panic, every `Ok`
+//! finite), without nightly flags. The long run is `scripts/fuzz.sh`.
+
+#[allow(dead_code)]
+#[path = "../../../fuzz/bodies/isocomp.rs"]
+mod body;
+#[allow(dead_code)]
+#[path = "../../../fuzz/bodies/bytes.rs"]
+mod bytes;
+
+use proptest::prelude::*;
+
+/// Seeded, so that CI is deterministic; `KINESTAT_PROPTEST_SEED=<u64>` explores other inputs.
+fn config() -> ProptestConfig {
+    let seed = std::env::var("KINESTAT_PROPTEST_SEED")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(0x6b69_6e65_7374_6174);
+    ProptestConfig {
+        cases: 128,
+        rng_seed: proptest::test_runner::RngSeed::Fixed(seed),
+        ..ProptestConfig::default()
+    }
+}
+
+proptest! {
+    #![proptest_config(config())]
+
+    #[test]
+    fn synthesis_arbitrary_bytes(data in prop::collection::vec(any::<u8>(), 0..400)) {
+        body::synthesis(&data);
+    }
+
+    #[test]
+    fn synthesis_arbitrary_bit_patterns(bits in prop::collection::vec(any::<u64>(), 40)) {
+        body::synthesis(&bytes::encode_bits(&bits));
+    }
+
+    #[test]
+    fn synthesis_from_jacobian_arbitrary_bytes(data in prop::collection::vec(any::<u8>(), 0..600)) {
+        body::synthesis_from_jacobian(&data);
+    }
+
+    #[test]
+    fn classify_and_map_arbitrary_bytes(data in prop::collection::vec(any::<u8>(), 0..700)) {
+        body::classify_and_map(&data);
+    }
+
+    #[test]
+    fn impedance_arbitrary_bytes(data in prop::collection::vec(any::<u8>(), 0..500)) {
+        body::impedance(&data);
+    }
+}
