@@ -144,3 +144,13 @@ fn result_is_local_stable_and_conservative() {
     // The synthesised joint control itself is indefinite (eq. 89 has k_c[3,3] < 0).
     assert!(s.kc_joint[(3, 3)] < 0.0);
 }
+
+#[test]
+fn eq88_recovered_from_eq89() {
+    // The inverse map of eq. 70 for n = 6: K_c = (J k_c⁻¹ Jᵀ)⁻¹ = J⁻ᵀ k_c J⁻¹.
+    let g = golden();
+    let s = synthesis(&g);
+    let k_c = isocomp::mapping::cartesian_stiffness(&s.j, &s.kc_joint, s.point).unwrap();
+    let (printed, dec) = matrix_of(&g["eq88_Kc"]);
+    assert_rounds_to("K_c from k_c", &to_dmatrix(&k_c.matrix), &printed, dec);
+}
