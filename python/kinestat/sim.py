@@ -14,9 +14,11 @@ point:
 The paper's load sequence (:func:`paper_load_sequence`): 0.2 N along x, y, z, then 0.5 N m about x, y, z,
 each ramped up smoothly, held, ramped down. :func:`summarize` reports for each load ``|twist|/|load|``, the
 angle between them and the cross-talk (rotation under a force, displacement under a moment), from the settled
-end of each hold, next to the quasi-static solution. :func:`plot_fig9` draws the Fig. 9 reproduction.
+second half of each hold, next to the quasi-static solution. :func:`plot_fig9` draws the Fig. 9 reproduction
+(and, zoomed on the first load, Fig. 10).
 
-Command line: ``kinestat simulate [--plot fig9.png] [--json]`` (:func:`main`). MuJoCo and matplotlib are the
+Command line: ``kinestat simulate [--plot fig9.png] [--fig10 fig10.png] [--json]`` (:func:`main`; both runs
+together take a few seconds). MuJoCo and matplotlib are the
 optional extra ``pip install kinestat[sim]``; the quasi-static part needs neither.
 
 Conventions: linear-first ``[δp; θ]`` / ``[f; m]``, base (world) axes; ``δp = P(q) − P(q_e)`` and
@@ -53,6 +55,7 @@ __all__ = [
     "PumaSetup",
     "SimulationResult",
     "build_mjcf",
+    "format_summary",
     "local_isotropy_control",
     "main",
     "paper_load_sequence",
