@@ -201,6 +201,14 @@ proptest! {
         prop_assert!((analytic.matrix - expected).norm() < 1e-9 * expected.norm());
     }
 
+    /// Claim 2: H_v is the global minimum of U, U(H_v) = −(λ1 + λ2 + λ3) ≤ U(H) for every pose H.
+    #[test]
+    fn claim2_virtual_frame_is_global_minimum(c in compliance(), h_v in strategies::pose(), h in strategies::pose()) {
+        let u_v = c.potential(&h_v, &h_v).unwrap();
+        prop_assert!((u_v + c.co_stiffnesses().sum()).abs() < 1e-12 * (1.0 + u_v.abs()));
+        prop_assert!(c.potential(&h, &h_v).unwrap() >= u_v - 1e-12);
+    }
+
     /// Claim 3: π_b* ∘ D_{σ(ŝ),n̂} ∘ Tσ = π_b* ∘ D_{ŝ,n̂} (body velocities are unchanged by σ, eq. 11).
     #[test]
     fn claim3_damping_is_spatially_affine(
