@@ -52,6 +52,11 @@ fn point_or_origin(obj: Option<&Bound<'_, PyAny>>, what: &str) -> PyResult<Point
 /// Forward kinematics `fk(q)` is the 4×4 pose of the tip frame in the base frame; `jacobian(q, point)` the
 /// geometric Jacobian, linear-first, base axes, at the tip origin or at `point` (tip-frame coordinates):
 /// column `i` is `[z_i × (P − o_i); z_i]` (revolute) or `[z_i; 0]` (prismatic).
+///
+/// >>> import numpy as np, kinestat as ks
+/// >>> arm = ks.SerialChain.from_dh([0.0, 0.0], [1.0, 1.0], [0.0, 0.0])
+/// >>> arm.dof, arm.joint_types
+/// (2, ['revolute', 'revolute'])
 #[pyclass(name = "SerialChain", module = "kinestat._native", frozen)]
 pub struct PySerialChain {
     /// The Rust chain.
@@ -146,6 +151,15 @@ impl PySerialChain {
     /// Build from a DH table (metres, radians): standard `A_i = Rz(θ_i) Tz(d_i) Tx(a_i) Rx(α_i)`, or modified
     /// (Craig) `A_i = Rx(α_{i−1}) Tx(a_{i−1}) Rz(θ_i) Tz(d_i)`; `offset` is added to `q`, `joint_types` is a
     /// list of `'revolute'`/`'prismatic'` (or `'R'`/`'P'`).
+    ///
+    /// >>> import numpy as np, kinestat as ks
+    /// >>> slider = ks.SerialChain.from_dh([0.0], [0.0], [0.0], joint_types=["P"])
+    /// >>> float(slider.fk([0.25])[2, 3])
+    /// 0.25
+    /// >>> ks.SerialChain.from_dh([0.0, 0.0], [1.0], [0.0, 0.0])
+    /// Traceback (most recent call last):
+    /// ...
+    /// kinestat.errors.DimensionError: a: expected length 2, found 1
     #[staticmethod]
     #[pyo3(signature = (d, a, alpha, offset=None, joint_types=None, modified=false))]
     fn from_dh(
@@ -184,6 +198,19 @@ impl PySerialChain {
     }
 
     /// Load the chain from `base_link` to `tip_link` of a URDF document given as a string.
+    ///
+    /// >>> import kinestat as ks
+    /// >>> xml = '''<robot name="r"><link name="base"/><link name="l1"/><link name="tool"/>
+    /// ...   <joint name="j1" type="continuous"><parent link="base"/><child link="l1"/><axis xyz="0 0 1"/></joint>
+    /// ...   <joint name="f" type="fixed"><parent link="l1"/><child link="tool"/><origin xyz="1 0 0"/></joint>
+    /// ... </robot>'''
+    /// >>> arm = ks.SerialChain.from_urdf_string(xml, "base", "tool")
+    /// >>> arm.dof, arm.joint_names
+    /// (1, ['j1'])
+    /// >>> ks.SerialChain.from_urdf_string(xml, "base", "nowhere")
+    /// Traceback (most recent call last):
+    /// ...
+    /// kinestat.errors.UrdfError: URDF link `nowhere` not found
     #[staticmethod]
     fn from_urdf_string(xml: &str, base_link: &str, tip_link: &str) -> PyResult<Self> {
         let chain = guard(|| SerialChain::from_urdf_str(xml, base_link, tip_link).or_raise())?;
@@ -213,6 +240,11 @@ impl PySerialChain {
     }
 
     /// Forward kinematics: the 4×4 pose of the tip frame in the base frame.
+    ///
+    /// >>> import numpy as np, kinestat as ks
+    /// >>> arm = ks.SerialChain.from_dh([0.0, 0.0], [1.0, 1.0], [0.0, 0.0])
+    /// >>> arm.fk([np.pi / 2, 0.0])[:3, 3].round(12) + 0.0
+    /// array([0., 2., 0.])
     fn fk<'py>(
         &self,
         py: Python<'py>,
@@ -223,7 +255,12 @@ impl PySerialChain {
         Ok(isometry_to_py(py, &t))
     }
 
-    /// The 4×4 poses of every joint frame (after its motion) and then the tip, shape `(n + 1, 4, 4)`.
+    /// The 4×4 poses of every joint frame (on its axis, after its motion), base to tip, and then the tip frame:
+    /// shape `(n + 1, 4, 4)`.
+    ///
+    /// >>> import kinestat as ks
+    /// >>> ks.SerialChain.from_dh([0.0, 0.0], [1.0, 1.0], [0.0, 0.0]).joint_frames([0.0, 0.0])[:, 0, 3]
+    /// array([0., 1., 2.])
     fn joint_frames<'py>(
         &self,
         py: Python<'py>,
@@ -239,6 +276,13 @@ impl PySerialChain {
 
     /// Geometric Jacobian `(6, n)`, linear-first, base axes, at the tip origin or at `point` (tip-frame
     /// coordinates): `[δp_P; δθ] = J δq`.
+    ///
+    /// >>> import kinestat as ks
+    /// >>> arm = ks.SerialChain.from_dh([0.0], [1.0], [0.0])
+    /// >>> arm.jacobian([0.0])[:, 0]          # the tip at (1, 0, 0) moves along +y, turning about +z
+    /// array([0., 1., 0., 0., 0., 1.])
+    /// >>> float(arm.jacobian([0.0], point=[0.5, 0.0, 0.0])[1, 0])
+    /// 1.5
     #[pyo3(signature = (q, point=None))]
     fn jacobian<'py>(
         &self,
@@ -254,6 +298,11 @@ impl PySerialChain {
     }
 
     /// Body Jacobian `(6, n)`: the tip twist at the tip origin in tip axes, linear-first.
+    ///
+    /// >>> import kinestat as ks
+    /// >>> arm = ks.SerialChain.from_dh([0.0], [1.0], [0.0])
+    /// >>> round(float(arm.body_jacobian([0.3])[1, 0]), 12)   # in tip axes the tip always moves along its y
+    /// 1.0
     fn body_jacobian<'py>(
         &self,
         py: Python<'py>,
@@ -265,6 +314,11 @@ impl PySerialChain {
     }
 
     /// A copy with the tip frame moved by the 4×4 rigid transform `tip_from_tool`.
+    ///
+    /// >>> import numpy as np, kinestat as ks
+    /// >>> T = np.eye(4); T[0, 3] = 0.5
+    /// >>> float(ks.SerialChain.from_dh([0.0], [1.0], [0.0]).with_tool(T).fk([0.0])[0, 3])
+    /// 1.5
     fn with_tool(&self, tip_from_tool: &Bound<'_, PyAny>) -> PyResult<Self> {
         let t = isometry(tip_from_tool, "tip_from_tool")?;
         Ok(Self {
@@ -312,6 +366,13 @@ impl PySerialChain {
 /// Finite: `direction` (unit), `point` (the axis point nearest the reference point, absolute coordinates),
 /// `pitch` and `magnitude` (`|f|` or `|δθ|`). Infinite pitch: `direction` and `magnitude` (`|m|` or `|δp|`),
 /// `point is None`, `pitch == inf`. Zero: `direction`, `point` and `pitch` are `None`, `magnitude == 0`.
+///
+/// >>> import kinestat as ks
+/// >>> s = ks.Screw([0, 0, 2.0], [1, 0, 0], 0.5, 1.0)      # direction is normalised
+/// >>> s.kind, s.direction.tolist(), s.pitch
+/// ('finite', [0.0, 0.0, 1.0], 0.5)
+/// >>> s.to_wrench().tolist()                              # m = λ f + p × f about the origin
+/// [0.0, 0.0, 1.0, 0.0, -1.0, 0.5]
 #[pyclass(name = "Screw", module = "kinestat._native", frozen)]
 #[derive(Clone)]
 pub struct PyScrew {
@@ -371,6 +432,10 @@ impl PyScrew {
     }
 
     /// A pure couple (wrench) or pure translation (twist) of `magnitude` along `direction`.
+    ///
+    /// >>> import kinestat as ks
+    /// >>> ks.Screw.infinite_pitch([0, 1, 0], 2.0).to_wrench().tolist()
+    /// [0.0, 0.0, 0.0, 0.0, 2.0, 0.0]
     #[staticmethod]
     fn infinite_pitch(direction: &Bound<'_, PyAny>, magnitude: f64) -> PyResult<Self> {
         Ok(Self {
@@ -382,6 +447,10 @@ impl PyScrew {
     }
 
     /// The zero screw (no load / no motion).
+    ///
+    /// >>> import kinestat as ks
+    /// >>> ks.Screw.zero().kind, ks.Screw.zero().pitch
+    /// ('zero', None)
     #[staticmethod]
     fn zero() -> Self {
         Self { screw: Screw::Zero }
@@ -431,6 +500,10 @@ impl PyScrew {
     }
 
     /// The wrench `[f; m]` `(6,)` of this screw referred to `point` (default the origin).
+    ///
+    /// >>> import kinestat as ks
+    /// >>> ks.Screw([0, 0, 1], [1, 0, 0], 0.0, 1.0).to_wrench(point=[1, 0, 0]).tolist()
+    /// [0.0, 0.0, 1.0, 0.0, 0.0, 0.0]
     #[pyo3(signature = (point=None))]
     fn to_wrench<'py>(
         &self,
@@ -445,6 +518,10 @@ impl PyScrew {
     }
 
     /// The twist `[δp; δθ]` `(6,)` of this screw referred to `point` (default the origin).
+    ///
+    /// >>> import kinestat as ks
+    /// >>> ks.Screw([0, 0, 1], [0, 0, 0], 0.1, 2.0).to_twist().tolist()   # δp = ν δθ on the axis
+    /// [0.0, 0.0, 0.2, 0.0, 0.0, 2.0]
     #[pyo3(signature = (point=None))]
     fn to_twist<'py>(
         &self,
@@ -532,6 +609,13 @@ impl PyScrew {
 }
 
 /// The screw of the wrench `w = [f; m]` `(6,)` referred to `point` (default the origin).
+///
+/// >>> import kinestat as ks
+/// >>> s = ks.screw_of_wrench([0, 0, 1, 0, 0, 0.5], point=[1, 0, 0])
+/// >>> s.kind, s.point.tolist(), s.pitch, s.magnitude
+/// ('finite', [1.0, 0.0, 0.0], 0.5, 1.0)
+/// >>> ks.screw_of_wrench([0, 0, 0, 0, 2.0, 0]).kind                 # a pure couple
+/// 'infinite_pitch'
 #[pyfunction]
 #[pyo3(signature = (w, point=None))]
 pub fn screw_of_wrench(
@@ -545,6 +629,10 @@ pub fn screw_of_wrench(
 }
 
 /// The screw of the twist `t = [δp; δθ]` `(6,)` referred to `point` (default the origin).
+///
+/// >>> import kinestat as ks
+/// >>> ks.screw_of_twist([1.0, 0, 0, 0, 0, 0]).kind, ks.screw_of_twist([0.0] * 6).kind
+/// ('infinite_pitch', 'zero')
 #[pyfunction]
 #[pyo3(signature = (t, point=None))]
 pub fn screw_of_twist(t: &Bound<'_, PyAny>, point: Option<&Bound<'_, PyAny>>) -> PyResult<PyScrew> {
@@ -555,12 +643,20 @@ pub fn screw_of_twist(t: &Bound<'_, PyAny>, point: Option<&Bound<'_, PyAny>>) ->
 }
 
 /// The skew matrix `S(v)` `(3, 3)` with `S(v) x = v × x`.
+///
+/// >>> import numpy as np, kinestat as ks
+/// >>> (ks.skew([1.0, 2.0, 3.0]) @ [0.0, 0.0, 1.0]).tolist()       # (1, 2, 3) × z
+/// [2.0, -1.0, 0.0]
 #[pyfunction(name = "skew")]
 pub fn py_skew<'py>(py: Python<'py>, v: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyArray2<f64>>> {
     Ok(matrix_to_py(py, &skew(&vector3(v, "v")?)))
 }
 
 /// `(6, 6)` map of twist coordinates from point `P` to `Q = P + d`: `[[I, −S(d)], [0, I]]`.
+///
+/// >>> import kinestat as ks
+/// >>> (ks.twist_shift([1.0, 0, 0]) @ [0, 0, 0, 0, 0, 1.0]).tolist()
+/// [0.0, 1.0, 0.0, 0.0, 0.0, 1.0]
 #[pyfunction(name = "twist_shift")]
 pub fn py_twist_shift<'py>(
     py: Python<'py>,
@@ -570,6 +666,10 @@ pub fn py_twist_shift<'py>(
 }
 
 /// `(6, 6)` map of wrench coordinates from point `P` to `Q = P + d`: `[[I, 0], [−S(d), I]]`.
+///
+/// >>> import kinestat as ks
+/// >>> (ks.wrench_shift([0, 1.0, 0]) @ [1.0, 0, 0, 0, 0, 0]).tolist()  # a force x through the origin, about (0,1,0)
+/// [1.0, 0.0, 0.0, 0.0, 0.0, 1.0]
 #[pyfunction(name = "wrench_shift")]
 pub fn py_wrench_shift<'py>(
     py: Python<'py>,
@@ -579,6 +679,10 @@ pub fn py_wrench_shift<'py>(
 }
 
 /// The twist `t` `(6,)` given at `point`, referred to `new_point`: `δp_Q = δp_P + δθ × (Q − P)`.
+///
+/// >>> import kinestat as ks
+/// >>> ks.twist_at([0, 0, 0, 0, 0, 1.0], [0, 0, 0], [1.0, 0, 0]).tolist()
+/// [0.0, 1.0, 0.0, 0.0, 0.0, 1.0]
 #[pyfunction]
 pub fn twist_at<'py>(
     py: Python<'py>,
@@ -592,6 +696,10 @@ pub fn twist_at<'py>(
 }
 
 /// The wrench `w` `(6,)` given at `point`, referred to `new_point`: `m_Q = m_P + (P − Q) × f`.
+///
+/// >>> import kinestat as ks
+/// >>> ks.wrench_at([1.0, 0, 0, 0, 0, 0], [0, 1.0, 0], [0, 0, 0]).tolist()
+/// [1.0, 0.0, 0.0, 0.0, 0.0, -1.0]
 #[pyfunction]
 pub fn wrench_at<'py>(
     py: Python<'py>,
@@ -605,6 +713,11 @@ pub fn wrench_at<'py>(
 }
 
 /// The compliance `C` `(6, 6)` given at `point`, referred to `new_point`: `C_Q = X C_P Xᵀ`, `X = twist_shift(Q − P)`.
+///
+/// >>> import numpy as np, kinestat as ks
+/// >>> C = ks.compliance_at(np.eye(6), [0, 0, 0], [0, 0, 1.0])
+/// >>> bool(np.allclose(ks.compliance_at(C, [0, 0, 1.0], [0, 0, 0]), np.eye(6)))
+/// True
 #[pyfunction]
 pub fn compliance_at<'py>(
     py: Python<'py>,
@@ -618,6 +731,11 @@ pub fn compliance_at<'py>(
 }
 
 /// The stiffness `K` `(6, 6)` given at `point`, referred to `new_point`: `K_Q = X⁻ᵀ K_P X⁻¹`.
+///
+/// >>> import numpy as np, kinestat as ks
+/// >>> K = ks.stiffness_at(np.eye(6), [0, 0, 0], [0.3, 0, 0])
+/// >>> bool(np.allclose(K, np.linalg.inv(ks.compliance_at(np.eye(6), [0, 0, 0], [0.3, 0, 0]))))
+/// True
 #[pyfunction]
 pub fn stiffness_at<'py>(
     py: Python<'py>,
@@ -631,6 +749,11 @@ pub fn stiffness_at<'py>(
 }
 
 /// The adjoint `Ad(T)` `(6, 6)` of a 4×4 rigid transform `a_from_b = (R, p)`: `[[R, S(p) R], [0, R]]`.
+///
+/// >>> import numpy as np, kinestat as ks
+/// >>> T = np.eye(4); T[:3, 3] = [1.0, 0, 0]
+/// >>> (ks.adjoint(T) @ [0, 0, 0, 0, 0, 1.0]).tolist()   # a rotation about b's z axis, seen at a's origin
+/// [0.0, -1.0, 0.0, 0.0, 0.0, 1.0]
 #[pyfunction(name = "adjoint")]
 pub fn py_adjoint<'py>(
     py: Python<'py>,
@@ -640,6 +763,11 @@ pub fn py_adjoint<'py>(
 }
 
 /// The dual adjoint `Ad(T)⁻ᵀ` `(6, 6)` mapping wrenches: `[[R, 0], [S(p) R, R]]`.
+///
+/// >>> import numpy as np, kinestat as ks
+/// >>> T = np.eye(4); T[:3, 3] = [1.0, 0, 0]
+/// >>> bool(np.allclose(ks.adjoint_dual(T), np.linalg.inv(ks.adjoint(T)).T))
+/// True
 #[pyfunction(name = "adjoint_dual")]
 pub fn py_adjoint_dual<'py>(
     py: Python<'py>,
@@ -652,6 +780,10 @@ pub fn py_adjoint_dual<'py>(
 }
 
 /// The reciprocal product (pairing) `w · t = f·δp + m·δθ` of a twist and a wrench at the same point.
+///
+/// >>> import kinestat as ks
+/// >>> ks.reciprocal_product([1.0, 0, 0, 0, 0, 2.0], [3.0, 0, 0, 0, 0, 1.0])
+/// 5.0
 #[pyfunction]
 pub fn reciprocal_product(t: &Bound<'_, PyAny>, w: &Bound<'_, PyAny>) -> PyResult<f64> {
     Ok(vector6(t, "t")?.dot(&vector6(w, "w")?))

@@ -33,6 +33,42 @@ def test_docstring_examples(name):
     assert result.failed == 0, f"{result.failed} of {result.attempted} examples failed in {name}"
 
 
+# The extension's own items owned by the screw-core / isocomp bindings (other areas test theirs).
+NATIVE_CLASSES = ["SerialChain", "Screw"]
+NATIVE_FUNCTIONS = [
+    "screw_of_wrench", "screw_of_twist", "skew", "twist_shift", "wrench_shift", "twist_at", "wrench_at",
+    "compliance_at", "stiffness_at", "adjoint", "adjoint_dual", "reciprocal_product",
+]
+
+
+def native_doctests():
+    import kinestat._native as native
+
+    parser = doctest.DocTestParser()
+    items = [(name, getattr(native, name)) for name in NATIVE_FUNCTIONS]
+    for cls in NATIVE_CLASSES:
+        c = getattr(native, cls)
+        items.append((cls, c))
+        # Staticmethods of pyo3 classes are not found by DocTestFinder: walk the attributes explicitly.
+        items += [(f"{cls}.{a}", getattr(c, a)) for a in vars(c) if not a.startswith("_")]
+    for name, obj in items:
+        doc = getattr(obj, "__doc__", None) or ""
+        if ">>>" in doc:
+            yield name, parser.get_doctest(doc, {}, f"kinestat._native.{name}", None, 0)
+
+
+def test_native_docstring_examples():
+    runner = doctest.DocTestRunner(optionflags=doctest.ELLIPSIS | doctest.NORMALIZE_WHITESPACE)
+    names = []
+    for name, t in native_doctests():
+        names.append(name)
+        runner.run(t)
+    result = runner.summarize(verbose=False)
+    assert "SerialChain.from_dh" in names and "screw_of_wrench" in names
+    assert result.attempted >= 50
+    assert result.failed == 0, f"{result.failed} of {result.attempted} examples failed"
+
+
 def test_native_functions_are_documented():
     import kinestat._native as native
 
