@@ -15,6 +15,12 @@ use nalgebra::{
 };
 
 /// How a joint moves.
+///
+/// ```
+/// use screw_core::{JointKind, SerialChain};
+/// let arm = SerialChain::from_dh(&[0.0], &[1.0], &[0.0]).unwrap();
+/// assert_eq!(arm.joints()[0].kind, JointKind::Revolute);
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 #[non_exhaustive]
 pub enum JointKind {
@@ -47,7 +53,14 @@ pub struct Joint {
 }
 
 impl Joint {
-    /// A joint with zero offset.
+    /// A joint with zero offset, moving about / along `axis` (joint-frame coordinates) after `origin`.
+    ///
+    /// ```
+    /// use nalgebra::{Isometry3, Vector3};
+    /// use screw_core::{Joint, JointKind};
+    /// let slide = Joint::new("slide", JointKind::Prismatic, Isometry3::translation(0.0, 0.0, 0.5), Vector3::x_axis());
+    /// assert_eq!((slide.name.as_str(), slide.kind), ("slide", JointKind::Prismatic));
+    /// ```
     pub fn new(
         name: impl Into<String>,
         kind: JointKind,
@@ -405,6 +418,19 @@ impl SerialChain {
     /// # Errors
     /// [`ScrewError::DimensionMismatch`] for slices of different lengths, [`ScrewError::NonFinite`],
     /// [`ScrewError::EmptyChain`].
+    ///
+    /// ```
+    /// use screw_core::{DhOptions, SerialChain};
+    /// // The same planar 2R arm in standard and in modified DH (modified rows hold (α_{i−1}, a_{i−1}, d_i)).
+    /// let standard = SerialChain::from_dh(&[0.0, 0.0], &[1.0, 1.0], &[0.0, 0.0]).unwrap();
+    /// let opts = DhOptions { modified: true, ..Default::default() };
+    /// let modified = SerialChain::from_dh_with(&[0.0, 0.0], &[0.0, 1.0], &[0.0, 0.0], &opts)
+    ///     .unwrap()
+    ///     .with_tool(nalgebra::Isometry3::translation(1.0, 0.0, 0.0));
+    /// let q = [0.4, -1.1];
+    /// let (a, b) = (standard.base_from_tip(&q).unwrap(), modified.base_from_tip(&q).unwrap());
+    /// assert!((a.translation.vector - b.translation.vector).norm() < 1e-12);
+    /// ```
     pub fn from_dh_with(
         d: &[f64],
         a: &[f64],
@@ -465,16 +491,32 @@ impl SerialChain {
     }
 
     /// The number of moving joints `n`.
+    ///
+    /// ```
+    /// let arm = screw_core::SerialChain::from_dh(&[0.0; 3], &[1.0; 3], &[0.0; 3]).unwrap();
+    /// assert_eq!(arm.dof(), 3);
+    /// ```
     pub fn dof(&self) -> usize {
         self.joints.len()
     }
 
     /// The joints, base to tip.
+    ///
+    /// ```
+    /// let arm = screw_core::SerialChain::from_dh(&[0.0; 2], &[1.0; 2], &[0.0; 2]).unwrap();
+    /// assert_eq!(arm.joints()[1].name, "joint2");
+    /// ```
     pub fn joints(&self) -> &[Joint] {
         &self.joints
     }
 
     /// The tip pose in the last joint's moving frame.
+    ///
+    /// ```
+    /// // Standard DH: the last row's Tz(d) Tx(a) Rx(α) is the tip pose.
+    /// let arm = screw_core::SerialChain::from_dh(&[0.3], &[0.5], &[0.0]).unwrap();
+    /// assert_eq!(arm.tip().translation.vector, nalgebra::Vector3::new(0.5, 0.0, 0.3));
+    /// ```
     pub fn tip(&self) -> &Isometry3<f64> {
         &self.tip
     }
@@ -522,7 +564,17 @@ impl SerialChain {
     /// Forward kinematics: the pose of the tip frame in the base frame.
     ///
     /// # Errors
-    /// [`ScrewError::DimensionMismatch`] if `q.len() != dof()`, [`ScrewError::NonFinite`] for NaN/inf in `q`.
+    /// [`ScrewError::DimensionMismatch`] if `q.len() != dof()`, [`ScrewError::NonFinite`] for NaN/inf in `q`
+    /// or when the pose overflows `f64`.
+    ///
+    /// ```
+    /// use std::f64::consts::FRAC_PI_2;
+    /// use nalgebra::Vector3;
+    /// let arm = screw_core::SerialChain::from_dh(&[0.0, 0.0], &[1.0, 1.0], &[0.0, 0.0]).unwrap();
+    /// let t = arm.base_from_tip(&[FRAC_PI_2, -FRAC_PI_2]).unwrap();
+    /// assert!((t.translation.vector - Vector3::new(1.0, 1.0, 0.0)).norm() < 1e-12);
+    /// assert!(t.rotation.angle() < 1e-12);
+    /// ```
     pub fn base_from_tip(&self, q: &[f64]) -> Result<Isometry3<f64>, ScrewError> {
         self.check_q(q)?;
         self.canonical
@@ -534,6 +586,15 @@ impl SerialChain {
     ///
     /// # Errors
     /// As [`SerialChain::base_from_tip`].
+    ///
+    /// ```
+    /// let arm = screw_core::SerialChain::from_dh(&[0.0, 0.0], &[1.0, 1.0], &[0.0, 0.0]).unwrap();
+    /// let frames = arm.base_from_joints(&[0.0, 0.0]).unwrap();
+    /// // After joint 1's motion (before its link a₁) the frame is at the base; the tip is at (2, 0, 0).
+    /// assert_eq!(frames.len(), 3);
+    /// assert!(frames[0].translation.vector.norm() < 1e-15);
+    /// assert!((frames[2].translation.vector.x - 2.0).abs() < 1e-15);
+    /// ```
     pub fn base_from_joints(&self, q: &[f64]) -> Result<Vec<Isometry3<f64>>, ScrewError> {
         self.check_q(q)?;
         let mut t = Isometry3::identity();

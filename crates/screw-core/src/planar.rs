@@ -13,8 +13,21 @@ use crate::ScrewError;
 use nalgebra::{Matrix3, Vector2, Vector3};
 
 /// A planar twist / infinitesimal displacement `[δr_ox, δr_oy, δφ]`, referred to the frame origin `O`.
+///
+/// ```
+/// use screw_core::planar::PlanarTwist;
+/// let rotate_about_o: PlanarTwist = PlanarTwist::new(0.0, 0.0, 1.0);
+/// assert_eq!(rotate_about_o.z, 1.0);
+/// ```
 pub type PlanarTwist = Vector3<f64>;
 /// A planar wrench `[f_x, f_y, m_O]`, moment about the frame origin `O`.
+///
+/// ```
+/// use screw_core::planar::{line, PlanarWrench};
+/// // A unit force along x through (0, 1): moment −1 about O.
+/// let w: PlanarWrench = line(&nalgebra::Vector2::new(0.0, 1.0), 0.0);
+/// assert!((w - PlanarWrench::new(1.0, 0.0, -1.0)).norm() < 1e-15);
+/// ```
 pub type PlanarWrench = Vector3<f64>;
 
 /// The pairing of a planar wrench and twist, `f_x δr_x + f_y δr_y + m δφ`.

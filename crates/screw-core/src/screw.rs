@@ -36,6 +36,14 @@ impl Line {
     ///
     /// # Errors
     /// [`ScrewError::ZeroDirection`] if `direction` is zero, [`ScrewError::NonFinite`] for NaN/inf input.
+    ///
+    /// ```
+    /// use nalgebra::{Point3, Vector3};
+    /// use screw_core::{Line, ScrewError};
+    /// let l = Line::try_new(Vector3::new(1.0, 1.0, 0.0), Point3::new(0.0, 0.0, 2.0)).unwrap();
+    /// assert!((l.direction.norm() - 1.0).abs() < 1e-15);
+    /// assert_eq!(Line::try_new(Vector3::zeros(), Point3::origin()), Err(ScrewError::ZeroDirection { what: "line direction" }));
+    /// ```
     pub fn try_new(direction: Vector3<f64>, through: Point3<f64>) -> Result<Self, ScrewError> {
         if !direction
             .iter()
@@ -57,24 +65,50 @@ impl Line {
         })
     }
 
-    /// The Plücker moment `s₀ = point × ŝ` about the origin.
+    /// The Plücker moment `s₀ = point × ŝ` about the origin (the same for every point of the line).
+    ///
+    /// ```
+    /// use nalgebra::{Point3, Vector3};
+    /// let l = screw_core::Line::try_new(Vector3::z(), Point3::new(1.0, 0.0, 0.0)).unwrap();
+    /// assert_eq!(l.moment(), -Vector3::y()); // (1,0,0) × (0,0,1)
+    /// ```
     pub fn moment(&self) -> Vector3<f64> {
         self.point.coords.cross(&self.direction)
     }
 
-    /// The point of the line nearest `q`.
+    /// The point of the line nearest `q`: `point + ŝ (ŝ · (q − point))`.
+    ///
+    /// ```
+    /// use nalgebra::{Point3, Vector3};
+    /// let l = screw_core::Line::try_new(Vector3::x(), Point3::origin()).unwrap();
+    /// assert_eq!(l.nearest_point(&Point3::new(3.0, 1.0, 2.0)), Point3::new(3.0, 0.0, 0.0));
+    /// ```
     pub fn nearest_point(&self, q: &Point3<f64>) -> Point3<f64> {
         let s = self.direction.into_inner();
         self.point + s * s.dot(&(q - self.point))
     }
 
-    /// The distance from `q` to the line.
+    /// The distance from `q` to the line, `|q − nearest_point(q)|`.
+    ///
+    /// ```
+    /// use nalgebra::{Point3, Vector3};
+    /// let l = screw_core::Line::try_new(Vector3::x(), Point3::origin()).unwrap();
+    /// assert_eq!(l.distance_to(&Point3::new(3.0, 0.0, 2.0)), 2.0);
+    /// ```
     pub fn distance_to(&self, q: &Point3<f64>) -> f64 {
         (q - self.nearest_point(q)).norm()
     }
 
     /// The angle between the directions of two lines, in `[0, π]`: `atan2(|ŝ₁ × ŝ₂|, ŝ₁ · ŝ₂)`, accurate also
     /// for nearly parallel lines (where `acos` of the dot product loses half the digits).
+    ///
+    /// ```
+    /// use nalgebra::{Point3, Vector3};
+    /// use screw_core::Line;
+    /// let a = Line::try_new(Vector3::x(), Point3::origin()).unwrap();
+    /// let b = Line::try_new(Vector3::new(1.0, 1.0, 0.0), Point3::new(0.0, 0.0, 5.0)).unwrap();
+    /// assert!((a.angle_to(&b) - std::f64::consts::FRAC_PI_4).abs() < 1e-15);
+    /// ```
     pub fn angle_to(&self, other: &Line) -> f64 {
         let (a, b) = (self.direction.into_inner(), other.direction.into_inner());
         a.cross(&b).norm().atan2(a.dot(&b))
@@ -229,6 +263,14 @@ fn compose(screw: &Screw, reference: &Point3<f64>) -> (Vector3<f64>, Vector3<f64
 
 impl Screw {
     /// The pitch: finite, `+∞` for [`Screw::InfinitePitch`], `None` for [`Screw::Zero`].
+    ///
+    /// ```
+    /// use nalgebra::{Point3, Vector3};
+    /// use screw_core::Wrench;
+    /// // λ = f·m / |f|² = 2·3 / 4.
+    /// let w = Wrench::new(Vector3::z() * 2.0, Vector3::z() * 3.0, Point3::origin());
+    /// assert_eq!(w.screw().unwrap().pitch(), Some(1.5));
+    /// ```
     pub fn pitch(&self) -> Option<f64> {
         match self {
             Screw::Zero => None,
@@ -238,6 +280,16 @@ impl Screw {
     }
 
     /// The axis line, if the pitch is finite.
+    ///
+    /// ```
+    /// use nalgebra::{Point3, Vector3};
+    /// use screw_core::Twist;
+    /// // A rotation about z through (0, 1, 0), seen at the origin: δp = δθ × (O − H) = (1, 0, 0).
+    /// let t = Twist::new(Vector3::x(), Vector3::z(), Point3::origin());
+    /// let axis = *t.screw().unwrap().axis().unwrap();
+    /// assert!((axis.point - Point3::new(0.0, 1.0, 0.0)).norm() < 1e-15);
+    /// assert!(Twist::zero(Point3::origin()).screw().unwrap().axis().is_none());
+    /// ```
     pub fn axis(&self) -> Option<&Line> {
         match self {
             Screw::Finite { axis, .. } => Some(axis),

@@ -23,8 +23,20 @@ use crate::ScrewError;
 use nalgebra::{Isometry3, Matrix3, Matrix6, Point3, Vector3, Vector6};
 
 /// Index range of the linear part (`δp` or `f`) in a linear-first 6-vector.
+///
+/// ```
+/// use nalgebra::Vector6;
+/// let v = Vector6::new(1.0, 2.0, 3.0, 4.0, 5.0, 6.0);
+/// assert_eq!(&v.as_slice()[screw_core::LINEAR], &[1.0, 2.0, 3.0]);
+/// ```
 pub const LINEAR: core::ops::Range<usize> = 0..3;
 /// Index range of the angular part (`δθ` or `m`) in a linear-first 6-vector.
+///
+/// ```
+/// use nalgebra::Vector6;
+/// let v = Vector6::new(1.0, 2.0, 3.0, 4.0, 5.0, 6.0);
+/// assert_eq!(&v.as_slice()[screw_core::ANGULAR], &[4.0, 5.0, 6.0]);
+/// ```
 pub const ANGULAR: core::ops::Range<usize> = 3..6;
 
 /// The skew matrix `S(v)` with `S(v) x = v × x` (seed 000 writes `S_v`).
@@ -92,7 +104,11 @@ pub struct Wrench {
 macro_rules! spatial_vector_common {
     ($T:ident, $what:literal) => {
         impl $T {
-            /// Build from its linear and angular parts, referred to `point`.
+            /// Build from its linear and angular parts, referred to `point` (no check: see `try_new`).
+            ///
+            #[doc = concat!("```\nuse nalgebra::{Point3, Vector3};\nuse screw_core::", stringify!($T), ";\n",
+                "let v = ", stringify!($T), "::new(Vector3::x(), Vector3::z(), Point3::new(1.0, 0.0, 0.0));\n",
+                "assert_eq!((v.linear, v.angular), (Vector3::x(), Vector3::z()));\n```")]
             pub fn new(linear: Vector3<f64>, angular: Vector3<f64>, point: Point3<f64>) -> Self {
                 Self {
                     linear,
@@ -105,6 +121,11 @@ macro_rules! spatial_vector_common {
             ///
             /// # Errors
             #[doc = concat!("[`ScrewError::NonFinite`] `{ what: \"", $what, "\" }` for NaN or infinite input.")]
+            ///
+            #[doc = concat!("```\nuse nalgebra::{Point3, Vector3};\nuse screw_core::{", stringify!($T), ", ScrewError};\n",
+                "assert!(", stringify!($T), "::try_new(Vector3::x(), Vector3::z(), Point3::origin()).is_ok());\n",
+                "let bad = ", stringify!($T), "::try_new(Vector3::x() * f64::NAN, Vector3::z(), Point3::origin());\n",
+                "assert_eq!(bad, Err(ScrewError::NonFinite { what: \"", $what, "\" }));\n```")]
             pub fn try_new(
                 linear: Vector3<f64>,
                 angular: Vector3<f64>,
@@ -119,6 +140,10 @@ macro_rules! spatial_vector_common {
             }
 
             /// Build from a linear-first 6-vector `[linear; angular]` referred to `point`.
+            ///
+            #[doc = concat!("```\nuse nalgebra::{Point3, Vector3, Vector6};\nuse screw_core::", stringify!($T), ";\n",
+                "let v = ", stringify!($T), "::from_vector(&Vector6::new(1.0, 2.0, 3.0, 4.0, 5.0, 6.0), Point3::origin());\n",
+                "assert_eq!(v.angular, Vector3::new(4.0, 5.0, 6.0));\n```")]
             pub fn from_vector(v: &Vector6<f64>, point: Point3<f64>) -> Self {
                 Self::new(
                     v.fixed_rows::<3>(0).into(),
@@ -127,37 +152,65 @@ macro_rules! spatial_vector_common {
                 )
             }
 
-            /// Build from an angular-first 6-vector `[angular; linear]` (an edge conversion).
+            /// Build from an angular-first 6-vector `[angular; linear]` (an edge conversion, e.g. from the
+            /// body vectors of seed 001).
+            ///
+            #[doc = concat!("```\nuse nalgebra::{Point3, Vector3, Vector6};\nuse screw_core::", stringify!($T), ";\n",
+                "let v = ", stringify!($T), "::from_angular_first(&Vector6::new(1.0, 2.0, 3.0, 4.0, 5.0, 6.0), Point3::origin());\n",
+                "assert_eq!((v.linear, v.angular), (Vector3::new(4.0, 5.0, 6.0), Vector3::new(1.0, 2.0, 3.0)));\n```")]
             pub fn from_angular_first(v: &Vector6<f64>, point: Point3<f64>) -> Self {
                 Self::from_vector(&swap_halves(v), point)
             }
 
             /// The zero vector at `point`.
+            ///
+            #[doc = concat!("```\nuse nalgebra::{Point3, Vector6};\nuse screw_core::", stringify!($T), ";\n",
+                "assert_eq!(", stringify!($T), "::zero(Point3::origin()).to_vector(), Vector6::zeros());\n```")]
             pub fn zero(point: Point3<f64>) -> Self {
                 Self::new(Vector3::zeros(), Vector3::zeros(), point)
             }
 
-            /// The linear part.
+            /// The linear part (`δp` of a twist, `f` of a wrench).
+            ///
+            #[doc = concat!("```\nuse nalgebra::{Point3, Vector3};\nuse screw_core::", stringify!($T), ";\n",
+                "let v = ", stringify!($T), "::new(Vector3::x(), Vector3::z(), Point3::origin());\n",
+                "assert_eq!(v.linear(), Vector3::x());\n```")]
             pub fn linear(&self) -> Vector3<f64> {
                 self.linear
             }
 
-            /// The angular part.
+            /// The angular part (`δθ` of a twist, `m_P` of a wrench).
+            ///
+            #[doc = concat!("```\nuse nalgebra::{Point3, Vector3};\nuse screw_core::", stringify!($T), ";\n",
+                "let v = ", stringify!($T), "::new(Vector3::x(), Vector3::z(), Point3::origin());\n",
+                "assert_eq!(v.angular(), Vector3::z());\n```")]
             pub fn angular(&self) -> Vector3<f64> {
                 self.angular
             }
 
             /// The linear-first 6-vector `[linear; angular]` (reference point not included).
+            ///
+            #[doc = concat!("```\nuse nalgebra::{Point3, Vector3, Vector6};\nuse screw_core::", stringify!($T), ";\n",
+                "let v = ", stringify!($T), "::new(Vector3::x(), Vector3::z(), Point3::origin());\n",
+                "assert_eq!(v.to_vector(), Vector6::new(1.0, 0.0, 0.0, 0.0, 0.0, 1.0));\n```")]
             pub fn to_vector(&self) -> Vector6<f64> {
                 stack(&self.linear, &self.angular)
             }
 
             /// The angular-first 6-vector `[angular; linear]` (an edge conversion).
+            ///
+            #[doc = concat!("```\nuse nalgebra::{Point3, Vector3, Vector6};\nuse screw_core::", stringify!($T), ";\n",
+                "let v = ", stringify!($T), "::new(Vector3::x(), Vector3::z(), Point3::origin());\n",
+                "assert_eq!(v.to_angular_first(), Vector6::new(0.0, 0.0, 1.0, 1.0, 0.0, 0.0));\n```")]
             pub fn to_angular_first(&self) -> Vector6<f64> {
                 stack(&self.angular, &self.linear)
             }
 
             /// Whether every component and the reference point are finite.
+            ///
+            #[doc = concat!("```\nuse nalgebra::{Point3, Vector3};\nuse screw_core::", stringify!($T), ";\n",
+                "assert!(", stringify!($T), "::zero(Point3::origin()).is_finite());\n",
+                "assert!(!", stringify!($T), "::zero(Point3::new(f64::INFINITY, 0.0, 0.0)).is_finite());\n```")]
             pub fn is_finite(&self) -> bool {
                 self.to_vector()
                     .iter()
@@ -166,7 +219,15 @@ macro_rules! spatial_vector_common {
             }
 
             /// The same physical quantity with its components written in frame `a`, given `a_from_b` and
-            /// components in frame `b`: both parts are rotated and the reference point is mapped.
+            /// components in frame `b`: both parts are rotated by `R`, the reference point is mapped,
+            /// `(R v, R ω, a_from_b · P)`. Its 6×6 form, with the point moved to `a`'s origin, is [`adjoint`]
+            /// (twists) or [`adjoint_dual`] (wrenches).
+            ///
+            #[doc = concat!("```\nuse nalgebra::{Isometry3, Point3, Vector3};\nuse screw_core::", stringify!($T), ";\n",
+                "let a_from_b = Isometry3::new(Vector3::new(1.0, 0.0, 0.0), Vector3::z() * std::f64::consts::FRAC_PI_2);\n",
+                "let v = ", stringify!($T), "::new(Vector3::x(), Vector3::zeros(), Point3::origin()).expressed_in(&a_from_b);\n",
+                "assert!((v.linear - Vector3::y()).norm() < 1e-15);\n",
+                "assert_eq!(v.point, Point3::new(1.0, 0.0, 0.0));\n```")]
             pub fn expressed_in(&self, a_from_b: &Isometry3<f64>) -> Self {
                 let r = a_from_b.rotation;
                 Self::new(r * self.linear, r * self.angular, a_from_b * self.point)
@@ -178,7 +239,16 @@ spatial_vector_common!(Twist, "twist");
 spatial_vector_common!(Wrench, "wrench");
 
 impl Twist {
-    /// The same motion referred to the point `q`: `δp_Q = δp_P + δθ × (Q − P)`.
+    /// The same motion referred to the point `q`: `δp_Q = δp_P + δθ × (Q − P)` (matrix form
+    /// [`twist_shift`]).
+    ///
+    /// ```
+    /// use nalgebra::{Point3, Vector3};
+    /// use screw_core::Twist;
+    /// // A rotation about z through (1, 0, 0): the origin moves along −y.
+    /// let t = Twist::new(Vector3::zeros(), Vector3::z(), Point3::new(1.0, 0.0, 0.0)).at(Point3::origin());
+    /// assert!((t.linear + Vector3::y()).norm() < 1e-15);
+    /// ```
     pub fn at(&self, q: Point3<f64>) -> Self {
         Self::new(
             self.linear + self.angular.cross(&(q - self.point)),
@@ -204,7 +274,16 @@ impl Twist {
 }
 
 impl Wrench {
-    /// The same force system referred to the point `q`: `m_Q = m_P + (P − Q) × f`.
+    /// The same force system referred to the point `q`: `m_Q = m_P + (P − Q) × f` (matrix form
+    /// [`wrench_shift`]).
+    ///
+    /// ```
+    /// use nalgebra::{Point3, Vector3};
+    /// use screw_core::Wrench;
+    /// // A force +z at (1, 0, 0) has moment (1,0,0) × (0,0,1) = −y about the origin.
+    /// let w = Wrench::new(Vector3::z(), Vector3::zeros(), Point3::new(1.0, 0.0, 0.0)).at(Point3::origin());
+    /// assert!((w.angular + Vector3::y()).norm() < 1e-15);
+    /// ```
     pub fn at(&self, q: Point3<f64>) -> Self {
         Self::new(
             self.linear,
@@ -213,7 +292,16 @@ impl Wrench {
         )
     }
 
-    /// The pairing `w · t`; see [`Twist::pairing`].
+    /// The pairing `w · t = f·δp + m·δθ`; see [`Twist::pairing`].
+    ///
+    /// ```
+    /// use nalgebra::{Point3, Vector3};
+    /// use screw_core::{Twist, Wrench};
+    /// // A unit force along y at (1, 0, 0) on a unit rotation about z through the origin: power 1.
+    /// let w = Wrench::new(Vector3::y(), Vector3::zeros(), Point3::new(1.0, 0.0, 0.0));
+    /// let t = Twist::new(Vector3::zeros(), Vector3::z(), Point3::origin());
+    /// assert!((w.pairing(&t) - 1.0).abs() < 1e-15);
+    /// ```
     pub fn pairing(&self, t: &Twist) -> f64 {
         t.pairing(self)
     }
@@ -338,7 +426,13 @@ pub struct Compliance {
 }
 
 impl Stiffness {
-    /// Wrap a matrix referred to `point`.
+    /// Wrap a matrix referred to `point` (no check: see [`Stiffness::try_new`]).
+    ///
+    /// ```
+    /// use nalgebra::{Matrix6, Point3};
+    /// let k = screw_core::Stiffness::new(Matrix6::identity() * 1e3, Point3::origin());
+    /// assert_eq!(k.matrix[(0, 0)], 1e3);
+    /// ```
     pub fn new(matrix: Matrix6<f64>, point: Point3<f64>) -> Self {
         Self { matrix, point }
     }
@@ -347,6 +441,13 @@ impl Stiffness {
     ///
     /// # Errors
     /// [`ScrewError::NonFinite`] `{ what: "stiffness" }` for NaN or infinite input.
+    ///
+    /// ```
+    /// use nalgebra::{Matrix6, Point3};
+    /// use screw_core::Stiffness;
+    /// assert!(Stiffness::try_new(Matrix6::identity(), Point3::origin()).is_ok());
+    /// assert!(Stiffness::try_new(Matrix6::identity() * f64::NAN, Point3::origin()).is_err());
+    /// ```
     pub fn try_new(matrix: Matrix6<f64>, point: Point3<f64>) -> Result<Self, ScrewError> {
         if matrix
             .iter()
@@ -359,18 +460,47 @@ impl Stiffness {
         }
     }
 
-    /// The same stiffness referred to `q`.
+    /// The same stiffness referred to `q`: `K_Q = X⁻ᵀ K_P X⁻¹`, `X = twist_shift(Q − P)`, so that
+    /// `w_Q = K_Q t_Q` whenever `w_P = K_P t_P`.
+    ///
+    /// ```
+    /// use nalgebra::{Matrix6, Point3, Vector3};
+    /// use screw_core::{Stiffness, Twist};
+    /// let k = Stiffness::new(Matrix6::identity(), Point3::origin());
+    /// let q = Point3::new(0.0, 1.0, 0.0);
+    /// let t = Twist::new(Vector3::x(), Vector3::z(), Point3::origin());
+    /// let lhs = k.at(q).wrench(&t.at(q));
+    /// let rhs = k.wrench(&t).at(q);
+    /// assert!((lhs.to_vector() - rhs.to_vector()).norm() < 1e-14);
+    /// ```
     pub fn at(&self, q: Point3<f64>) -> Self {
         let x_inv = twist_shift(&(self.point - q));
         Self::new(x_inv.transpose() * self.matrix * x_inv, q)
     }
 
-    /// The wrench `K t` produced by the twist `t` (moved to this stiffness's point first).
+    /// The wrench `K t` produced by the twist `t` (moved to this stiffness's point first), referred to that
+    /// point.
+    ///
+    /// ```
+    /// use nalgebra::{Matrix6, Point3, Vector3};
+    /// use screw_core::{Stiffness, Twist};
+    /// let k = Stiffness::new(Matrix6::identity() * 2.0, Point3::origin());
+    /// let w = k.wrench(&Twist::new(Vector3::x(), Vector3::zeros(), Point3::origin()));
+    /// assert_eq!(w.linear, Vector3::x() * 2.0);
+    /// ```
     pub fn wrench(&self, t: &Twist) -> Wrench {
         Wrench::from_vector(&(self.matrix * t.at(self.point).to_vector()), self.point)
     }
 
-    /// The compliance `K⁻¹`, or `None` if `K` is singular.
+    /// The compliance `C = K⁻¹` at the same point, or `None` if `K` is singular.
+    ///
+    /// ```
+    /// use nalgebra::{Matrix6, Point3};
+    /// use screw_core::Stiffness;
+    /// let c = Stiffness::new(Matrix6::identity() * 4.0, Point3::origin()).try_inverse().unwrap();
+    /// assert_eq!(c.matrix[(5, 5)], 0.25);
+    /// assert!(Stiffness::new(Matrix6::zeros(), Point3::origin()).try_inverse().is_none());
+    /// ```
     pub fn try_inverse(&self) -> Option<Compliance> {
         self.matrix
             .try_inverse()
@@ -379,7 +509,13 @@ impl Stiffness {
 }
 
 impl Compliance {
-    /// Wrap a matrix referred to `point`.
+    /// Wrap a matrix referred to `point` (no check: see [`Compliance::try_new`]).
+    ///
+    /// ```
+    /// use nalgebra::{Matrix6, Point3};
+    /// let c = screw_core::Compliance::new(Matrix6::identity() * 2e-3, Point3::origin());
+    /// assert_eq!(c.matrix[(0, 0)], 2e-3);
+    /// ```
     pub fn new(matrix: Matrix6<f64>, point: Point3<f64>) -> Self {
         Self { matrix, point }
     }
@@ -388,6 +524,12 @@ impl Compliance {
     ///
     /// # Errors
     /// [`ScrewError::NonFinite`] `{ what: "compliance" }` for NaN or infinite input.
+    ///
+    /// ```
+    /// use nalgebra::{Matrix6, Point3};
+    /// use screw_core::Compliance;
+    /// assert!(Compliance::try_new(Matrix6::identity(), Point3::new(f64::NAN, 0.0, 0.0)).is_err());
+    /// ```
     pub fn try_new(matrix: Matrix6<f64>, point: Point3<f64>) -> Result<Self, ScrewError> {
         if matrix
             .iter()
@@ -400,18 +542,47 @@ impl Compliance {
         }
     }
 
-    /// The same compliance referred to `q`.
+    /// The same compliance referred to `q`: `C_Q = X C_P Xᵀ`, `X = twist_shift(Q − P)`, so that
+    /// `t_Q = C_Q w_Q` whenever `t_P = C_P w_P`.
+    ///
+    /// ```
+    /// use nalgebra::{Matrix6, Point3, Vector3};
+    /// use screw_core::{Compliance, Wrench};
+    /// let c = Compliance::new(Matrix6::identity(), Point3::origin());
+    /// let q = Point3::new(0.5, 0.0, 1.0);
+    /// let w = Wrench::new(Vector3::y(), Vector3::x(), Point3::origin());
+    /// let lhs = c.at(q).twist(&w.at(q));
+    /// let rhs = c.twist(&w).at(q);
+    /// assert!((lhs.to_vector() - rhs.to_vector()).norm() < 1e-14);
+    /// ```
     pub fn at(&self, q: Point3<f64>) -> Self {
         let x = twist_shift(&(q - self.point));
         Self::new(x * self.matrix * x.transpose(), q)
     }
 
-    /// The twist `C w` produced by the wrench `w` (moved to this compliance's point first).
+    /// The twist `C w` produced by the wrench `w` (moved to this compliance's point first), referred to that
+    /// point.
+    ///
+    /// ```
+    /// use nalgebra::{Matrix6, Point3, Vector3};
+    /// use screw_core::{Compliance, Wrench};
+    /// let c = Compliance::new(Matrix6::identity() * 1e-3, Point3::origin());
+    /// // A pure moment about z at the reference point rotates about z only.
+    /// let t = c.twist(&Wrench::new(Vector3::zeros(), Vector3::z(), Point3::origin()));
+    /// assert_eq!(t.angular, Vector3::z() * 1e-3);
+    /// ```
     pub fn twist(&self, w: &Wrench) -> Twist {
         Twist::from_vector(&(self.matrix * w.at(self.point).to_vector()), self.point)
     }
 
-    /// The stiffness `C⁻¹`, or `None` if `C` is singular.
+    /// The stiffness `K = C⁻¹` at the same point, or `None` if `C` is singular.
+    ///
+    /// ```
+    /// use nalgebra::{Matrix6, Point3};
+    /// use screw_core::Compliance;
+    /// let k = Compliance::new(Matrix6::identity() * 1e-3, Point3::origin()).try_inverse().unwrap();
+    /// assert!((k.matrix[(0, 0)] - 1e3).abs() < 1e-9);
+    /// ```
     pub fn try_inverse(&self) -> Option<Stiffness> {
         self.matrix
             .try_inverse()

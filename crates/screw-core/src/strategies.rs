@@ -14,11 +14,25 @@ use nalgebra::{Isometry3, Matrix6, Point3, Unit, Vector3};
 use proptest::prelude::*;
 
 /// A vector with components in `[-scale, scale]`.
+///
+/// ```
+/// use proptest::prelude::*;
+/// proptest!(|(v in screw_core::strategies::vector3(2.0))| {
+///     prop_assert!(v.amax() <= 2.0);
+/// });
+/// ```
 pub fn vector3(scale: f64) -> impl Strategy<Value = Vector3<f64>> {
     prop::array::uniform3(-scale..=scale).prop_map(Vector3::from)
 }
 
 /// A unit vector (uniform enough for testing; never near zero before normalising).
+///
+/// ```
+/// use proptest::prelude::*;
+/// proptest!(|(v in screw_core::strategies::unit_vector3())| {
+///     prop_assert!((v.norm() - 1.0).abs() < 1e-15);
+/// });
+/// ```
 pub fn unit_vector3() -> impl Strategy<Value = Vector3<f64>> {
     vector3(1.0)
         .prop_filter("not near zero", |v| v.norm() > 0.1)
@@ -26,33 +40,81 @@ pub fn unit_vector3() -> impl Strategy<Value = Vector3<f64>> {
 }
 
 /// A point with coordinates in `[-2, 2]`.
+///
+/// ```
+/// use proptest::prelude::*;
+/// proptest!(|(p in screw_core::strategies::point3())| {
+///     prop_assert!(p.coords.amax() <= 2.0);
+/// });
+/// ```
 pub fn point3() -> impl Strategy<Value = Point3<f64>> {
     vector3(2.0).prop_map(Point3::from)
 }
 
 /// A rigid pose: translation in `[-2, 2]³`, any rotation (axis-angle with angle up to π).
+///
+/// ```
+/// use proptest::prelude::*;
+/// proptest!(|(t in screw_core::strategies::pose())| {
+///     let back = t * t.inverse();
+///     prop_assert!(back.translation.vector.norm() < 1e-12 && back.rotation.angle() < 1e-12);
+/// });
+/// ```
 pub fn pose() -> impl Strategy<Value = Isometry3<f64>> {
     (vector3(2.0), unit_vector3(), 0.0..std::f64::consts::PI)
         .prop_map(|(t, axis, angle)| Isometry3::new(t, axis * angle))
 }
 
 /// A twist with components in `[-1, 1]` referred to a random point.
+///
+/// ```
+/// use proptest::prelude::*;
+/// proptest!(|(t in screw_core::strategies::twist())| {
+///     let back = t.screw().unwrap().to_twist(t.point);
+///     prop_assert!((back.to_vector() - t.to_vector()).norm() < 1e-9);
+/// });
+/// ```
 pub fn twist() -> impl Strategy<Value = Twist> {
     (vector3(1.0), vector3(1.0), point3()).prop_map(|(v, w, p)| Twist::new(v, w, p))
 }
 
 /// A wrench with components in `[-10, 10]` referred to a random point.
+///
+/// ```
+/// use proptest::prelude::*;
+/// use screw_core::strategies::{point3, wrench};
+/// proptest!(|(w in wrench(), q in point3())| {
+///     // Moving the reference point leaves the force unchanged.
+///     prop_assert_eq!(w.at(q).linear, w.linear);
+/// });
+/// ```
 pub fn wrench() -> impl Strategy<Value = Wrench> {
     (vector3(10.0), vector3(10.0), point3()).prop_map(|(f, m, p)| Wrench::new(f, m, p))
 }
 
-/// A line with a unit direction through a random point.
+/// A line with a unit direction through a random point (stored by its point nearest the origin).
+///
+/// ```
+/// use proptest::prelude::*;
+/// proptest!(|(l in screw_core::strategies::line())| {
+///     prop_assert!(l.point.coords.dot(&l.direction).abs() < 1e-12);
+/// });
+/// ```
 pub fn line() -> impl Strategy<Value = Line> {
     (unit_vector3(), point3())
         .prop_map(|(d, p)| Line::try_new(d, p).expect("unit direction, finite point"))
 }
 
-/// A random DH chain of `n` joints (standard or modified, revolute or prismatic), link lengths in `[-0.6, 0.6]`.
+/// A random DH chain of `n` joints (standard or modified, revolute or prismatic), link lengths in `[-0.6, 0.6]`,
+/// twist angles and offsets in `[-3.1, 3.1]`, one joint in five prismatic. `n` must be at least 1.
+///
+/// ```
+/// use proptest::prelude::*;
+/// use screw_core::strategies::{dh_chain, posture};
+/// proptest!(|(arm in dh_chain(3), q in posture(3))| {
+///     prop_assert!(arm.base_from_tip(&q).is_ok());
+/// });
+/// ```
 pub fn dh_chain(n: usize) -> impl Strategy<Value = SerialChain> {
     let row = (
         -0.6..0.6f64,
@@ -86,7 +148,17 @@ pub fn dh_chain(n: usize) -> impl Strategy<Value = SerialChain> {
 }
 
 /// A random all-revolute standard-DH chain of `n` joints with link lengths in `[0.1, 0.6]` and a posture,
-/// such that the 6×n Jacobian at the tip has condition number below `max_cond` (rank 6 for `n ≥ 6`).
+/// such that the 6×n Jacobian at the tip has condition number below `max_cond` (rank 6). Only `n ≥ 6` can
+/// pass the filter; proptest gives up (too many rejections) for smaller `n`.
+///
+/// ```
+/// use proptest::prelude::*;
+/// use screw_core::strategies::chain_and_posture_away_from_singularity;
+/// proptest!(ProptestConfig::with_cases(16), |((arm, q) in chain_and_posture_away_from_singularity(6, 1e3))| {
+///     let j = arm.jacobian(&q, &nalgebra::Point3::origin()).unwrap();
+///     prop_assert_eq!(j.rank(1e-9), 6);
+/// });
+/// ```
 pub fn chain_and_posture_away_from_singularity(
     n: usize,
     max_cond: f64,

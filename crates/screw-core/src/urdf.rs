@@ -120,6 +120,15 @@ impl SerialChain {
     ///
     /// # Errors
     /// As [`SerialChain::from_urdf_str`], plus [`ScrewError::UrdfParse`] when the file cannot be read.
+    ///
+    /// ```
+    /// use screw_core::SerialChain;
+    /// // The seed-000 PUMA fixture of this repository (six revolute joints, tool0 at DH frame 6).
+    /// let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../tests/data/puma.urdf");
+    /// let puma = SerialChain::from_urdf_file(path, "base_link", "tool0").unwrap();
+    /// assert_eq!(puma.dof(), 6);
+    /// assert!(SerialChain::from_urdf_file("/no/such.urdf", "base_link", "tool0").is_err());
+    /// ```
     pub fn from_urdf_file(
         path: impl AsRef<std::path::Path>,
         base_link: &str,
