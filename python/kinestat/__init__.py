@@ -18,7 +18,7 @@ Subpackages: :mod:`kinestat.examples` (the papers' worked examples), :mod:`kines
 from __future__ import annotations
 
 import importlib
-from typing import Any
+from typing import Any, List
 
 from . import _native, errors, examples
 from ._native import (
@@ -113,5 +113,5 @@ def __getattr__(name: str) -> Any:
     raise AttributeError(f"module 'kinestat' has no attribute {name!r}")
 
 
-def __dir__() -> list:
+def __dir__() -> List[str]:
     return sorted(set(globals()) | set(_LAZY_SUBMODULES))

@@ -28,7 +28,7 @@ All Cartesian matrices are linear-first, base axes, referred to the tool point P
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any, Dict, List, Optional, Sequence
+from typing import Any, Dict, List, Optional, Sequence, Tuple
 
 import numpy as np
 
@@ -144,7 +144,7 @@ class Classification:
     distances in metres; ``wrench`` and ``twist = C w`` are referred to the compliance's point.
     """
 
-    kinds: tuple
+    kinds: Tuple[str, ...]
     wrench: np.ndarray = field(repr=False)
     twist: np.ndarray = field(repr=False)
     point: np.ndarray = field(repr=False)

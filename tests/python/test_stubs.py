@@ -30,3 +30,15 @@ def test_package_ships_stubs_and_marker():
     pkg = pathlib.Path(kinestat.__file__).parent
     assert (pkg / "py.typed").exists()
     assert (pkg / "_native.pyi").exists()
+
+
+def test_package_is_mypy_strict_clean(tmp_path):
+    """The pure-Python layer type-checks against the stubs (mypy --strict)."""
+    pytest.importorskip("mypy")
+    modules = ["kinestat", "kinestat.errors", "kinestat.examples", "kinestat.synthesis", "kinestat.cli",
+               "kinestat._synth_cli", "kinestat.plot"]
+    args = [sys.executable, "-m", "mypy", "--strict", "--no-incremental", "--ignore-missing-imports"]
+    for m in modules:
+        args += ["-m", m]
+    p = subprocess.run(args, capture_output=True, text=True, cwd=tmp_path, timeout=600)
+    assert p.returncode == 0, p.stdout + p.stderr
