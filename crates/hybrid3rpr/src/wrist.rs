@@ -107,6 +107,18 @@ impl Legs {
     }
 }
 
+/// `m`, or [`HybridError::NonFinite`] when finite poses far away overflowed the spring forces `k (l − l₀)`.
+fn finite<R: nalgebra::Dim, C: nalgebra::Dim, S: nalgebra::RawStorage<f64, R, C>>(
+    m: nalgebra::Matrix<f64, R, C, S>,
+    what: &'static str,
+) -> Result<nalgebra::Matrix<f64, R, C, S>, HybridError> {
+    if m.iter().all(|x| x.is_finite()) {
+        Ok(m)
+    } else {
+        Err(HybridError::NonFinite { what })
+    }
+}
+
 impl Wrist3RPR {
     /// A wrist from its base pivots `B_i` (wrist-base frame), platform pivots `c_i` (platform frame), spring
     /// constants `k_i > 0` and rest lengths `l_0i ≥ 0`.
@@ -387,7 +399,10 @@ impl Wrist3RPR {
     /// assert!(w.norm() < 1e-12);
     /// ```
     pub fn wrench(&self, pose: &PlanarPose) -> Result<PlanarWrench, HybridError> {
-        Ok(self.wrench_of(&self.inverse_kinematics(pose)?))
+        finite(
+            self.wrench_of(&self.inverse_kinematics(pose)?),
+            "wrench (overflow)",
+        )
     }
 
     /// The rigidity `K` (eq. 5.8) at platform pose `pose`, wrist-base coordinates: `δŵ = K δD`.
@@ -401,7 +416,10 @@ impl Wrist3RPR {
     /// assert!((k - k.transpose()).norm() > 1.0); // preloaded: not symmetric
     /// ```
     pub fn rigidity(&self, pose: &PlanarPose) -> Result<Matrix3<f64>, HybridError> {
-        Ok(self.rigidity_of(&self.inverse_kinematics(pose)?))
+        finite(
+            self.rigidity_of(&self.inverse_kinematics(pose)?),
+            "rigidity (overflow)",
+        )
     }
 
     /// The wrench in the coordinates of a common parent frame (see [`Wrist3RPR::legs_in`]).
@@ -423,7 +441,10 @@ impl Wrist3RPR {
         base_pose: &PlanarPose,
         platform_pose: &PlanarPose,
     ) -> Result<PlanarWrench, HybridError> {
-        Ok(self.wrench_of(&self.legs_in(base_pose, platform_pose)?))
+        finite(
+            self.wrench_of(&self.legs_in(base_pose, platform_pose)?),
+            "wrench (overflow)",
+        )
     }
 
     /// The rigidity in the coordinates of a common parent frame (see [`Wrist3RPR::legs_in`]).
@@ -445,7 +466,10 @@ impl Wrist3RPR {
         base_pose: &PlanarPose,
         platform_pose: &PlanarPose,
     ) -> Result<Matrix3<f64>, HybridError> {
-        Ok(self.rigidity_of(&self.legs_in(base_pose, platform_pose)?))
+        finite(
+            self.rigidity_of(&self.legs_in(base_pose, platform_pose)?),
+            "rigidity (overflow)",
+        )
     }
 
     /// The singularity measure of a pose: the 1-norm condition number of `diag(1, 1, 1/L) j` (`L` =

@@ -1,0 +1,44 @@
+//! The bodies of the cargo-fuzz targets (`fuzz/bodies/hybrid3rpr.rs`) run by `cargo test` on proptest inputs:
+//! arbitrary bytes and arbitrary `f64` bit patterns. Same invariants as the fuzzer (no panic, every `Ok`
+//! finite, every assembly mode reproduces its leg lengths), without nightly flags. The long run is
+//! `scripts/fuzz.sh`.
+
+#[path = "../../../fuzz/bodies/hybrid3rpr.rs"]
+mod body;
+#[allow(dead_code)]
+#[path = "../../../fuzz/bodies/bytes.rs"]
+mod bytes;
+
+use proptest::prelude::*;
+
+/// Seeded, so that CI is deterministic; `KINESTAT_PROPTEST_SEED=<u64>` explores other inputs.
+fn config() -> ProptestConfig {
+    let seed = std::env::var("KINESTAT_PROPTEST_SEED")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(0x6b69_6e65_7374_6174);
+    ProptestConfig {
+        cases: 128,
+        rng_seed: proptest::test_runner::RngSeed::Fixed(seed),
+        ..ProptestConfig::default()
+    }
+}
+
+proptest! {
+    #![proptest_config(config())]
+
+    #[test]
+    fn forward_kinematics_arbitrary_bytes(data in prop::collection::vec(any::<u8>(), 0..200)) {
+        body::forward_kinematics(&data);
+    }
+
+    #[test]
+    fn forward_kinematics_arbitrary_bit_patterns(bits in prop::collection::vec(any::<u64>(), 30)) {
+        body::forward_kinematics(&bytes::encode_bits(&bits));
+    }
+
+    #[test]
+    fn wrist_and_control_arbitrary_bytes(data in prop::collection::vec(any::<u8>(), 0..400)) {
+        body::wrist_and_control(&data);
+    }
+}

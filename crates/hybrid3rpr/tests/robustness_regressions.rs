@@ -1,0 +1,91 @@
+//! Regression tests for the failures the fuzzers found in `hybrid3rpr` (see `docs/errors.md`), and one test per
+//! invalid-input class.
+
+use hybrid3rpr::{HybridError, PlanarPose, Wrist3RPR};
+use nalgebra::{Vector2, Vector3};
+
+/// Found by `wrist_and_control`: a finite platform pose far away overflowed the spring forces and `wrench` /
+/// `rigidity` returned `Ok` with inf/NaN.
+#[test]
+fn wrench_and_rigidity_overflow_is_a_typed_error() {
+    let w = Wrist3RPR::example();
+    let far = PlanarPose::new(1e300, 1e300, 0.0);
+    assert!(matches!(w.wrench(&far), Err(HybridError::NonFinite { .. })));
+    // The rigidity stays finite there (lines through the base pivots, ρ → 0): Ok, and finite.
+    match w.rigidity(&far) {
+        Ok(k) => assert!(k.iter().all(|x| x.is_finite()), "{k}"),
+        Err(e) => assert!(matches!(e, HybridError::NonFinite { .. })),
+    }
+    let g = PlanarPose::identity();
+    assert!(matches!(
+        w.wrench_in(&g, &far),
+        Err(HybridError::NonFinite { .. })
+    ));
+    if let Ok(k) = w.rigidity_in(&g, &far) {
+        assert!(k.iter().all(|x| x.is_finite()), "{k}");
+    }
+    // A moderate pose is unaffected.
+    assert!(w.wrench(&PlanarPose::new(0.0, -0.11, 0.02)).is_ok());
+}
+
+/// One test per invalid-input class: non-finite and non-positive leg lengths, unreachable lengths (no mode,
+/// an empty list), non-finite geometry and springs.
+#[test]
+fn invalid_input_classes() {
+    let w = Wrist3RPR::example();
+    assert!(matches!(
+        w.forward_kinematics(&Vector3::new(f64::NAN, 0.1, 0.1)),
+        Err(HybridError::NonFinite { .. })
+    ));
+    assert!(matches!(
+        w.forward_kinematics(&Vector3::new(0.1, 0.0, 0.1)),
+        Err(HybridError::InvalidParameter { .. })
+    ));
+    assert!(matches!(
+        w.forward_kinematics(&Vector3::new(0.1, -1.0, 0.1)),
+        Err(HybridError::InvalidParameter { .. })
+    ));
+    // Unreachable: legs far too short to close the loop → no assembly mode (an empty list, documented).
+    let modes = w
+        .forward_kinematics(&Vector3::new(1e-6, 1e-6, 10.0))
+        .unwrap();
+    assert!(modes.is_empty());
+    assert!(matches!(
+        w.forward_kinematics_near(&Vector3::new(1e-6, 1e-6, 10.0), &PlanarPose::identity()),
+        Err(HybridError::NoAssembly)
+    ));
+    let p = [
+        Vector2::new(0.0, 0.0),
+        Vector2::new(1.0, 0.0),
+        Vector2::new(0.0, 1.0),
+    ];
+    let nan = [
+        Vector2::new(f64::NAN, 0.0),
+        Vector2::new(1.0, 0.0),
+        Vector2::new(0.0, 1.0),
+    ];
+    assert!(matches!(
+        Wrist3RPR::new(nan, p, [1.0; 3], [1.0; 3]),
+        Err(HybridError::NonFinite { .. })
+    ));
+    assert!(matches!(
+        Wrist3RPR::new(p, p, [1.0, 0.0, 1.0], [1.0; 3]),
+        Err(HybridError::InvalidParameter { .. })
+    ));
+    assert!(matches!(
+        Wrist3RPR::new(p, p, [1.0; 3], [1.0, -1.0, 1.0]),
+        Err(HybridError::InvalidParameter { .. })
+    ));
+    assert!(matches!(
+        w.wrench(&PlanarPose::new(f64::INFINITY, 0.0, 0.0)),
+        Err(HybridError::NonFinite { .. })
+    ));
+    // Degenerate leg: a platform pivot on its base pivot.
+    let b = *w.base_points();
+    let c = *w.platform_points();
+    let on_pivot = PlanarPose::new(b[0].x - c[0].x, b[0].y - c[0].y, 0.0);
+    assert!(matches!(
+        w.rigidity(&on_pivot),
+        Err(HybridError::DegenerateLeg { .. })
+    ));
+}
