@@ -18,6 +18,9 @@ static GLOBAL: &StatsAlloc<System> = &INSTRUMENTED_SYSTEM;
 
 #[test]
 fn control_tick_does_not_allocate() {
+    // The counter is process-wide: let the test harness's main thread finish its start-up allocations
+    // (it races with the first counted region otherwise; seen as 4 stray allocations) before counting.
+    std::thread::sleep(std::time::Duration::from_millis(200));
     let d = [0.0, 0.0, 0.15, 0.4318, 0.0, 0.0];
     let a = [0.0, 0.4318, 0.0203, 0.0, 0.0, 0.2];
     let alpha = [90.0f64, 0.0, -90.0, 90.0, -90.0, 0.0].map(f64::to_radians);
@@ -67,6 +70,8 @@ fn control_tick_does_not_allocate() {
             gravity_compensation: Some(&grav),
             friction_compensation: None,
         };
+        // One warm-up tick outside the counted region: once-per-process initialisation is not a per-tick cost.
+        ctl.torque_into(&input, &mut ws, &mut tau).unwrap();
         let region = Region::new(GLOBAL);
         for _ in 0..100 {
             black_box(
