@@ -314,7 +314,14 @@ pub fn synthesize_from_jacobian(
     };
     // Step 6: joint space (eq. 70), and the realisation of the control in joint space.
     let kp_joint = kp.to_matrix();
-    let kc_joint = joint_stiffness(&j, &k_c);
+    let kc_joint = if arrangement == Arrangement::Parallel && n == 6 {
+        // For n = 6, Jᵀ K_p J = k_p exactly, so eq. 70 is k_c = Jᵀ K_target J − k_p: this never forms the
+        // cancelling difference K_target − K_p (K_p grows like cond(J)² near a singularity), and the realised
+        // total k_p + k_c = Jᵀ K_target J keeps the accuracy of the target.
+        joint_stiffness(&j, &resolved.stiffness.matrix) - &kp_joint
+    } else {
+        joint_stiffness(&j, &k_c)
+    };
     let (cc_joint, total_joint, c) = match arrangement {
         Arrangement::Parallel => {
             let total = &kp_joint + &kc_joint;
