@@ -1,5 +1,6 @@
 //! Property tests of forward kinematics and Jacobians on random chains (DH standard/modified, prismatic joints,
 //! arbitrary URDF-like axes, random tool offsets and tool points).
+mod common;
 use nalgebra::{Isometry3, Matrix6xX, Point3, Translation3, UnitQuaternion, Vector3};
 use proptest::prelude::*;
 use screw_core::strategies::{
@@ -53,12 +54,7 @@ fn max_abs(m: &Matrix6xX<f64>) -> f64 {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig {
-        cases: 256,
-        // Integration tests have no lib.rs next to them: print failures instead of persisting them.
-        failure_persistence: None,
-        ..ProptestConfig::default()
-    })]
+    #![proptest_config(common::config(256))]
 
     #[test]
     fn fk_equals_product_of_joint_transforms((arm, q, _p) in chain_posture_point(7)) {

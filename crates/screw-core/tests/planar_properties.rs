@@ -1,4 +1,5 @@
 //! Property tests of the planar module (seed 002 §5.4) and its agreement with the spatial types.
+mod common;
 use nalgebra::{Isometry3, Matrix3, Point3, Vector2, Vector3, Vector6};
 use proptest::prelude::*;
 use screw_core::planar::{
@@ -38,12 +39,7 @@ fn spatial_wrench(w: &Vector3<f64>) -> Wrench {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig {
-        cases: 256,
-        // Integration tests have no lib.rs next to them: print failures instead of persisting them.
-        failure_persistence: None,
-        ..ProptestConfig::default()
-    })]
+    #![proptest_config(common::config(256))]
 
     #[test]
     fn e_inverse_is_big_e_transpose((a, b, phi) in frame()) {

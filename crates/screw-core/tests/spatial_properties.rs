@@ -1,4 +1,5 @@
 //! Property tests of twists, wrenches, their 6×6 maps, stiffness/compliance congruences and screw decomposition.
+mod common;
 use nalgebra::{Matrix6, Point3, Vector6};
 use proptest::prelude::*;
 use screw_core::strategies::{compliance, point3, pose, stiffness, twist, wrench};
@@ -16,12 +17,7 @@ fn close6(a: &Vector6<f64>, b: &Vector6<f64>, tol: f64) -> bool {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig {
-        cases: 256,
-        // Integration tests have no lib.rs next to them: print failures instead of persisting them.
-        failure_persistence: None,
-        ..ProptestConfig::default()
-    })]
+    #![proptest_config(common::config(256))]
 
     // ---------- pairing ----------
 

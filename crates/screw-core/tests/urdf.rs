@@ -1,4 +1,5 @@
 //! URDF loading: the seed-000 PUMA fixture equals the DH chain; joint types, fixed joints and every malformed case.
+mod common;
 use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
 use proptest::prelude::*;
 use screw_core::strategies::{point3, posture};
@@ -98,7 +99,7 @@ fn puma_tip_links_in_between_give_the_partial_chains() {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 128, failure_persistence: None, ..ProptestConfig::default() })]
+    #![proptest_config(common::config(128))]
 
     #[test]
     fn puma_fixture_equals_the_dh_chain(q in posture(6), p in point3()) {
@@ -476,5 +477,77 @@ fn prismatic_dh_and_prismatic_urdf_agree() {
             .unwrap();
     for q in [[0.0, 0.0, 0.0], [0.5, -1.0, 0.3], [2.0, 0.7, -0.2]] {
         assert_same_chain(&urdf, &dh, &q, &Point3::new(0.0, 0.0, 0.1), 1e-12);
+    }
+}
+
+/// `<origin>` of a pose: URDF's `Tr(xyz) · Rz(yaw) Ry(pitch) Rx(roll)` is nalgebra's `from_euler_angles`.
+fn origin_xml(t: &Isometry3<f64>) -> String {
+    let (r, p, y) = t.rotation.euler_angles();
+    let v = t.translation.vector;
+    // `{}` prints the shortest decimal that parses back to the same f64.
+    format!(
+        "<origin xyz=\"{} {} {}\" rpy=\"{r} {p} {y}\"/>",
+        v.x, v.y, v.z
+    )
+}
+
+/// A URDF document for `arm`, with a fixed joint (carrying `split`) inserted before every joint whose bit is
+/// set in `fixed_mask`, and the tip as a fixed joint to link `tip`.
+fn to_urdf(arm: &SerialChain, split: &Isometry3<f64>, fixed_mask: u32) -> String {
+    let mut links = vec!["base".to_string()];
+    let mut joints = String::new();
+    let mut parent = "base".to_string();
+    for (i, j) in arm.joints().iter().enumerate() {
+        let mut origin = j.origin;
+        if fixed_mask & (1 << i) != 0 {
+            let mid = format!("fixed{i}");
+            joints += &joint(&format!("f{i}"), "fixed", &parent, &mid, &origin_xml(split));
+            links.push(mid.clone());
+            parent = mid;
+            origin = split.inverse() * origin;
+        }
+        let kind = match j.kind {
+            JointKind::Prismatic => "prismatic",
+            _ => "continuous",
+        };
+        let a = j.axis;
+        let child = format!("l{i}");
+        let body = format!(
+            "{}<axis xyz=\"{} {} {}\"/>",
+            origin_xml(&origin),
+            a.x,
+            a.y,
+            a.z
+        );
+        joints += &joint(&j.name, kind, &parent, &child, &body);
+        links.push(child.clone());
+        parent = child;
+    }
+    joints += &joint("tip_joint", "fixed", &parent, "tip", &origin_xml(arm.tip()));
+    links.push("tip".into());
+    let names: Vec<&str> = links.iter().map(String::as_str).collect();
+    robot(&names, &joints)
+}
+
+proptest! {
+    #![proptest_config(common::config(64))]
+
+    #[test]
+    fn random_chains_round_trip_through_urdf(
+        (arm, q, p) in screw_core::strategies::chain_posture_point(6),
+        split in screw_core::strategies::pose(),
+        fixed_mask in any::<u32>(),
+    ) {
+        // Arbitrary axes, prismatic joints, offsets folded away (URDF has none: compare at q + offset) and
+        // fixed joints anywhere in the chain.
+        let xml = to_urdf(&arm, &split, fixed_mask);
+        let loaded = SerialChain::from_urdf_str(&xml, "base", "tip").unwrap();
+        prop_assert_eq!(loaded.dof(), arm.dof());
+        let q_urdf: Vec<f64> = arm.joints().iter().zip(&q).map(|(j, qi)| qi + j.offset).collect();
+        let (ta, tl) = (arm.base_from_tip(&q).unwrap(), loaded.base_from_tip(&q_urdf).unwrap());
+        prop_assert!((ta.translation.vector - tl.translation.vector).norm() < 1e-11);
+        prop_assert!(ta.rotation.angle_to(&tl.rotation) < 1e-11);
+        let (ja, jl) = (arm.jacobian(&q, &p).unwrap(), loaded.jacobian(&q_urdf, &p).unwrap());
+        prop_assert!((&ja - &jl).amax() < 1e-11, "{ja}\n{jl}");
     }
 }
