@@ -212,6 +212,18 @@ impl PySpatialCompliance {
         vector_to_py(py, self.inner.effective_rotational_stiffnesses().as_slice())
     }
 
+    /// The co-stiffnesses `λ_i = (k_j + k_k − k_i) / 2` that give the rotational stiffnesses `k` (3,) about
+    /// `e_1v, e_2v, e_3v` near `H_v` (the inverse of eq. 53); `InvalidInputError(kind='Negative')` when `k` breaks
+    /// a triangle inequality `k_i ≤ k_j + k_k`.
+    #[staticmethod]
+    fn co_stiffnesses_for<'py>(
+        py: Python<'py>,
+        k: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let l = SpatialCompliance::co_stiffnesses_for(&vector3(k, "k")?).or_raise()?;
+        Ok(vector_to_py(py, l.as_slice()))
+    }
+
     /// Raise `InvalidInputError(kind='RepeatedCoStiffness')` unless the co-stiffnesses are distinct (Claim 2).
     fn check_morse(&self) -> PyResult<()> {
         self.inner.check_morse().or_raise()

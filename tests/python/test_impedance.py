@@ -217,6 +217,16 @@ def test_errors_are_typed():
         imp.ImpedanceController(arm, c, damping=d, joint_damping=np.eye(5))
 
 
+def test_co_stiffnesses_for_inverts_eq53():
+    lam = imp.SpatialCompliance.co_stiffnesses_for([3.0, 4.0, 5.0])
+    np.testing.assert_allclose(lam, [3.0, 2.0, 1.0])
+    c = imp.SpatialCompliance(np.eye(3), [1.0, 1.0, 1.0], lam)
+    np.testing.assert_allclose(c.effective_rotational_stiffnesses, [3.0, 4.0, 5.0])
+    with pytest.raises(ks.InvalidInputError) as e:
+        imp.SpatialCompliance.co_stiffnesses_for([1.0, 1.0, 5.0])
+    assert e.value.kind == "Negative"
+
+
 def test_pickle_round_trip():
     c = imp.SpatialCompliance(rotation(np.array([0.1, 0.2, 0.3])), [1.0, 2.0, 3.0], [3.0, 2.0, 1.0])
     c2 = pickle.loads(pickle.dumps(c))
