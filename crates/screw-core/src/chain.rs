@@ -188,17 +188,18 @@ struct Canonical {
     tip: Frame,
 }
 
-/// A rotation `Q` with `Q ẑ = a` for a unit `a` (the identity for `a = ẑ`).
+/// A rotation `Q` with `Q ẑ = a` for a unit `a`: the columns are an orthonormal right-handed basis
+/// `(b₁, b₂, a)` (Duff et al., "Building an orthonormal basis, revisited", JCGT 2017). Branch-free in the
+/// axis except for the sign of `a_z`, exact for `a = ẑ` (`Q = I`), and accurate for axes arbitrarily close to
+/// `±ẑ` (a rotation-between-vectors built on `acos(ẑ·a)` rounds small tilts to zero).
 fn rotation_z_to(a: &Unit<Vector3<f64>>) -> Matrix3<f64> {
-    if *a.as_ref() == Vector3::z() {
-        return Matrix3::identity();
-    }
-    let q = UnitQuaternion::rotation_between(&Vector3::z(), a.as_ref())
-        // `rotation_between` is undefined only for opposite vectors: a = −ẑ, reached by a half turn about x.
-        .unwrap_or_else(|| {
-            UnitQuaternion::from_axis_angle(&Vector3::x_axis(), core::f64::consts::PI)
-        });
-    q.to_rotation_matrix().into_inner()
+    let (x, y, z) = (a.x, a.y, a.z);
+    let sign = 1.0f64.copysign(z);
+    let k = -1.0 / (sign + z);
+    let b = x * y * k;
+    let b1 = Vector3::new(1.0 + sign * x * x * k, sign * b, -sign * x);
+    let b2 = Vector3::new(b, sign + y * y * k, -y);
+    Matrix3::from_columns(&[b1, b2, a.into_inner()])
 }
 
 impl Canonical {
@@ -719,5 +720,36 @@ impl SerialChain {
         // A rotation preserves norms, not components: a column near f64::MAX can overflow when rotated.
         check_finite(j.as_slice(), "body jacobian (overflow)")?;
         Ok(j)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::rotation_z_to;
+    use nalgebra::{Matrix3, Unit, Vector3};
+
+    #[test]
+    fn rotation_z_to_is_a_rotation_taking_z_to_the_axis() {
+        let axes = [
+            Vector3::z(),
+            -Vector3::z(),
+            Vector3::x(),
+            Vector3::new(1e-12, 0.0, 1.0),
+            Vector3::new(0.0, 1e-9, -1.0),
+            Vector3::new(0.3, -0.4, 0.5),
+            Vector3::new(-0.3, 0.4, -0.5),
+            Vector3::new(1.0, 1.0, 1e-300),
+        ];
+        for a in axes {
+            let a = Unit::new_normalize(a);
+            let q = rotation_z_to(&a);
+            assert!(
+                (q.transpose() * q - Matrix3::identity()).norm() < 4e-16,
+                "{a:?}"
+            );
+            assert!((q.determinant() - 1.0).abs() < 4e-16, "{a:?}");
+            assert_eq!(q.column(2), a.into_inner().column(0));
+        }
+        assert_eq!(rotation_z_to(&Vector3::z_axis()), Matrix3::identity());
     }
 }

@@ -179,3 +179,34 @@ fn modified_dh_matches_the_standard_dh_of_the_same_arm() {
     let jm = modified.jacobian(&q, &Point3::origin()).unwrap();
     assert!(max_abs(&(js - jm)) < 1e-12);
 }
+
+#[test]
+fn axes_nearly_along_plus_or_minus_z_are_exact() {
+    // The canonical form maps each axis onto local z; axes within 1e-9 … 1e-5 rad of ±z must not be rounded
+    // onto ±z (an `acos` of the dot product, or a "parallel" shortcut, would).
+    for tilt in [1e-12, 1e-9, 1e-7, 1e-5, 1e-3] {
+        for sign in [1.0, -1.0] {
+            let axis = nalgebra::Unit::new_normalize(Vector3::new(tilt, -0.5 * tilt, sign));
+            for kind in [JointKind::Revolute, JointKind::Prismatic] {
+                let joints = vec![
+                    screw_core::Joint::new("a", kind, Isometry3::translation(0.1, 0.2, 0.3), axis),
+                    screw_core::Joint::new(
+                        "b",
+                        JointKind::Revolute,
+                        Isometry3::translation(0.5, 0.0, 0.0),
+                        axis,
+                    ),
+                ];
+                let arm = SerialChain::new(joints, Isometry3::translation(0.0, 0.7, 0.0)).unwrap();
+                let q = [2.5, -1.5];
+                let (fast, slow) = (arm.base_from_tip(&q).unwrap(), reference_fk(&arm, &q));
+                let dt = (fast.translation.vector - slow.translation.vector).norm();
+                let dr = fast.rotation.angle_to(&slow.rotation);
+                assert!(
+                    dt < 1e-14 && dr < 1e-14,
+                    "tilt {tilt}, sign {sign}, {kind:?}: Δt {dt:e}, Δr {dr:e}"
+                );
+            }
+        }
+    }
+}
