@@ -57,8 +57,9 @@ fn check_synthesis(s: &Synthesis) {
         assert!(all_finite(c.iter()), "c_c joint");
     }
     let r = &s.report;
+    // `+inf` only when the caller set `max_cond = inf` (never refuse) for a rank-deficient J: documented.
     assert!(
-        r.jacobian_cond.is_finite() && r.jacobian_cond >= 1.0 - 1e-9,
+        !r.jacobian_cond.is_nan() && r.jacobian_cond >= 1.0 - 1e-9,
         "{}",
         r.jacobian_cond
     );

@@ -89,3 +89,23 @@ fn invalid_input_classes() {
         Err(HybridError::DegenerateLeg { .. })
     ));
 }
+
+/// Found by `wrist_and_control` (cargo-fuzz, input in `fuzz/seeds/wrist_and_control_known_failure/`): a finite
+/// force request near `f64::MAX` overflows `K⁻¹ δŵ_a` and `HybridController::step` returns `Ok` with NaN.
+/// NOT FIXED YET: `control.rs` is being rewritten by its owner; the fix is a finiteness check of the composed
+/// step (`HybridError::NonFinite { what: "hybrid step (overflow)" }`). Run with `cargo test -- --ignored`.
+#[test]
+#[ignore = "known bug: HybridController::step overflow (control.rs under rewrite), see docs/errors.md"]
+fn hybrid_step_overflow_is_a_typed_error() {
+    use hybrid3rpr::{ContactModel, HybridController, OutsidePolicy};
+    let ctl = HybridController::new(
+        &(nalgebra::Matrix3::identity() * 1e-3),
+        &ContactModel::anchored(),
+    )
+    .unwrap();
+    let huge = Vector3::new(1.6e308, 5e307, 8e307);
+    match ctl.step(&huge, &Vector3::zeros(), OutsidePolicy::Project) {
+        Ok(s) => assert!(s.delta_d_g.iter().all(|x| x.is_finite()), "{s:?}"),
+        Err(e) => assert!(matches!(e, HybridError::NonFinite { .. }), "{e:?}"),
+    }
+}

@@ -501,6 +501,17 @@ pub fn stiffness_blocks(c: &ComplianceBlocks) -> Result<StiffnessBlocks, Isotrop
         "Schur complement B - D^T A^-1 D",
     )?;
     let g = -e * c.d * b_inv;
+    // Finite blocks can still overflow in the products (entries near f64::MAX): refuse an infinite result.
+    if !e
+        .iter()
+        .chain(g.iter())
+        .chain(h.iter())
+        .all(|x| x.is_finite())
+    {
+        return Err(IsotropyError::NonFinite {
+            what: "stiffness blocks (overflow)",
+        });
+    }
     Ok(StiffnessBlocks { e, g, h })
 }
 

@@ -52,3 +52,25 @@ proptest! {
         body::impedance(&data);
     }
 }
+
+/// Every input kept in `fuzz/seeds/<target>/` (the corpus seeds and the crashes the fuzzer found, each fixed)
+/// runs through its body.
+fn run_seeds(target: &str, body: fn(&[u8])) -> usize {
+    let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/../../fuzz/seeds/").to_owned() + target;
+    let mut n = 0;
+    for entry in std::fs::read_dir(&dir).into_iter().flatten().flatten() {
+        let data = std::fs::read(entry.path()).unwrap();
+        body(&data);
+        n += 1;
+    }
+    n
+}
+
+#[test]
+fn fuzz_seeds_and_past_crashes() {
+    let n = run_seeds("classify_and_map", body::classify_and_map)
+        + run_seeds("synthesis", body::synthesis)
+        + run_seeds("synthesis_from_jacobian", body::synthesis_from_jacobian)
+        + run_seeds("impedance", body::impedance);
+    assert!(n >= 3, "expected the committed crash inputs, found {n}");
+}

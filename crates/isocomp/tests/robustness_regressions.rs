@@ -379,3 +379,29 @@ fn damping_overflow_is_a_typed_error() {
         Err(ImpedanceError::NonFinite { .. })
     ));
 }
+
+/// Found by `classify_and_map` (cargo-fuzz): finite compliance blocks near `f64::MAX` passed every inverse but
+/// overflowed in `G = −E D B⁻¹`, and `stiffness_blocks` returned `Ok` with inf.
+#[test]
+fn stiffness_blocks_overflow_is_a_typed_error() {
+    use isocomp::mapping::{stiffness_blocks, ComplianceBlocks};
+    let mut c = Matrix6::identity() * 1e-300;
+    for i in 0..3 {
+        c[(i, i + 3)] = 1e-301;
+        c[(i + 3, i)] = 1e-301;
+    }
+    match stiffness_blocks(&ComplianceBlocks::of(&c)) {
+        Ok(k) => assert!(
+            k.to_matrix().iter().all(|x| x.is_finite()),
+            "{:?}",
+            k.to_matrix()
+        ),
+        Err(e) => assert!(
+            matches!(
+                e,
+                IsotropyError::NonFinite { .. } | IsotropyError::Singular { .. }
+            ),
+            "{e:?}"
+        ),
+    }
+}

@@ -62,3 +62,25 @@ fn urdf_text_on_the_puma_fixture() {
     .unwrap();
     body::urdf_text(&xml);
 }
+
+/// Every input kept in `fuzz/seeds/<target>/` (the corpus seeds and the crashes the fuzzer found, each fixed)
+/// runs through its body.
+fn run_seeds(target: &str, body: fn(&[u8])) -> usize {
+    let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/../../fuzz/seeds/").to_owned() + target;
+    let mut n = 0;
+    for entry in std::fs::read_dir(&dir).into_iter().flatten().flatten() {
+        let data = std::fs::read(entry.path()).unwrap();
+        body(&data);
+        n += 1;
+    }
+    n
+}
+
+#[test]
+fn fuzz_seeds_and_past_crashes() {
+    let n = run_seeds("urdf_text", body::urdf_text)
+        + run_seeds("urdf_structured", body::urdf_structured)
+        + run_seeds("screws", body::screws)
+        + run_seeds("dh_chain", body::dh_chain);
+    assert!(n >= 1, "expected the committed seeds, found {n}");
+}

@@ -219,6 +219,12 @@ pub(crate) fn build(
     let all_checks_hold = checks.iter().all(|c| c.holds);
     let sym = (total_joint + total_joint.transpose()) * 0.5;
     let mut ev = sym.symmetric_eigenvalues();
+    // Entries near f64::MAX overflow inside the eigen-solver: refuse rather than report NaN eigenvalues.
+    if !ev.iter().all(|x| x.is_finite()) {
+        return Err(IsotropyError::NonFinite {
+            what: "total joint stiffness eigenvalues (overflow)",
+        });
+    }
     ev.as_mut_slice().sort_by(f64::total_cmp);
     let min_joint_eigenvalue = ev.iter().copied().fold(f64::INFINITY, f64::min);
     let kc_cartesian = SymSkew::of6(k_c);

@@ -1,0 +1,12 @@
+//! cargo-fuzz target `forward_kinematics`: the body `forward_kinematics` of `fuzz/bodies/hybrid3rpr.rs`, which `cargo test` also runs
+//! (`crates/*/tests/robustness_fuzz_bodies.rs`). No panic; every `Ok` finite.
+#![no_main]
+
+#[allow(dead_code)]
+#[path = "../bodies/bytes.rs"]
+mod bytes;
+#[allow(dead_code)]
+#[path = "../bodies/hybrid3rpr.rs"]
+mod body;
+
+libfuzzer_sys::fuzz_target!(|data: &[u8]| body::forward_kinematics(data));

@@ -1,0 +1,61 @@
+#!/usr/bin/env bash
+# The long fuzz run: every cargo-fuzz target of fuzz/ for a bounded time, seeded, with the executions counted.
+#
+#   scripts/fuzz.sh [SECONDS_PER_TARGET [SEED [TARGET...]]]      defaults: 60 s, seed 1, all targets
+#
+# Needs cargo-fuzz (`cargo install cargo-fuzz --locked`) and a C++ compiler; the stable toolchain is enough:
+# RUSTC_BOOTSTRAP=1 unlocks the -Z flags cargo-fuzz passes. Builds with optimisations and debug assertions,
+# without a sanitizer (the library forbids unsafe code: the fuzzers look for panics and for non-finite Ok
+# results, which the target bodies assert). Corpora grow in fuzz/corpus/<target> (git-ignored, seeded from
+# fuzz/seeds/<target>); a crash leaves its input in fuzz/artifacts/<target>/ and makes this script fail. Turn
+# each crash into a regression test (crates/*/tests/robustness_regressions.rs).
+#
+# The same target bodies run on a fixed seeded input set in the regular `cargo test`
+# (crates/*/tests/robustness_fuzz_bodies.rs), so CI checks the invariants without this build.
+set -euo pipefail
+
+ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+cd "$ROOT/fuzz"
+SECONDS_PER_TARGET="${1:-60}"
+SEED="${2:-1}"
+shift $(( $# > 2 ? 2 : $# ))
+TARGETS=("$@")
+if [ ${#TARGETS[@]} -eq 0 ]; then
+    mapfile -t TARGETS < <(RUSTC_BOOTSTRAP=1 cargo fuzz list)
+fi
+export RUSTC_BOOTSTRAP=1
+FLAGS=(-O -a -s none)
+
+echo "==> building ${#TARGETS[@]} fuzz targets"
+cargo fuzz build "${FLAGS[@]}"
+
+total=0
+failed=()
+for t in "${TARGETS[@]}"; do
+    mkdir -p "corpus/$t" "seeds/$t"
+    log="$(mktemp)"
+    echo "==> $t: ${SECONDS_PER_TARGET}s, seed $SEED"
+    set +e
+    cargo fuzz run "${FLAGS[@]}" "$t" "corpus/$t" "seeds/$t" -- \
+        -max_total_time="$SECONDS_PER_TARGET" -seed="$SEED" -max_len=4096 -rss_limit_mb=2048 \
+        -timeout=10 -print_final_stats=1 >"$log" 2>&1
+    rc=$?
+    set -e
+    execs="$(grep -o 'stat::number_of_executed_units: *[0-9]*' "$log" | grep -o '[0-9]*$' | tail -1)"
+    execs="${execs:-0}"
+    total=$((total + execs))
+    if [ $rc -ne 0 ]; then
+        failed+=("$t")
+        echo "    FAILED (exit $rc) after $execs executions; last lines:"
+        tail -30 "$log" | sed 's/^/    /'
+    else
+        echo "    $execs executions, no crash ($(grep -o 'cov: [0-9]*' "$log" | tail -1))"
+    fi
+    rm -f "$log"
+done
+
+echo "==> total: $total executions across ${#TARGETS[@]} targets, ${#failed[@]} failing"
+if [ ${#failed[@]} -ne 0 ]; then
+    echo "failing targets: ${failed[*]} (inputs in fuzz/artifacts/)"
+    exit 1
+fi
