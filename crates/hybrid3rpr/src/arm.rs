@@ -7,7 +7,7 @@
 //! Jacobian     J = [ [y_i, −x_i, 1]ᵀ ]  (screw_core::planar::revolute_column of each joint, ground coordinates)
 //! ```
 
-use crate::linalg::checked_inverse;
+use crate::linalg::Solver3;
 use crate::{HybridError, PlanarPose};
 use nalgebra::{Matrix3, Vector2, Vector3};
 use screw_core::planar::{revolute_column, PlanarTwist};
@@ -159,7 +159,7 @@ impl Arm3R {
         let l = self.lengths.iter().sum::<f64>() + self.base.norm();
         let s = Matrix3::from_diagonal(&Vector3::new(1.0 / l, 1.0 / l, 1.0));
         let j = s * self.jacobian(psi);
-        Ok(checked_inverse(&j, "arm Jacobian J")? * (s * delta_d_g))
+        Ok(Solver3::new(&j, "arm Jacobian J")?.solve(&(s * delta_d_g)))
     }
 
     /// Closed-form inverse kinematics: joint angles placing the wrist-base frame at `target` (ground frame).

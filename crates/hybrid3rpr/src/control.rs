@@ -11,8 +11,8 @@
 //! `K` is the wrist rigidity in the same coordinates as `T` and `W` (e.g. ground coordinates:
 //! [`crate::PlanarPose::stiffness_to_parent`] of the wrist-base rigidity).
 
-use crate::linalg::checked_inverse;
-use crate::{ContactModel, HybridError, SUBSPACE_TOL};
+use crate::linalg::Solver3;
+use crate::{ContactModel, HybridError, SINGULAR_COND, SUBSPACE_TOL};
 use nalgebra::{Matrix3, Vector3};
 use screw_core::planar::{PlanarTwist, PlanarWrench};
 
@@ -95,13 +95,12 @@ pub struct Decomposition {
 /// ```
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct HybridController {
-    k: Matrix3<f64>,
-    k_inv: Matrix3<f64>,
+    /// Solves `K x = b` (closed-form inverse with one refinement step).
+    k_solver: Solver3,
     /// `A = [T | −K⁻¹ W]`.
     a: Matrix3<f64>,
-    a_inv: Matrix3<f64>,
-    a_cond: f64,
-    k_cond: f64,
+    /// `1/|a_j|`: `A diag(a_scale)` has unit columns.
+    a_scale: Vector3<f64>,
     contact: ContactModel,
 }
 
@@ -119,10 +118,10 @@ impl HybridController {
     /// assert!(matches!(err, HybridError::Singular { what: "rigidity K", .. }));
     /// ```
     pub fn new(k: &Matrix3<f64>, contact: &ContactModel) -> Result<Self, HybridError> {
-        let k_inv = checked_inverse(k, "rigidity K")?;
+        let k_solver = Solver3::new(k, "rigidity K")?;
         let mut a = *contact.split_basis();
         for c in contact.dim_t()..3 {
-            let col = -(k_inv * contact.split_basis().column(c));
+            let col = -k_solver.solve(&contact.split_basis().column(c).into_owned());
             a.set_column(c, &col);
         }
         // Column scales differ (twists vs compliant displacements per newton): equilibrate before the
@@ -131,19 +130,28 @@ impl HybridController {
         for c in 0..3 {
             scale[c] = 1.0 / a.column(c).norm().max(f64::MIN_POSITIVE);
         }
-        let a_scaled = a * Matrix3::from_diagonal(&scale);
-        let a_scaled_inv = checked_inverse(&a_scaled, "decomposition [T | −K⁻¹W]")?;
-        let a_inv = Matrix3::from_diagonal(&scale) * a_scaled_inv;
-        let a_cond = crate::linalg::norm1(&a_scaled) * crate::linalg::norm1(&a_scaled_inv);
+        // Uniqueness test without inverting A (the inverse is needed only by `decompose`): with unit columns
+        // |det| ≤ 1, and the 2-norm condition number is within a factor 3√3 of 1/|det|.
+        let det = (a.determinant() * scale.x * scale.y * scale.z).abs();
+        // NaN (non-finite columns) must also fail, hence the explicit NaN test.
+        if det.is_nan() || det * SINGULAR_COND <= 1.0 {
+            return Err(HybridError::Singular {
+                what: "decomposition [T | −K⁻¹W]",
+                cond: 1.0 / det,
+            });
+        }
         Ok(Self {
-            k: *k,
-            k_inv,
+            k_solver,
             a,
-            a_inv,
-            a_cond,
-            k_cond: crate::linalg::norm1(k) * crate::linalg::norm1(&k_inv),
+            a_scale: scale,
             contact: *contact,
         })
+    }
+
+    /// `(A diag(s), (A diag(s))⁻¹)` with `s` the column equilibration, or `None` if not invertible.
+    fn scaled_a_inverse(&self) -> Option<(Matrix3<f64>, Matrix3<f64>)> {
+        let scaled = self.a * Matrix3::from_diagonal(&self.a_scale);
+        crate::linalg::inverse(&scaled).map(|inv| (scaled, inv))
     }
 
     /// The contact model.
@@ -165,7 +173,7 @@ impl HybridController {
     /// assert_eq!(*ctl.rigidity(), nalgebra::Matrix3::identity());
     /// ```
     pub fn rigidity(&self) -> &Matrix3<f64> {
-        &self.k
+        self.k_solver.matrix()
     }
 
     /// `A = [T | −K⁻¹ W]`, mapping `[ε; μ]` to `δD_G`.
@@ -188,7 +196,10 @@ impl HybridController {
     /// assert_eq!(ctl.decomposition_cond(), 1.0);
     /// ```
     pub fn decomposition_cond(&self) -> f64 {
-        self.a_cond
+        match self.scaled_a_inverse() {
+            Some((a, inv)) => crate::linalg::norm1(&a) * crate::linalg::norm1(&inv),
+            None => f64::INFINITY,
+        }
     }
 
     /// The 1-norm condition number of `K` (as given, units and reference point included): the relative
@@ -201,27 +212,35 @@ impl HybridController {
     /// assert_eq!(ctl.rigidity_cond(), 4.0);
     /// ```
     pub fn rigidity_cond(&self) -> f64 {
-        self.k_cond
+        self.k_solver.cond()
     }
 
-    fn compose(&self, eps: &Vector3<f64>, mu: &Vector3<f64>) -> HybridStep {
+    fn compose(&self, eps: &Vector3<f64>, mu: &Vector3<f64>) -> Result<HybridStep, HybridError> {
         let delta_w_a = self.contact.wrench_from_coordinates(mu);
         let delta_d_e = self.contact.twist_from_coordinates(eps);
-        let delta_d_f = -(self.k_inv * delta_w_a);
-        HybridStep {
-            delta_d_g: delta_d_f + delta_d_e,
+        let delta_d_f = -self.k_solver.solve(&delta_w_a);
+        let delta_d_g = delta_d_f + delta_d_e;
+        // Finite requests near f64::MAX can overflow W μ or K⁻¹ δŵ_a: a typed error, never an Ok with NaN.
+        if !(delta_d_g.sum() + delta_w_a.sum()).is_finite() {
+            return Err(HybridError::NonFinite {
+                what: "hybrid step (overflow)",
+            });
+        }
+        Ok(HybridStep {
+            delta_d_g,
             delta_d_f,
             delta_d_e,
             delta_w_a,
             uncontrollable_force: Vector3::zeros(),
             uncontrollable_motion: Vector3::zeros(),
-        }
+        })
     }
 
     /// The step for coordinates `μ` (length `dim W`) and `ε` (length `dim T`): always admissible.
     ///
     /// # Errors
-    /// [`HybridError::DimensionMismatch`], [`HybridError::NonFinite`].
+    /// [`HybridError::DimensionMismatch`]; [`HybridError::NonFinite`] for non-finite input or a step that
+    /// overflows (`what = "hybrid step (overflow)"`).
     ///
     /// ```
     /// use hybrid3rpr::{ContactModel, HybridController};
@@ -253,14 +272,15 @@ impl HybridController {
         let mut e = Vector3::zeros();
         m.as_mut_slice()[..mu.len()].copy_from_slice(mu);
         e.as_mut_slice()[..eps.len()].copy_from_slice(eps);
-        Ok(self.compose(&e, &m))
+        self.compose(&e, &m)
     }
 
     /// The step `δD_G = −K⁻¹ δŵ_a + δD_E` (eq. 5.13) for a force variation `δŵ_a` (of the ground on the
     /// workpiece) and a workpiece motion `δD_E`, after checking `δŵ_a ∈ W` and `δD_E ∈ T` (§5.5.3).
     ///
     /// # Errors
-    /// [`HybridError::NonFinite`]; with [`OutsidePolicy::Reject`], [`HybridError::OutsideSubspace`] if the part
+    /// [`HybridError::NonFinite`] (also for a step that overflows); with [`OutsidePolicy::Reject`],
+    /// [`HybridError::OutsideSubspace`] if the part
     /// outside the space exceeds [`SUBSPACE_TOL`] relative to the request.
     ///
     /// ```
@@ -307,7 +327,7 @@ impl HybridController {
                 });
             }
         }
-        let mut step = self.compose(&eps, &mu);
+        let mut step = self.compose(&eps, &mu)?;
         step.uncontrollable_force = out_w;
         step.uncontrollable_motion = out_t;
         Ok(step)
@@ -316,7 +336,8 @@ impl HybridController {
     /// The unique decomposition of a wrist-base displacement: `[ε; μ] = A⁻¹ δD_G` (§5.5.2).
     ///
     /// # Errors
-    /// [`HybridError::NonFinite`].
+    /// [`HybridError::NonFinite`]; [`HybridError::Singular`] only if `A` lost invertibility to round-off after
+    /// passing the construction test (not expected).
     ///
     /// ```
     /// use hybrid3rpr::{ContactModel, HybridController};
@@ -330,7 +351,11 @@ impl HybridController {
         if !delta_d_g.iter().all(|v| v.is_finite()) {
             return Err(HybridError::NonFinite { what: "δD_G" });
         }
-        let c = self.a_inv * delta_d_g;
+        let (_, inv) = self.scaled_a_inverse().ok_or(HybridError::Singular {
+            what: "decomposition [T | −K⁻¹W]",
+            cond: f64::INFINITY,
+        })?;
+        let c = Matrix3::from_diagonal(&self.a_scale) * (inv * delta_d_g);
         let nt = self.contact.dim_t();
         let mut eps = Vector3::zeros();
         let mut mu = Vector3::zeros();
@@ -341,7 +366,7 @@ impl HybridController {
                 mu[i - nt] = c[i];
             }
         }
-        let s = self.compose(&eps, &mu);
+        let s = self.compose(&eps, &mu)?;
         Ok(Decomposition {
             eps,
             mu,

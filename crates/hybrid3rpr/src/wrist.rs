@@ -16,7 +16,7 @@
 use crate::linalg::cond1;
 use crate::{HybridError, PlanarPose, SINGULAR_COND};
 use nalgebra::{Matrix3, Vector2, Vector3};
-use screw_core::planar::{self, PlanarWrench};
+use screw_core::planar::PlanarWrench;
 
 /// A planar 3-RPR wrist whose prismatic joints are linear springs (seed 002 Fig. 5.7).
 ///
@@ -41,7 +41,7 @@ pub struct Wrist3RPR {
     scale: f64,
 }
 
-/// The legs of the wrist at one pose: pivots, lengths and angles, all in one frame.
+/// The legs of the wrist at one pose: pivots, lengths and unit directions, all in one frame.
 ///
 /// ```
 /// use hybrid3rpr::{PlanarPose, Wrist3RPR};
@@ -57,8 +57,9 @@ pub struct Legs {
     pub platform: [Vector2<f64>; 3],
     /// Leg lengths `l_i = |C_i − B_i|`.
     pub lengths: Vector3<f64>,
-    /// Leg angles `θ_i` of `C_i − B_i` from the x axis.
-    pub angles: Vector3<f64>,
+    /// Unit leg directions `u_i = (C_i − B_i)/l_i = [cos θ_i, sin θ_i]` (kept instead of the angles so that the
+    /// lines need no trigonometry).
+    pub directions: [Vector2<f64>; 3],
 }
 
 /// The three matrices of lines of seed 002 §5.3, as columns: `j = [ŝ_i]`, `B = [ŝ_iB]`, `C = [ŝ_iC]`.
@@ -82,26 +83,42 @@ pub struct LegLines {
 }
 
 impl Legs {
-    /// The leg lines `j`, `B`, `C` (moments about the origin of the frame of the pivots).
+    /// Leg angles `θ_i = atan2(u_i)` of `C_i − B_i` from the x axis.
+    ///
+    /// ```
+    /// use hybrid3rpr::{PlanarPose, Wrist3RPR};
+    /// let legs = Wrist3RPR::example().inverse_kinematics(&PlanarPose::new(0.0, -0.12, 0.0)).unwrap();
+    /// let th = legs.angles();
+    /// assert!((th[0].cos() - legs.directions[0].x).abs() < 1e-15);
+    /// ```
+    pub fn angles(&self) -> Vector3<f64> {
+        Vector3::from_fn(|i, _| self.directions[i].y.atan2(self.directions[i].x))
+    }
+
+    /// The leg lines `j`, `B`, `C` (moments about the origin of the frame of the pivots):
+    /// `ŝ_i = [u_i; B_i × u_i]`, `ŝ_iB = [u_i⊥; B_i · u_i]`, `ŝ_iC = [u_i⊥; C_i · u_i]` with `u_i⊥ = [−s, c]`,
+    /// i.e. appendix D's `[cos θ, sin θ, OB sin(θ − α)]` and `[−sin θ, cos θ, OB cos(θ − α)]`.
     ///
     /// ```
     /// use hybrid3rpr::{PlanarPose, Wrist3RPR};
     /// let legs = Wrist3RPR::example().inverse_kinematics(&PlanarPose::new(0.0, -0.12, 0.1)).unwrap();
     /// let l = legs.lines();
-    /// // ŝ_i through B_i and through C_i is the same line.
-    /// let s_c = screw_core::planar::line(&legs.platform[0], legs.angles[0]);
+    /// // ŝ_i through B_i and through C_i is the same line (screw_core::planar::line through C_i).
+    /// let s_c = screw_core::planar::line(&legs.platform[0], legs.angles()[0]);
     /// assert!((l.j.column(0) - s_c).norm() < 1e-14);
+    /// let perp = legs.angles()[0] + std::f64::consts::FRAC_PI_2;
+    /// assert!((l.b.column(0) - screw_core::planar::line(&legs.base[0], perp)).norm() < 1e-14);
     /// ```
     pub fn lines(&self) -> LegLines {
         let mut j = Matrix3::zeros();
         let mut b = Matrix3::zeros();
         let mut c = Matrix3::zeros();
         for i in 0..3 {
-            let th = self.angles[i];
-            let perp = th + std::f64::consts::FRAC_PI_2;
-            j.set_column(i, &planar::line(&self.base[i], th));
-            b.set_column(i, &planar::line(&self.base[i], perp));
-            c.set_column(i, &planar::line(&self.platform[i], perp));
+            let u = self.directions[i];
+            let (bp, cp) = (self.base[i], self.platform[i]);
+            j.set_column(i, &Vector3::new(u.x, u.y, bp.x * u.y - bp.y * u.x));
+            b.set_column(i, &Vector3::new(-u.y, u.x, bp.dot(&u)));
+            c.set_column(i, &Vector3::new(-u.y, u.x, cp.dot(&u)));
         }
         LegLines { j, b, c }
     }
@@ -323,7 +340,7 @@ impl Wrist3RPR {
             base: [Vector2::zeros(); 3],
             platform: [Vector2::zeros(); 3],
             lengths: Vector3::zeros(),
-            angles: Vector3::zeros(),
+            directions: [Vector2::zeros(); 3],
         };
         for i in 0..3 {
             let b = base_pose.transform_point(&self.base[i]);
@@ -338,7 +355,7 @@ impl Wrist3RPR {
             legs.base[i] = b;
             legs.platform[i] = c;
             legs.lengths[i] = l;
-            legs.angles[i] = d.y.atan2(d.x);
+            legs.directions[i] = d / l;
         }
         Ok(legs)
     }

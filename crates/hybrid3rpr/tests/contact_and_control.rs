@@ -106,7 +106,8 @@ proptest! {
         prop_assert!(contact.split_twist(&step.delta_d_e).1.norm() <= 1e-12);
         // The real wrist: displace the base by h δD_G and the workpiece by h δD_E (finite rigid motions); the
         // wrench the wrist measures (base frame) changes by h e⁻¹ δŵ_a to first order (central difference).
-        let h = 1e-5;
+        // Scale the FD step so the actual motion is ~1e-7 m/rad whatever |δD_G| (large near singular K).
+        let h = 1e-7 / step.delta_d_g.norm().max(step.delta_d_e.norm()).max(1e-12);
         let sensed = |s: f64| {
             let b = base.displaced_by(&(step.delta_d_g * s));
             let x = work.displaced_by(&(step.delta_d_e * s));
@@ -126,9 +127,9 @@ proptest! {
         let contact = models(Vector2::new(0.02, -0.2), 0.3).swap_remove(contact_ix).1;
         let Ok(ctl) = HybridController::new(&k, &contact) else { return Ok(()); };
         // δD_G → (ε, μ) → δD_G.
-        // Round-off of the decomposition grows with the conditioning of A = [T | −K⁻¹W] and of K (both at most
-        // SINGULAR_COND); a few ε_mach per unit of condition.
-        let tol = 1e-15 * (ctl.decomposition_cond() + ctl.rigidity_cond()).max(1e3);
+        // Round-off of the round trip grows with the conditioning of K (each K⁻¹ application) times that of
+        // A = [T | −K⁻¹W] (the coordinates can be much larger than δD_G): ~ε cond(K) cond(A), both ≤ SINGULAR_COND.
+        let tol = 1e-15 * (ctl.decomposition_cond() * ctl.rigidity_cond()).max(1e6);
         let dec = ctl.decompose(&d).unwrap();
         prop_assert!((dec.delta_d_f + dec.delta_d_e - d).norm() <= tol * d.norm().max(1e-12),
             "residual {} of |d| {}, cond {} condK {}, contact {} K {}", (dec.delta_d_f + dec.delta_d_e - d).norm(), d.norm(), ctl.decomposition_cond(), ctl.rigidity_cond(), contact_ix, k);
