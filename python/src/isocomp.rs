@@ -658,10 +658,150 @@ pub fn _panic_for_tests(py: Python<'_>, where_: &str) -> PyResult<()> {
     }
 }
 
+/// The fixed-size fast path (`isocomp::fast::Synthesizer6`, 6-DoF arms, local isotropy) for `_synthesize_fast`
+/// and `_synthesize_fast_batch`.
+fn fast_synthesizer(
+    chain: &SerialChain,
+    kp: &Bound<'_, PyAny>,
+    cd: f64,
+    cr: f64,
+    arrangement: &str,
+    tool_point: Option<&Bound<'_, PyAny>>,
+    max_cond: f64,
+) -> PyResult<isocomp::fast::Synthesizer6> {
+    let arrangement = parse_arrangement(arrangement)?;
+    let kp = joint_stiffness(kp, chain.dof())?;
+    let tool_point = tool_point
+        .map(|p| point3(p, "tool_point"))
+        .transpose()?
+        .unwrap_or_else(Point3::origin);
+    if !max_cond.is_finite() || max_cond <= 0.0 {
+        return Err(invalid_input(
+            "max_cond",
+            format!("max_cond must be a positive finite number, got {max_cond}"),
+        ));
+    }
+    let params = SynthesisParams {
+        max_cond,
+        ..SynthesisParams::default()
+    };
+    let target = Target::local(cd, cr).with_tool_point(tool_point);
+    isocomp::fast::Synthesizer6::new(chain, &kp, &target, arrangement, &params).or_raise()
+}
+
+/// Fast path, one posture (6-DoF arm, local isotropy): a dict of `J, Cp, Kp, Kc, kc (6, 6)` and
+/// `cond_frobenius` (`‖J‖_F ‖J⁻¹‖_F ≥ cond₂(J)`). Errors as `_synthesize`.
+#[pyfunction]
+#[pyo3(signature = (arm, q, kp, cd, cr, arrangement="parallel", tool_point=None, max_cond=1e4))]
+#[allow(clippy::too_many_arguments)]
+pub fn _synthesize_fast<'py>(
+    py: Python<'py>,
+    arm: &Bound<'py, PySerialChain>,
+    q: &Bound<'py, PyAny>,
+    kp: &Bound<'py, PyAny>,
+    cd: f64,
+    cr: f64,
+    arrangement: &str,
+    tool_point: Option<&Bound<'py, PyAny>>,
+    max_cond: f64,
+) -> PyResult<Bound<'py, PyDict>> {
+    let chain = &arm.get().chain;
+    let fast = fast_synthesizer(chain, kp, cd, cr, arrangement, tool_point, max_cond)?;
+    let q = vector(q, "q", Some(6))?;
+    let s = catch_panic(|| fast.synthesize(&q))
+        .map_err(internal)?
+        .or_raise()?;
+    let d = PyDict::new(py);
+    d.set_item("J", matrix_to_py(py, &s.j))?;
+    d.set_item("Cp", matrix_to_py(py, &s.c_p.matrix))?;
+    d.set_item("Kp", matrix_to_py(py, &s.k_p.matrix))?;
+    d.set_item("Kc", matrix_to_py(py, &s.k_c.matrix))?;
+    d.set_item("kc", matrix_to_py(py, &s.kc_joint))?;
+    d.set_item("cond_frobenius", s.cond_frobenius)?;
+    Ok(d)
+}
+
+/// Fast path over `N` postures (`Q (N, 6)`), rayon with the GIL released, structure-of-arrays: only the
+/// arrays named in `outputs` (any of `"J", "Cp", "Kp", "Kc", "kc"`) are computed and returned, `(N, 6, 6)`
+/// each, NaN rows for refused postures; plus `ok (N,)`, `cond_frobenius (N,)` (NaN where refused) and
+/// `errors`, a list of `(index, message)` for the refused postures only.
+#[pyfunction]
+#[pyo3(signature = (arm, qs, kp, cd, cr, arrangement="parallel", tool_point=None, max_cond=1e4,
+                    outputs=vec!["kc".to_string()]))]
+#[allow(clippy::too_many_arguments)]
+pub fn _synthesize_fast_batch<'py>(
+    py: Python<'py>,
+    arm: &Bound<'py, PySerialChain>,
+    qs: &Bound<'py, PyAny>,
+    kp: &Bound<'py, PyAny>,
+    cd: f64,
+    cr: f64,
+    arrangement: &str,
+    tool_point: Option<&Bound<'py, PyAny>>,
+    max_cond: f64,
+    outputs: Vec<String>,
+) -> PyResult<Bound<'py, PyDict>> {
+    const NAMES: [&str; 5] = ["J", "Cp", "Kp", "Kc", "kc"];
+    let chain = &arm.get().chain;
+    let fast = fast_synthesizer(chain, kp, cd, cr, arrangement, tool_point, max_cond)?;
+    let (count, flat) = rows(qs, "Q", 6)?;
+    let mut wanted = [false; 5];
+    for o in &outputs {
+        match NAMES.iter().position(|n| n == o) {
+            Some(i) => wanted[i] = true,
+            None => {
+                return Err(invalid_input(
+                    "outputs",
+                    format!("output {o:?}: expected any of {NAMES:?}"),
+                ))
+            }
+        }
+    }
+    let mut bufs: [Vec<f64>; 5] =
+        std::array::from_fn(|i| if wanted[i] { vec![0.0; 36 * count] } else { Vec::new() });
+    let mut status: Vec<Result<f64, IsotropyError>> = vec![Ok(0.0); count];
+    {
+        let [j, cp, kpc, kc, kcj] = &mut bufs;
+        let out = isocomp::fast::BatchOutputs {
+            jacobian: j,
+            c_p: cp,
+            k_p: kpc,
+            k_c: kc,
+            kc_joint: kcj,
+        };
+        py.detach(|| catch_panic(|| fast.synthesize_batch_into(&flat, out, &mut status)))
+            .map_err(internal)?
+            .or_raise()?;
+    }
+    let d = PyDict::new(py);
+    for ((name, buf), w) in NAMES.iter().zip(bufs).zip(wanted) {
+        if w {
+            d.set_item(*name, array3(py, buf, (count, 6, 6))?)?;
+        }
+    }
+    let ok: Vec<bool> = status.iter().map(|s| s.is_ok()).collect();
+    let cond: Vec<f64> = status
+        .iter()
+        .map(|s| s.as_ref().copied().unwrap_or(f64::NAN))
+        .collect();
+    let errors = PyList::empty(py);
+    for (i, s) in status.iter().enumerate() {
+        if let Err(e) = s {
+            errors.append((i, e.to_string()))?;
+        }
+    }
+    d.set_item("ok", PyArray1::from_owned_array(py, Array1::from(ok)))?;
+    d.set_item("cond_frobenius", PyArray1::from_owned_array(py, Array1::from(cond)))?;
+    d.set_item("errors", errors)?;
+    Ok(d)
+}
+
 /// Add the isocomp functions to the native module.
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(_synthesize, m)?)?;
     m.add_function(wrap_pyfunction!(_synthesize_batch, m)?)?;
+    m.add_function(wrap_pyfunction!(_synthesize_fast, m)?)?;
+    m.add_function(wrap_pyfunction!(_synthesize_fast_batch, m)?)?;
     m.add_function(wrap_pyfunction!(_classify, m)?)?;
     m.add_function(wrap_pyfunction!(_panic_for_tests, m)?)?;
     Ok(())

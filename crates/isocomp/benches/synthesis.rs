@@ -1,11 +1,28 @@
-//! Synthesis cost per posture (seed 000 §10) on the §11 PUMA: the eventual target is ≤ 250 ns for the full
-//! 6-DoF synthesis; this measures where the current implementation stands.
+//! Synthesis cost per posture (seed 000 §10) on the §11 PUMA, general path and fixed-size fast path
+//! (`isocomp::fast`). Targets (issue 8): full synthesis ≤ 250 ns single call, FK + J ≤ 80 ns, batch
+//! ≤ 100 ns/posture/core.
+//!
+//! ```text
+//! cargo bench -p isocomp --bench synthesis -- --warm-up-time 1 --measurement-time 3
+//! ```
+//!
+//! Instruction counts (stable on a loaded machine): with `KINESTAT_COUNT=<kernel>:<N>` the binary runs that
+//! kernel `N` times and exits without criterion, so that
+//!
+//! ```text
+//! valgrind --tool=callgrind --callgrind-out-file=/dev/null target/release/deps/synthesis-<hash> # N = 0 and N
+//! ```
+//!
+//! gives instructions per call as `(I(N) − I(0)) / N`. Kernels: `fk_j`, `fast_parallel`, `fast_serial`,
+//! `exact_cond`, `general_parallel`, `fast_batch` (N postures in one batch call).
 #![allow(missing_docs)]
 
-use criterion::{criterion_group, criterion_main, Criterion};
+use criterion::{BenchmarkId, Criterion, Throughput};
+use isocomp::fast::{BatchOutputs, Synthesizer6};
 use isocomp::mapping::{cartesian_compliance, JointStiffness};
 use isocomp::synthesis::{synthesize, synthesize_batch, Arrangement, SynthesisParams, Target};
-use nalgebra::{Matrix6xX, Point3};
+use isocomp::IsotropyError;
+use nalgebra::{Matrix6, Matrix6xX, Point3};
 use screw_core::SerialChain;
 use std::hint::black_box;
 
@@ -16,37 +33,120 @@ fn puma() -> SerialChain {
     SerialChain::from_dh(&d, &a, &alpha).expect("finite DH table")
 }
 
+const QE_DEG: [f64; 6] = [0.0, 15.0, -40.0, 30.0, 44.0, 66.0];
+const KP: [f64; 6] = [550.0, 470.0, 630.0, 770.0, 660.0, 530.0];
+
+fn kp() -> JointStiffness {
+    JointStiffness::diagonal(&KP).expect("positive")
+}
+
+fn target() -> Target {
+    Target::local(2.0e-3, 1.7e-3)
+}
+
+/// `n` postures around `q_e` (row-major), all well away from singularity.
+fn postures(n: usize) -> Vec<f64> {
+    let q = QE_DEG.map(f64::to_radians);
+    (0..n)
+        .flat_map(|i| {
+            let s = (i % 1000) as f64 * 1e-3;
+            q.map(|x| x + s)
+        })
+        .collect()
+}
+
+fn fast(arrangement: Arrangement) -> Synthesizer6 {
+    Synthesizer6::new(
+        &puma(),
+        &kp(),
+        &target(),
+        arrangement,
+        &SynthesisParams::default(),
+    )
+    .expect("valid inputs")
+}
+
+fn run_batch(
+    f: &Synthesizer6,
+    qs: &[f64],
+    kc: &mut [f64],
+    status: &mut [Result<f64, IsotropyError>],
+) {
+    f.synthesize_batch_into(
+        qs,
+        BatchOutputs {
+            kc_joint: kc,
+            ..BatchOutputs::default()
+        },
+        status,
+    )
+    .expect("sizes match");
+}
+
 fn bench(c: &mut Criterion) {
     let arm = puma();
-    let q = [0.0f64, 15.0, -40.0, 30.0, 44.0, 66.0].map(f64::to_radians);
-    let kp =
-        JointStiffness::diagonal(&[550.0, 470.0, 630.0, 770.0, 660.0, 530.0]).expect("positive");
-    let target = Target::local(2.0e-3, 1.7e-3);
+    let q = QE_DEG.map(f64::to_radians);
+    let kp = kp();
+    let target = target();
     let params = SynthesisParams::default();
     let mut j = Matrix6xX::zeros(6);
-    c.bench_function("jacobian_into (6R)", |b| {
+    let mut j6 = Matrix6::zeros();
+    c.bench_function("jacobian_into (6R, Matrix6xX)", |b| {
         b.iter(|| arm.jacobian_into(black_box(&q), &Point3::origin(), &mut j))
+    });
+    c.bench_function("fk+J: jacobian_into (6R, Matrix6)", |b| {
+        b.iter(|| arm.jacobian_into(black_box(&q), &Point3::origin(), &mut j6))
     });
     c.bench_function("cartesian_compliance (6R, diagonal k_p)", |b| {
         b.iter(|| cartesian_compliance(black_box(&j), &kp, Point3::origin()))
     });
     for arrangement in [Arrangement::Parallel, Arrangement::Serial] {
+        let f = fast(arrangement);
         c.bench_function(
-            &format!("synthesize local {arrangement:?} (6R, with report)"),
+            &format!("fast synthesize local {arrangement:?} (6R)"),
+            |b| b.iter(|| f.synthesize(black_box(&q))),
+        );
+        c.bench_function(
+            &format!("general synthesize local {arrangement:?} (6R, with report)"),
             |b| b.iter(|| synthesize(&arm, black_box(&q), &kp, &target, arrangement, &params)),
         );
     }
-    let qs: Vec<f64> = (0..1000)
-        .flat_map(|i| {
-            let s = i as f64 * 1e-3;
-            q.map(|x| x + s)
-        })
-        .collect();
-    c.bench_function("synthesize_batch local Parallel, 1000 postures", |b| {
+    let s = fast(Arrangement::Parallel)
+        .synthesize(&q)
+        .expect("regular posture");
+    c.bench_function("exact cond(J) (6x6 symmetric eigen of J J^T)", |b| {
+        b.iter(|| black_box(&s).jacobian_cond())
+    });
+
+    let n = 100_000;
+    let qs = postures(n);
+    let f = fast(Arrangement::Parallel);
+    let mut kc = vec![0.0; 36 * n];
+    let mut status = vec![Ok(0.0); n];
+    let mut group = c.benchmark_group("batch local Parallel");
+    group.throughput(Throughput::Elements(n as u64));
+    group.sample_size(10);
+    for threads in [1usize, 2] {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .expect("thread pool");
+        group.bench_with_input(
+            BenchmarkId::new(
+                "fast synthesize_batch_into (k_c only)",
+                format!("{threads} threads"),
+            ),
+            &threads,
+            |b, _| b.iter(|| pool.install(|| run_batch(&f, black_box(&qs), &mut kc, &mut status))),
+        );
+    }
+    let qs_small = postures(1000);
+    group.throughput(Throughput::Elements(1000));
+    group.bench_function("general synthesize_batch, 1000 postures", |b| {
         b.iter(|| {
             synthesize_batch(
                 &arm,
-                black_box(&qs),
+                black_box(&qs_small),
                 &kp,
                 &target,
                 Arrangement::Parallel,
@@ -54,7 +154,62 @@ fn bench(c: &mut Criterion) {
             )
         })
     });
+    group.finish();
 }
 
-criterion_group!(benches, bench);
-criterion_main!(benches);
+/// `KINESTAT_COUNT=<kernel>:<N>`: run a kernel N times for instruction counting (see the module docs).
+fn count(spec: &str) {
+    let (kernel, n) = spec.split_once(':').unwrap_or((spec, "1000"));
+    let n: usize = n.parse().unwrap_or(1000);
+    let arm = puma();
+    let q = QE_DEG.map(f64::to_radians);
+    let mut j6 = Matrix6::zeros();
+    let par = fast(Arrangement::Parallel);
+    let ser = fast(Arrangement::Serial);
+    let s = par.synthesize(&q).expect("regular posture");
+    match kernel {
+        "fk_j" => (0..n).for_each(|_| {
+            black_box(arm.jacobian_into(black_box(&q), &Point3::origin(), &mut j6)).ok();
+        }),
+        "fast_parallel" => (0..n).for_each(|_| {
+            black_box(par.synthesize(black_box(&q))).ok();
+        }),
+        "fast_serial" => (0..n).for_each(|_| {
+            black_box(ser.synthesize(black_box(&q))).ok();
+        }),
+        "exact_cond" => (0..n).for_each(|_| {
+            black_box(black_box(&s).jacobian_cond());
+        }),
+        "general_parallel" => (0..n).for_each(|_| {
+            black_box(synthesize(
+                &arm,
+                black_box(&q),
+                &kp(),
+                &target(),
+                Arrangement::Parallel,
+                &SynthesisParams::default(),
+            ))
+            .ok();
+        }),
+        "fast_batch" => {
+            let qs = postures(n.max(1));
+            let mut kc = vec![0.0; 36 * qs.len() / 6];
+            let mut status = vec![Ok(0.0); qs.len() / 6];
+            if n > 0 {
+                run_batch(&par, &qs, &mut kc, &mut status);
+            }
+            black_box(&kc);
+        }
+        other => eprintln!("unknown kernel {other}"),
+    }
+}
+
+fn main() {
+    if let Ok(spec) = std::env::var("KINESTAT_COUNT") {
+        count(&spec);
+        return;
+    }
+    let mut c = Criterion::default().configure_from_args();
+    bench(&mut c);
+    c.final_summary();
+}

@@ -298,7 +298,7 @@ impl Synthesizer6 {
         }
         let c_p = (c_p + c_p.transpose()) * 0.5;
         // X = J⁻¹ by one LU; K_p = Xᵀ k_p X.
-        let x = j.lu().try_inverse();
+        let x = inv6(&j);
         let cond_frobenius = match &x {
             Some(x) => j.norm() * x.norm(),
             None => f64::INFINITY,
@@ -371,7 +371,7 @@ impl Synthesizer6 {
                     }
                 };
                 let c_c = c_target - c_p;
-                let k_c = c_c.lu().try_inverse();
+                let k_c = inv6(&c_c);
                 let cc_cond_f = match &k_c {
                     Some(k) => c_c.norm() * k.norm(),
                     None => f64::INFINITY,
@@ -389,8 +389,10 @@ impl Synthesizer6 {
                 (k_c, Some(Compliance::new(c_c, point)), kc_joint)
             }
         };
-        if !(k_p.iter().chain(k_c.iter()).chain(kc_joint.iter())).all(|x| x.is_finite())
-            || !c_p.iter().all(|x| x.is_finite())
+        if !(all_finite(k_p.as_slice())
+            && all_finite(k_c.as_slice())
+            && all_finite(kc_joint.as_slice())
+            && all_finite(c_p.as_slice()))
         {
             return Err(IsotropyError::NonFinite {
                 what: "fast synthesis (overflow)",
@@ -523,6 +525,87 @@ impl Synthesizer6 {
             });
         Ok(())
     }
+}
+
+/// `true` when no entry is NaN or infinite: an OR over the exponent bits (branch-free, vectorised), where
+/// `iter().all(is_finite)` is a loop with an exit per entry.
+#[inline(always)]
+fn all_finite(s: &[f64]) -> bool {
+    const EXP: u64 = 0x7ff0_0000_0000_0000;
+    s.iter()
+        .fold(false, |bad, x| bad | (x.to_bits() & EXP == EXP))
+        .eq(&false)
+}
+
+/// The inverse of a 6×6 matrix by LU with partial pivoting (`P A = L U`), then `A⁻¹` from `L U X = P` by
+/// forward and back substitution on all six right-hand sides at once (the rows of `X` are 6-vectors, so the
+/// substitutions vectorise). `None` when a pivot is zero or not finite. The same algorithm as nalgebra's
+/// `lu().try_inverse()` (and LAPACK `getrf` + solve), on stack arrays with constant bounds that the compiler
+/// unrolls: a third of the instructions.
+#[inline(always)]
+fn inv6(a: &Matrix6<f64>) -> Option<Matrix6<f64>> {
+    // Row-major working copy: m[r][c] = a[(r, c)].
+    let mut m = [[0.0f64; 6]; 6];
+    for (c, col) in a.column_iter().enumerate() {
+        for (r, &x) in col.iter().enumerate() {
+            m[r][c] = x;
+        }
+    }
+    let mut perm = [0usize, 1, 2, 3, 4, 5];
+    let mut rdiag = [0.0f64; 6];
+    for k in 0..6 {
+        let mut p = k;
+        let mut best = m[k][k].abs();
+        for (r, row) in m.iter().enumerate().skip(k + 1) {
+            if row[k].abs() > best {
+                best = row[k].abs();
+                p = r;
+            }
+        }
+        // `!(best > 0)` also catches NaN; an infinite pivot would turn the inverse into NaN.
+        if !(best > 0.0 && best.is_finite()) {
+            return None;
+        }
+        m.swap(k, p);
+        perm.swap(k, p);
+        let inv_pivot = 1.0 / m[k][k];
+        rdiag[k] = inv_pivot;
+        let pivot_row = m[k];
+        for row in m.iter_mut().skip(k + 1) {
+            let l = row[k] * inv_pivot;
+            row[k] = l;
+            for c in k + 1..6 {
+                row[c] -= l * pivot_row[c];
+            }
+        }
+    }
+    // X = U⁻¹ L⁻¹ P: start from the rows of P (row i of P A is row perm[i] of A, so (P)_{i, perm[i]} = 1).
+    let mut x = [[0.0f64; 6]; 6];
+    for (row, &pi) in x.iter_mut().zip(perm.iter()) {
+        row[pi] = 1.0;
+    }
+    for i in 1..6 {
+        for k in 0..i {
+            let l = m[i][k];
+            let xk = x[k];
+            for (xi, xk) in x[i].iter_mut().zip(xk.iter()) {
+                *xi -= l * xk;
+            }
+        }
+    }
+    for i in (0..6).rev() {
+        for k in i + 1..6 {
+            let u = m[i][k];
+            let xk = x[k];
+            for (xi, xk) in x[i].iter_mut().zip(xk.iter()) {
+                *xi -= u * xk;
+            }
+        }
+        for xi in x[i].iter_mut() {
+            *xi *= rdiag[i];
+        }
+    }
+    Some(Matrix6::from_fn(|r, c| x[r][c]))
 }
 
 /// Postures per rayon task in [`Synthesizer6::synthesize_batch_into`].

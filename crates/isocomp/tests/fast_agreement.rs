@@ -211,12 +211,14 @@ proptest! {
     }
 
     /// PUMA postures near the wrist singularity (q5 → 0) and a random threshold: the fast path refuses exactly
-    /// when the general path does (the Frobenius bound decides only when it is conclusive).
+    /// when the general path does (the Frobenius bound decides only when it is conclusive). Thresholds up to
+    /// 1e6: beyond cond(J) ≈ 1e7 the general path also refuses because the Cholesky factorisation of C_p
+    /// (condition cond(J)²) breaks down, where the fast path's LU of J does not.
     #[test]
     fn refusals_match_near_the_wrist_singularity(
         q in prop::collection::vec(-3.0..3.0f64, 6),
         log_q5 in -9.0..-0.5f64,
-        log_max in 1.0..8.0f64,
+        log_max in 1.0..6.0f64,
     ) {
         let mut q = q;
         q[4] = 10f64.powf(log_q5);

@@ -1,0 +1,332 @@
+"""Side-by-side benchmark of the 6-DoF PUMA control-stiffness synthesis (seed 000 §10-11, issue 8).
+
+    python python/bench/bench.py [--n 100000] [--single 2000] [--repeat 3] [--accuracy]
+
+In one process, on identical postures, it times (best of ``--repeat``):
+
+* batch (ns/posture): kinestat's fast batch ``_native._synthesize_fast_batch`` (rayon, GIL released, outputs
+  ``Kp, Kc, kc``), kinestat's general ``ks.synthesize_batch`` (every matrix and the report), and the best
+  numpy-batched implementations written here (stacked ``np.linalg.inv`` + matmul/einsum over ``(N, 6, 6)``):
+  the same formulas as kinestat's fast path (one inverse of ``J``) and the textbook route (``inv(C_p)``);
+* one posture per call: kinestat ``_native._synthesize_fast`` and ``ks.synthesize``, numpy one posture at a
+  time, and -- when ``import pinocchio`` works -- Pinocchio ``computeFrameJacobian`` + the same numpy algebra.
+
+Every baseline is checked numerically against kinestat before its time is printed (max relative difference
+of ``K_p`` and ``k_c`` over the postures kinestat accepts), so the comparison is honest. Timings are reported,
+never asserted. ``--accuracy`` adds the relative error of each route against a 50-digit mpmath reference for
+postures approaching the wrist singularity (``q5 → 0``, ``cond(J)`` up to ~1e6).
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+import time
+from pathlib import Path
+from typing import Any, Callable, Dict, List, Optional, Tuple
+
+import numpy as np
+
+import kinestat as ks
+
+# Seed 000 Table 2 (standard DH), as in kinestat.examples.puma_verotti2016().
+D = np.array([0.0, 0.0, 0.15, 0.4318, 0.0, 0.0])
+A = np.array([0.0, 0.4318, 0.0203, 0.0, 0.0, 0.2])
+ALPHA = np.radians([90.0, 0.0, -90.0, 90.0, -90.0, 0.0])
+URDF = Path(__file__).resolve().parents[2] / "tests" / "data" / "puma.urdf"
+
+
+def best(f: Callable[[], Any], repeat: int) -> Tuple[float, Any]:
+    """Smallest wall-clock time of ``repeat`` runs, and the last result."""
+    times, out = [], None
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        out = f()
+        times.append(time.perf_counter() - t0)
+    return min(times), out
+
+
+def rel(a: np.ndarray, b: np.ndarray) -> float:
+    """max |a - b| / max |b| (over all entries)."""
+    return float(np.abs(a - b).max() / np.abs(b).max())
+
+
+# ---------------------------------------------------------------------------------------------------------
+# numpy baselines
+# ---------------------------------------------------------------------------------------------------------
+def np_jacobian_batch(Q: np.ndarray) -> np.ndarray:
+    """Geometric Jacobian at the origin of DH frame 6, linear-first, for every row of ``Q`` (N, 6)."""
+    n = Q.shape[0]
+    R = np.broadcast_to(np.eye(3), (n, 3, 3)).copy()
+    p = np.zeros((n, 3))
+    zs, os_ = [], []
+    ca, sa = np.cos(ALPHA), np.sin(ALPHA)
+    for i in range(6):
+        zs.append(R[:, :, 2].copy())
+        os_.append(p.copy())
+        c, s = np.cos(Q[:, i]), np.sin(Q[:, i])
+        # A_i = Rz(θ) Tz(d) Tx(a) Rx(α): rotation Rz(θ) Rx(α), translation (a cos θ, a sin θ, d).
+        M = np.empty((n, 3, 3))
+        M[:, 0, 0], M[:, 0, 1], M[:, 0, 2] = c, -s * ca[i], s * sa[i]
+        M[:, 1, 0], M[:, 1, 1], M[:, 1, 2] = s, c * ca[i], -c * sa[i]
+        M[:, 2, 0], M[:, 2, 1], M[:, 2, 2] = 0.0, sa[i], ca[i]
+        t = np.stack([A[i] * c, A[i] * s, np.full(n, D[i])], axis=1)
+        p = p + np.einsum("nij,nj->ni", R, t)
+        R = R @ M
+    J = np.empty((n, 6, 6))
+    for i in range(6):
+        J[:, :3, i] = np.cross(zs[i], p - os_[i])
+        J[:, 3:, i] = zs[i]
+    return J
+
+
+def np_synthesis_batch(J: np.ndarray, kp: np.ndarray, kt: np.ndarray) -> Dict[str, np.ndarray]:
+    """kinestat's fast formulas, stacked: X = J⁻¹, K_p = Xᵀ k_p X, K_c = K_t − K_p, k_c = Jᵀ K_t J − k_p."""
+    X = np.linalg.inv(J)
+    Kp = np.matmul(X.transpose(0, 2, 1), kp[None, :, None] * X)
+    Kc = np.diag(kt)[None] - Kp
+    kc = np.matmul(J.transpose(0, 2, 1), kt[None, :, None] * J) - np.diag(kp)[None]
+    cond_f = np.linalg.norm(J, axis=(1, 2)) * np.linalg.norm(X, axis=(1, 2))
+    return {"Kp": Kp, "Kc": Kc, "kc": kc, "cond": cond_f}
+
+
+def np_textbook_batch(J: np.ndarray, kp: np.ndarray, kt: np.ndarray) -> Dict[str, np.ndarray]:
+    """Seed 000 as written, stacked: C_p = J k_p⁻¹ Jᵀ, K_p = inv(C_p), K_c = K_t − K_p, k_c = Jᵀ K_c J."""
+    Cp = np.matmul(J / kp[None, None, :], J.transpose(0, 2, 1))
+    Kp = np.linalg.inv(Cp)
+    Kc = np.diag(kt)[None] - Kp
+    kc = np.matmul(J.transpose(0, 2, 1), np.matmul(Kc, J))
+    return {"Kp": Kp, "Kc": Kc, "kc": kc}
+
+
+def np_jacobian_one(q: np.ndarray) -> np.ndarray:
+    """The same Jacobian for one posture, with 4×4 homogeneous matrices."""
+    T = np.eye(4)
+    z, o = [], []
+    for i in range(6):
+        z.append(T[:3, 2].copy())
+        o.append(T[:3, 3].copy())
+        c, s, ca, sa = np.cos(q[i]), np.sin(q[i]), np.cos(ALPHA[i]), np.sin(ALPHA[i])
+        Ai = np.array(
+            [
+                [c, -s * ca, s * sa, A[i] * c],
+                [s, c * ca, -c * sa, A[i] * s],
+                [0.0, sa, ca, D[i]],
+                [0.0, 0.0, 0.0, 1.0],
+            ]
+        )
+        T = T @ Ai
+    p = T[:3, 3]
+    J = np.empty((6, 6))
+    for i in range(6):
+        J[:3, i] = np.cross(z[i], p - o[i])
+        J[3:, i] = z[i]
+    return J
+
+
+def np_synthesis_one(J: np.ndarray, kp: np.ndarray, kt: np.ndarray) -> Tuple[np.ndarray, np.ndarray]:
+    """Fast formulas for one posture: (K_p, k_c)."""
+    X = np.linalg.inv(J)
+    Kp = X.T @ (kp[:, None] * X)
+    kc = J.T @ (kt[:, None] * J) - np.diag(kp)
+    return Kp, kc
+
+
+# ---------------------------------------------------------------------------------------------------------
+# the benchmark
+# ---------------------------------------------------------------------------------------------------------
+def main(argv: Optional[List[str]] = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--n", type=int, default=100_000, help="postures in the batch runs")
+    ap.add_argument("--single", type=int, default=2000, help="postures in the one-call-per-posture runs")
+    ap.add_argument("--repeat", type=int, default=3, help="runs per measurement (the best is reported)")
+    ap.add_argument("--accuracy", action="store_true", help="also measure errors against mpmath")
+    ap.add_argument("--seed", type=int, default=0)
+    args = ap.parse_args(argv)
+
+    ex = ks.examples.puma_verotti2016()
+    arm, kp, cd, cr = ex.arm, np.asarray(ex.kp, dtype=float), ex.cd, ex.cr
+    kt = np.array([1 / cd] * 3 + [1 / cr] * 3)
+    rng = np.random.default_rng(args.seed)
+    Q = rng.uniform(-np.pi, np.pi, size=(args.n, 6))
+    print(f"PUMA (seed 000 §11), local isotropy, parallel arrangement; {args.n} postures, "
+          f"{os.cpu_count()} CPUs, numpy {np.__version__}, best of {args.repeat}")
+
+    rows: List[Tuple[str, float, str]] = []  # (label, ns/posture, agreement note)
+
+    # --- batch -------------------------------------------------------------------------------------------
+    fast_batch = getattr(ks._native, "_synthesize_fast_batch", None)
+    if fast_batch is None:
+        print("kinestat build without _synthesize_fast_batch: rebuild the package", file=sys.stderr)
+        return 2
+    t_fast, fb = best(lambda: fast_batch(arm, Q, kp, cd, cr, outputs=["J", "Kp", "Kc", "kc"]), args.repeat)
+    ok = fb["ok"]
+    rows.append(("kinestat fast batch (Kp, Kc, kc, J)", t_fast / args.n * 1e9, f"{int(ok.sum())} accepted"))
+    t_fast_kc, fkc = best(lambda: fast_batch(arm, Q, kp, cd, cr, outputs=["kc"]), args.repeat)
+    assert np.array_equal(fkc["kc"][ok], fb["kc"][ok])
+    rows.append(("kinestat fast batch (kc only)", t_fast_kc / args.n * 1e9, "= full outputs"))
+    n_gen = min(args.n, 20_000)
+    t_gen, gb = best(
+        lambda: ks.synthesize_batch(arm, Q[:n_gen], kp, cd, cr, on_error="mask"), args.repeat
+    )
+    okg = np.asarray(gb.ok)
+    assert np.array_equal(okg, ok[:n_gen]), "general and fast batch refuse different postures"
+    d_gen = rel(np.asarray(gb.kc)[okg], fb["kc"][:n_gen][okg])
+    rows.append((f"kinestat ks.synthesize_batch (general, full report; {n_gen})", t_gen / n_gen * 1e9,
+                 f"kc rel diff {d_gen:.1e}"))
+
+    def numpy_fast() -> Dict[str, np.ndarray]:
+        return np_synthesis_batch(np_jacobian_batch(Q), kp, kt)
+
+    def numpy_textbook() -> Dict[str, np.ndarray]:
+        return np_textbook_batch(np_jacobian_batch(Q), kp, kt)
+
+    t_np, nb = best(numpy_fast, args.repeat)
+    J_np = np_jacobian_batch(Q)
+    d_j = rel(J_np, fb["J"][ok] if False else np.where(ok[:, None, None], fb["J"], J_np))
+    d_kp = rel(nb["Kp"][ok], fb["Kp"][ok])
+    d_kc = rel(nb["kc"][ok], fb["kc"][ok])
+    rows.append(("numpy batched, J⁻¹ route (same formulas)", t_np / args.n * 1e9,
+                 f"J {d_j:.1e}, Kp {d_kp:.1e}, kc {d_kc:.1e}"))
+    t_tb, tb = best(numpy_textbook, args.repeat)
+    # The textbook route loses ε·cond(J)^4 in k_c: compare where cond(J) < 1e3 only.
+    well = ok & (fb["cond_frobenius"] < 1e3)
+    d_tkp = rel(tb["Kp"][well], fb["Kp"][well])
+    d_tkc = rel(tb["kc"][well], fb["kc"][well])
+    rows.append(("numpy batched, textbook inv(C_p) route", t_tb / args.n * 1e9,
+                 f"Kp {d_tkp:.1e}, kc {d_tkc:.1e} (cond<1e3)"))
+    best_np = min(t_np, t_tb) / args.n * 1e9
+    ref_batch = t_fast / args.n * 1e9
+
+    # --- single posture per call ----------------------------------------------------------------------------
+    m = min(args.single, args.n)
+    Qs = Q[:m]
+    oks = ok[:m]
+    fast_one = ks._native._synthesize_fast
+
+    def loop_fast() -> List[Any]:
+        out = []
+        for q, good in zip(Qs, oks):
+            if good:
+                out.append(fast_one(arm, q, kp, cd, cr)["kc"])
+        return out
+
+    def loop_general() -> List[Any]:
+        out = []
+        for q, good in zip(Qs, oks):
+            if good:
+                out.append(ks.synthesize(arm, q, kp, cd, cr).kc)
+        return out
+
+    def loop_numpy() -> List[Any]:
+        out = []
+        for q, good in zip(Qs, oks):
+            if good:
+                out.append(np_synthesis_one(np_jacobian_one(q), kp, kt)[1])
+        return out
+
+    n_ok = int(oks.sum())
+    t1_fast, kc1 = best(loop_fast, args.repeat)
+    ref_kc = fb["kc"][:m][oks]
+    rows_single: List[Tuple[str, float, str]] = []
+    rows_single.append(("kinestat _synthesize_fast (one call per posture)", t1_fast / n_ok * 1e9,
+                        f"= batch: {np.array_equal(np.array(kc1), ref_kc)}"))
+    t1_gen, kcg = best(loop_general, args.repeat)
+    rows_single.append(("kinestat ks.synthesize (general, full report)", t1_gen / n_ok * 1e9,
+                        f"kc rel diff {rel(np.array(kcg), ref_kc):.1e}"))
+    t1_np, kcn = best(loop_numpy, args.repeat)
+    rows_single.append(("numpy one posture at a time", t1_np / n_ok * 1e9,
+                        f"kc rel diff {rel(np.array(kcn), ref_kc):.1e}"))
+    pin_note = ""
+    try:
+        import pinocchio as pin  # type: ignore[import-not-found]
+
+        model = pin.buildModelFromUrdf(str(URDF))
+        data = model.createData()
+        fid = model.getFrameId("tool0")
+
+        def loop_pin() -> List[Any]:
+            out = []
+            for q, good in zip(Qs, oks):
+                if good:
+                    J = pin.computeFrameJacobian(model, data, q, fid, pin.LOCAL_WORLD_ALIGNED)
+                    out.append(np_synthesis_one(J, kp, kt)[1])
+            return out
+
+        t1_pin, kcp = best(loop_pin, args.repeat)
+        J0 = pin.computeFrameJacobian(model, data, Qs[0], fid, pin.LOCAL_WORLD_ALIGNED)
+        d_pj = rel(J0, fast_one(arm, Qs[0], kp, cd, cr, max_cond=1e12)["J"])
+        rows_single.append((f"Pinocchio {pin.__version__} computeFrameJacobian + numpy", t1_pin / n_ok * 1e9,
+                            f"J {d_pj:.1e}, kc rel diff {rel(np.array(kcp), ref_kc):.1e}"))
+        t1_pinj, _ = best(
+            lambda: [pin.computeFrameJacobian(model, data, q, fid, pin.LOCAL_WORLD_ALIGNED) for q in Qs[oks]],
+            args.repeat,
+        )
+        rows_single.append(("  (Pinocchio computeFrameJacobian alone)", t1_pinj / n_ok * 1e9, ""))
+    except ImportError:
+        pin_note = "Pinocchio not importable (pip install pin): skipped"
+
+    # --- table -------------------------------------------------------------------------------------------------
+    w = 58
+    print(f"\nbatch over {args.n} postures{'':>10}ns/posture   vs kinestat fast   agreement with kinestat")
+    for label, ns, note in rows:
+        print(f"  {label:<{w}} {ns:10.0f}   {ns / ref_batch:8.1f}x        {note}")
+    print(f"  => kinestat fast batch is {best_np / ref_batch:.1f}x faster than the best numpy batch")
+    ref1 = t1_fast / n_ok * 1e9
+    print(f"\none call per posture ({n_ok} postures)")
+    for label, ns, note in rows_single:
+        print(f"  {label:<{w}} {ns:10.0f}   {ns / ref1:8.1f}x        {note}")
+    slowest_peer = [ns for label, ns, _ in rows_single if label.startswith("Pinocchio")]
+    peer = slowest_peer[0] if slowest_peer else t1_np / n_ok * 1e9
+    print(f"  => kinestat single call is {peer / ref1:.1f}x faster than "
+          f"{'Pinocchio + numpy' if slowest_peer else 'numpy one at a time'}")
+    if pin_note:
+        print("  " + pin_note)
+
+    if args.accuracy:
+        accuracy(arm, kp, cd, cr, kt)
+    return 0
+
+
+def accuracy(arm: Any, kp: np.ndarray, cd: float, cr: float, kt: np.ndarray) -> None:
+    """Relative errors of K_p and k_c against a 50-digit reference, approaching the wrist singularity."""
+    try:
+        import mpmath as mp  # type: ignore[import-untyped]
+    except ImportError:
+        print("\naccuracy: mpmath not importable, skipped")
+        return
+    mp.mp.dps = 50
+    qe = np.radians([0.0, 15.0, -40.0, 30.0, 44.0, 66.0])
+    print("\naccuracy vs 50-digit mpmath on the same J (max |error| / max |reference|)")
+    print(f"  {'q5':>8} {'cond2(J)':>9} | {'fast Kp':>8} {'fast kc':>8} | {'general Kp':>10} {'general kc':>10} |"
+          f" {'np inv(J) kc':>12} | {'np inv(Cp) Kp':>13} {'kc':>8}")
+    for q5 in [0.77, 1e-1, 1e-2, 1e-3, 1e-4, 1e-5]:
+        q = qe.copy()
+        q[4] = q5
+        f = ks._native._synthesize_fast(arm, q, kp, cd, cr, max_cond=1e12)
+        J = f["J"]
+        cond = float(np.linalg.cond(J))
+        Jm = mp.matrix(J.tolist())
+        X = Jm**-1
+        Kp_ref = X.T * mp.diag(kp.tolist()) * X
+        kc_ref = Jm.T * (mp.diag(kt.tolist()) - Kp_ref) * Jm
+        to_np = lambda M: np.array(M.tolist(), dtype=float)  # noqa: E731
+        Kp_r, kc_r = to_np(Kp_ref), to_np(kc_ref)
+
+        def err(a: np.ndarray, r: np.ndarray) -> float:
+            return float(np.abs(a - r).max() / np.abs(r).max())
+
+        try:
+            g = ks.synthesize(arm, q, kp, cd, cr, max_cond=1e12)
+            g_kp, g_kc = f"{err(g.Kp, Kp_r):10.1e}", f"{err(g.kc, kc_r):10.1e}"
+        except ks.KinestatError as e:
+            g_kp, g_kc = f"{'refused':>10}", f"({type(e).__name__})"[:10].rjust(10)
+        nkp, nkc = np_synthesis_one(J, kp, kt)
+        tb = np_textbook_batch(J[None], kp, kt)
+        print(f"  {q5:8.0e} {cond:9.1e} | {err(f['Kp'], Kp_r):8.1e} {err(f['kc'], kc_r):8.1e} | {g_kp} {g_kc} |"
+              f" {err(nkc, kc_r):12.1e} | {err(tb['Kp'][0], Kp_r):13.1e} {err(tb['kc'][0], kc_r):8.1e}")
+
+
+if __name__ == "__main__":
+    sys.exit(main())
