@@ -110,6 +110,27 @@ def _synthesize_batch(
     project_offset: bool = False,
     on_error: str = "raise",
 ) -> dict[str, Any]: ...
+def _synthesize_fast(
+    arm: SerialChain,
+    q: _ArrayLike,
+    kp: _ArrayLike,
+    cd: float,
+    cr: float,
+    arrangement: str = "parallel",
+    tool_point: Optional[_ArrayLike] = None,
+    max_cond: float = 1e4,
+) -> dict[str, Any]: ...
+def _synthesize_fast_batch(
+    arm: SerialChain,
+    qs: _ArrayLike,
+    kp: _ArrayLike,
+    cd: float,
+    cr: float,
+    arrangement: str = "parallel",
+    tool_point: Optional[_ArrayLike] = None,
+    max_cond: float = 1e4,
+    outputs: list[str] = ...,
+) -> dict[str, Any]: ...
 def _classify(
     c: _ArrayLike,
     w: _ArrayLike,
