@@ -52,15 +52,30 @@ __all__ = [
 ]
 
 
+def _checked(x: npt.ArrayLike, what: str, shape: tuple[int, ...]) -> npt.NDArray[np.float64]:
+    """``x`` as a finite float64 array of ``shape``, else ``DimensionError`` / ``NonFiniteError``."""
+    from .errors import DimensionError, NonFiniteError
+
+    a = np.asarray(x, dtype=np.float64)
+    if a.shape != shape:
+        raise DimensionError(
+            f"{what}: expected shape {shape}, found {a.shape}", kind="DimensionMismatch", what=what,
+            expected=shape, found=a.shape,
+        )
+    if not np.all(np.isfinite(a)):
+        raise NonFiniteError(f"{what} is not finite (contains NaN or inf)", kind="NonFinite", what=what)
+    return a
+
+
 def pose(R: npt.ArrayLike, p: npt.ArrayLike) -> npt.NDArray[np.float64]:
-    """The homogeneous matrix ``[[R, p], [0, 1]]`` (eq. 5).
+    """The homogeneous matrix ``[[R, p], [0, 1]]`` (eq. 5); ``R`` (3, 3) and ``p`` (3,) must be finite.
 
     >>> pose(np.eye(3), [1.0, 2.0, 3.0])[:3, 3]
     array([1., 2., 3.])
     """
     H = np.eye(4)
-    H[:3, :3] = np.asarray(R, dtype=np.float64)
-    H[:3, 3] = np.asarray(p, dtype=np.float64)
+    H[:3, :3] = _checked(R, "R", (3, 3))
+    H[:3, 3] = _checked(p, "p", (3,))
     return H
 
 
@@ -72,7 +87,8 @@ def se3_exp(xi: npt.ArrayLike) -> npt.NDArray[np.float64]:
     """The SE(3) exponential of a linear-first twist ``ξ = [v; ω]`` as a 4×4 matrix.
 
     ``H @ se3_exp(ε ξ)`` moves the frame ``H`` along the body twist ``ξ`` (how the finite-difference checks of
-    ``dU = body_wrench`` perturb a pose).
+    ``dU = body_wrench`` perturb a pose). ``NonFiniteError`` / ``DimensionError`` for a non-finite or
+    wrongly shaped ``ξ``.
 
     >>> H = se3_exp([0.0, 0.0, 0.0, 0.0, 0.0, np.pi / 2])
     >>> H[:3, :3].round(12) + 0.0
@@ -80,17 +96,32 @@ def se3_exp(xi: npt.ArrayLike) -> npt.NDArray[np.float64]:
            [ 1.,  0.,  0.],
            [ 0.,  0.,  1.]])
     """
-    x = np.asarray(xi, dtype=np.float64).reshape(6)
+    x = _checked(xi, "xi", (6,))
     v, w = x[:3], x[3:]
-    th = float(np.linalg.norm(w))
-    W = _skew(w)
+    with np.errstate(over="ignore"):  # an overflowing |ω| is reported just below, not warned about
+        th = float(np.linalg.norm(w))
+    if not np.isfinite(th):
+        from .errors import NonFiniteError
+
+        raise NonFiniteError("se3_exp: the rotation angle |ω| overflows", kind="NonFinite", what="xi")
     if th < 1e-6:
+        W = _skew(w)
         a, b, c = 1.0 - th * th / 6.0, 0.5 - th * th / 24.0, 1.0 / 6.0 - th * th / 120.0
+        R = np.eye(3) + a * W + b * (W @ W)
+        V = np.eye(3) + b * W + c * (W @ W)
     else:
-        a, b, c = np.sin(th) / th, (1.0 - np.cos(th)) / th**2, (th - np.sin(th)) / th**3
-    R = np.eye(3) + a * W + b * (W @ W)
-    V = np.eye(3) + b * W + c * (W @ W)
-    return pose(R, V @ v)
+        # Written with the unit axis so that every coefficient stays bounded for any angle.
+        U = _skew(w / th)
+        s_, c_ = np.sin(th), np.cos(th)
+        R = np.eye(3) + s_ * U + (1.0 - c_) * (U @ U)
+        V = np.eye(3) + ((1.0 - c_) / th) * U + ((th - s_) / th) * (U @ U)
+    with np.errstate(over="ignore", invalid="ignore"):
+        p = V @ v
+    if not np.all(np.isfinite(p)):
+        from .errors import NonFiniteError
+
+        raise NonFiniteError("se3_exp: the translation overflows", kind="NonFinite", what="xi")
+    return pose(R, p)
 
 
 @dataclass(frozen=True)

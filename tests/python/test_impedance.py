@@ -227,6 +227,21 @@ def test_co_stiffnesses_for_inverts_eq53():
     assert e.value.kind == "Negative"
 
 
+def test_helpers_reject_bad_input():
+    with pytest.raises(ks.NonFiniteError):
+        imp.se3_exp([0.0, 0.0, 0.0, 0.0, 0.0, np.nan])
+    with pytest.raises(ks.DimensionError):
+        imp.se3_exp([0.0, 0.0, 1.0])
+    with pytest.raises(ks.NonFiniteError):
+        imp.pose(np.eye(3), [0.0, np.inf, 0.0])
+    with pytest.raises(ks.NonFiniteError):
+        imp.se3_exp([0.0, 0.0, 0.0, 1e308, 1e308, 0.0])  # |ω| overflows
+    assert np.all(np.isfinite(imp.se3_exp([1.0, 2.0, 3.0, 0.0, 0.0, 1e154])))  # huge but finite angle
+    # The exponential of a pure rotation by π about z and its composition law exp(a ξ) exp(b ξ) = exp((a+b) ξ).
+    xi = np.array([0.3, -0.1, 0.2, 0.4, -0.5, 0.6])
+    np.testing.assert_allclose(imp.se3_exp(0.3 * xi) @ imp.se3_exp(0.7 * xi), imp.se3_exp(xi), atol=1e-12)
+
+
 def test_pickle_round_trip():
     c = imp.SpatialCompliance(rotation(np.array([0.1, 0.2, 0.3])), [1.0, 2.0, 3.0], [3.0, 2.0, 1.0])
     c2 = pickle.loads(pickle.dumps(c))
