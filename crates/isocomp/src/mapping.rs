@@ -610,7 +610,8 @@ pub fn cond6(m: &Matrix6<f64>) -> f64 {
 
 /// `(M + Mᵀ) / 2`: removes the rounding asymmetry of products that are symmetric in exact arithmetic.
 pub(crate) fn symmetrize(m: &Matrix6<f64>) -> Matrix6<f64> {
-    (m + m.transpose()) * 0.5
+    // Halve before adding: `m + mᵀ` overflows for entries above f64::MAX / 2 (halving is exact).
+    m * 0.5 + m.transpose() * 0.5
 }
 
 #[cfg(test)]

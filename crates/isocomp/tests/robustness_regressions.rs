@@ -405,3 +405,19 @@ fn stiffness_blocks_overflow_is_a_typed_error() {
         ),
     }
 }
+
+/// Found by `classify_and_map` (cargo-fuzz, 60 s run): `C = J k⁻¹ Jᵀ` with entries above `f64::MAX / 2` was
+/// finite, but its symmetrisation `(C + Cᵀ) / 2` overflowed to inf.
+#[test]
+fn symmetrisation_does_not_overflow() {
+    let mut j = Matrix6xX::zeros(6);
+    j[(0, 0)] = 1.2e154;
+    j[(1, 0)] = 1.2e154;
+    for i in 1..6 {
+        j[(i, i)] = 1.0;
+    }
+    let k = JointStiffness::diagonal(&[1.0; 6]).unwrap();
+    let c = cartesian_compliance(&j, &k, Point3::origin()).unwrap();
+    assert!(c.matrix.iter().all(|x| x.is_finite()));
+    assert_eq!(c.matrix[(0, 1)], c.matrix[(1, 0)]);
+}
