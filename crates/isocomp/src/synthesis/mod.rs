@@ -366,6 +366,30 @@ pub fn synthesize_from_jacobian(
         what: "realised compliance",
         cond: f64::INFINITY,
     })?;
+    // Finite inputs near the ends of the f64 range can still overflow in any of the products above (found by
+    // fuzzing: K_p from a C_p near f64::MIN_POSITIVE): no infinite or NaN matrix is ever returned.
+    let all_finite = [
+        c_p.matrix.as_slice(),
+        k_p.matrix.as_slice(),
+        k_c.as_slice(),
+        k.matrix.as_slice(),
+        c.matrix.as_slice(),
+        kc_joint.as_slice(),
+        total_joint.as_slice(),
+    ]
+    .iter()
+    .all(|m| m.iter().all(|x| x.is_finite()))
+        && c_c
+            .as_ref()
+            .is_none_or(|m| m.matrix.iter().all(|x| x.is_finite()))
+        && cc_joint
+            .as_ref()
+            .is_none_or(|m| m.iter().all(|x| x.is_finite()));
+    if !all_finite {
+        return Err(IsotropyError::NonFinite {
+            what: "synthesis (overflow)",
+        });
+    }
     let report = report::build(
         target.kind,
         arrangement,
