@@ -150,11 +150,11 @@ impl Frame {
         }
     }
 
+    /// Whether the pose is finite. Only the translation can overflow: the rotation is a product of rotation
+    /// matrices and `Rz(s)` of finite `s` (every input is checked finite), so its entries stay in `[-1, 1]` up
+    /// to rounding.
     fn is_finite(&self) -> bool {
-        self.rotation
-            .iter()
-            .chain(self.translation.iter())
-            .all(|x| x.is_finite())
+        self.translation.iter().all(|x| x.is_finite())
     }
 
     /// The pose, or `NonFinite` if the composition overflowed.
@@ -648,21 +648,30 @@ impl SerialChain {
         }
         let tip = t.then(&self.canonical.tip);
         let p = tip.translation + tip.rotation * point_in_tip.coords;
+        // `x · 0` is ±0 for finite x and NaN for ±∞ or NaN (IEEE: the compiler may not fold it): summed over
+        // the column entries that can overflow, this checks them in two instructions each (a full `is_finite`
+        // scan of the 6×n output cost a fifth of the function's instructions, measured with callgrind).
+        let mut probe = 0.0;
         for (i, (_, kind, _)) in self.canonical.links.iter().enumerate() {
             let mut col = out.column_mut(i);
             let o: Vector3<f64> = col.fixed_rows::<3>(0).into_owned();
             let z: Vector3<f64> = col.fixed_rows::<3>(3).into_owned();
             match kind {
-                JointKind::Revolute => col.fixed_rows_mut::<3>(0).copy_from(&z.cross(&(p - o))),
+                JointKind::Revolute => {
+                    // Finite poses can still give an overflowing z × (P − o) for points near ±f64::MAX.
+                    let lin = z.cross(&(p - o));
+                    probe += lin.x * 0.0 + lin.y * 0.0 + lin.z * 0.0;
+                    col.fixed_rows_mut::<3>(0).copy_from(&lin);
+                }
                 JointKind::Prismatic => {
                     col.fixed_rows_mut::<3>(0).copy_from(&z);
                     col.fixed_rows_mut::<3>(3).fill(0.0);
                 }
             }
         }
+        // Every o_i and z_i is finite when the tip pose is: an overflow in any joint frame propagates to it.
         let tip = tip.to_isometry("forward kinematics (overflow)")?;
-        if !out.iter().all(|x| x.is_finite()) {
-            // Finite poses can still give an overflowing column z × (P − o) for points near ±f64::MAX.
+        if probe != 0.0 {
             return Err(ScrewError::NonFinite {
                 what: "jacobian (overflow)",
             });

@@ -536,3 +536,42 @@ fn error_messages_name_the_input() {
         "a serial chain needs at least one moving joint"
     );
 }
+
+#[test]
+fn jacobian_column_overflow_is_a_typed_error() {
+    // Finite pose and finite tool point, but z × (P − o) exceeds f64::MAX: (√2 · f64::MAX in one component).
+    let axis = Unit::new_normalize(Vector3::new(0.0, 1.0, 1.0));
+    let arm = SerialChain::new(
+        vec![Joint::new(
+            "j",
+            JointKind::Revolute,
+            Isometry3::identity(),
+            axis,
+        )],
+        Isometry3::identity(),
+    )
+    .unwrap();
+    let far = Point3::new(0.0, f64::MAX, -f64::MAX);
+    assert_eq!(
+        arm.jacobian(&[0.0], &far),
+        Err(ScrewError::NonFinite {
+            what: "jacobian (overflow)"
+        })
+    );
+    // The same point with a prismatic joint: the column does not depend on P, so there is nothing to overflow.
+    let slider = SerialChain::new(
+        vec![Joint::new(
+            "s",
+            JointKind::Prismatic,
+            Isometry3::identity(),
+            axis,
+        )],
+        Isometry3::identity(),
+    )
+    .unwrap();
+    assert!(slider
+        .jacobian(&[0.0], &far)
+        .unwrap()
+        .iter()
+        .all(|x| x.is_finite()));
+}

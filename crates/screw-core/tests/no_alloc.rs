@@ -1,7 +1,9 @@
 //! The hot paths allocate nothing: a counting global allocator (this test binary only) around FK and
 //! `jacobian_into` with caller-provided buffers, for the PUMA and a general chain with a prismatic joint.
 //!
-//! One `#[test]` only, so that no other test thread allocates while the count runs.
+//! `harness = false` (see Cargo.toml): a plain `main` on a single thread. Under libtest the harness's main
+//! thread allocates (its bookkeeping of running tests) while the test thread counts, which made the count
+//! flaky on a loaded machine; the allocator's counters are process-wide.
 use nalgebra::{Isometry3, Matrix6, Matrix6xX, Point3, Unit, Vector3};
 use screw_core::{Joint, JointKind, SerialChain, Twist, Wrench};
 use stats_alloc::{Region, StatsAlloc, INSTRUMENTED_SYSTEM};
@@ -41,7 +43,12 @@ fn general() -> SerialChain {
     SerialChain::new(joints, Isometry3::translation(0.0, 0.0, 0.1)).unwrap()
 }
 
-#[test]
+fn main() {
+    fk_and_jacobian_into_allocate_nothing();
+    // The plain summary line test runners recognise.
+    println!("no_alloc: 1 passed, 0 failed");
+}
+
 fn fk_and_jacobian_into_allocate_nothing() {
     let arm = puma();
     let arm4 = general();
