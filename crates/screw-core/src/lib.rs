@@ -19,6 +19,19 @@
 //! let tau = j.transpose() * w.to_vector();
 //! assert_eq!(tau.len(), 2);
 //! ```
+//!
+//! ## Modules
+//! - [`spatial`]: [`Twist`], [`Wrench`], [`Stiffness`], [`Compliance`] with their reference points; changes of
+//!   point ([`Twist::at`], [`twist_shift`], [`wrench_shift`]) and of frame ([`Twist::expressed_in`],
+//!   [`adjoint`], [`adjoint_dual`]).
+//! - [`screw`]: screw decomposition ([`Wrench::screw`], [`Twist::screw`]) into axis [`Line`], pitch and
+//!   magnitude, with pure couples / translations and zero as values; [`reciprocal_product`].
+//! - [`chain`]: [`SerialChain`] from standard/modified DH or URDF ([`SerialChain::from_urdf_str`]); forward
+//!   kinematics, Jacobians at any tool point (allocation-free [`SerialChain::jacobian_into`]), body Jacobian.
+//! - [`planar`]: the planar twists, wrenches, lines and frame changes of seed 002.
+//! - `strategies` (feature `proptest-support`): proptest strategies for downstream property tests.
+//!
+//! Every fallible function returns [`ScrewError`]; no public function panics on user input.
 #![cfg_attr(docsrs, feature(doc_cfg))]
 
 pub mod chain;
