@@ -61,8 +61,12 @@ use screw_core::{Compliance, SerialChain, Stiffness};
 #[allow(clippy::large_enum_variant)]
 #[derive(Debug, Clone, Copy, PartialEq)]
 enum Kp6 {
-    /// `diag(k)` and its reciprocals.
-    Diagonal { k: [f64; 6], inv: [f64; 6] },
+    /// `diag(k)`, `sqrt(k_i)` and `sqrt(1 / k_i)` (the scalings of the symmetric rank-1 sums).
+    Diagonal {
+        k: [f64; 6],
+        sqrt_k: [f64; 6],
+        sqrt_inv: [f64; 6],
+    },
     /// A full SPD `k` and its inverse (computed once, at construction).
     Full { k: Matrix6<f64>, inv: Matrix6<f64> },
 }
@@ -153,8 +157,9 @@ pub struct Synthesizer6 {
     arm: SerialChain,
     kp: Kp6,
     target: Target,
-    /// `diag(1/c_d, 1/c_r)` per row for the local kind, whose target does not depend on `P`.
-    local_stiffness: Option<[f64; 6]>,
+    /// `diag(1/c_d, 1/c_r)` per row, and its square roots, for the local kind, whose target does not depend on
+    /// `P`.
+    local_stiffness: Option<([f64; 6], [f64; 6])>,
     arrangement: Arrangement,
     params: SynthesisParams,
 }
@@ -208,19 +213,19 @@ impl Synthesizer6 {
         }
         let kp = match kp {
             JointStiffness::Diagonal(d) => {
-                let mut k = [0.0; 6];
-                let mut inv = [0.0; 6];
-                for i in 0..6 {
-                    k[i] = d[i];
-                    inv[i] = 1.0 / d[i];
-                }
+                let k: [f64; 6] = std::array::from_fn(|i| d[i]);
+                let inv = k.map(|x| 1.0 / x);
                 if !inv.iter().all(|x| x.is_finite()) {
                     // A subnormal stiffness passes `validate` but has no finite compliance.
                     return Err(IsotropyError::NonFinite {
                         what: "joint compliance 1/k_p",
                     });
                 }
-                Kp6::Diagonal { k, inv }
+                Kp6::Diagonal {
+                    k,
+                    sqrt_k: k.map(f64::sqrt),
+                    sqrt_inv: inv.map(f64::sqrt),
+                }
             }
             JointStiffness::Full(m) => {
                 let k = Matrix6::from_fn(|r, c| m[(r, c)]);
@@ -238,14 +243,8 @@ impl Synthesizer6 {
             // Validates c_d and c_r exactly as the general path does (the local target is point-independent).
             let t = resolve_target(target, Point3::origin(), params)?;
             let k = t.stiffness.matrix;
-            Some([
-                k[(0, 0)],
-                k[(1, 1)],
-                k[(2, 2)],
-                k[(3, 3)],
-                k[(4, 4)],
-                k[(5, 5)],
-            ])
+            let d: [f64; 6] = std::array::from_fn(|i| k[(i, i)]);
+            Some((d, d.map(f64::sqrt)))
         } else {
             None
         };
@@ -286,21 +285,19 @@ impl Synthesizer6 {
         let mut j = Matrix6::zeros();
         let tip = self.arm.jacobian_into(q, &self.target.tool_point, &mut j)?;
         let point = tip * self.target.tool_point;
-        // C_p = J k_p⁻¹ Jᵀ, accumulated exactly as `mapping::cartesian_compliance` does for a diagonal k_p.
-        let mut c_p = Matrix6::zeros();
-        match &self.kp {
-            Kp6::Diagonal { inv, .. } => {
-                for (col, &ci) in j.column_iter().zip(inv.iter()) {
-                    c_p.ger(ci, &col, &col, 1.0);
-                }
+        let j_rows = rows_of(&j);
+        // C_p = J k_p⁻¹ Jᵀ = Σ_i (J_i / √k_i)(J_i / √k_i)ᵀ over the columns J_i: symmetric by construction.
+        let c_p = match &self.kp {
+            Kp6::Diagonal { sqrt_inv, .. } => from_rows(&sum_outer(&columns_of(&j), sqrt_inv)),
+            Kp6::Full { inv, .. } => {
+                let c = j * inv * j.transpose();
+                (c + c.transpose()) * 0.5
             }
-            Kp6::Full { inv, .. } => c_p = j * inv * j.transpose(),
-        }
-        let c_p = (c_p + c_p.transpose()) * 0.5;
+        };
         // X = J⁻¹ by one LU; K_p = Xᵀ k_p X.
-        let x = inv6(&j);
+        let x = inv6(&j_rows);
         let cond_frobenius = match &x {
-            Some(x) => j.norm() * x.norm(),
+            Some(x) => (frobenius2(&j_rows) * frobenius2(x)).sqrt(),
             None => f64::INFINITY,
         };
         let cond_ok = decide(cond_frobenius, self.params.max_cond, || {
@@ -320,28 +317,24 @@ impl Synthesizer6 {
                 })
             }
         };
+        // K_p = Xᵀ k_p X = Σ_i (√k_i X_i)ᵀ(√k_i X_i) over the rows X_i: symmetric by construction.
         let k_p = match &self.kp {
-            Kp6::Diagonal { k, .. } => {
-                let mut y = x;
-                for (mut row, &ki) in y.row_iter_mut().zip(k.iter()) {
-                    row *= ki;
-                }
-                x.tr_mul(&y)
+            Kp6::Diagonal { sqrt_k, .. } => from_rows(&sum_outer(&x, sqrt_k)),
+            Kp6::Full { k, .. } => {
+                let x = from_rows(&x);
+                let m = x.tr_mul(&(k * x));
+                (m + m.transpose()) * 0.5
             }
-            Kp6::Full { k, .. } => x.tr_mul(&(k * x)),
         };
-        let k_p = (k_p + k_p.transpose()) * 0.5;
         let (k_c, c_c, kc_joint) = match self.arrangement {
             Arrangement::Parallel => {
                 // k_c = Jᵀ K_target J − k_p (Jᵀ K_p J = k_p for n = 6), see the module docs.
                 let (k_target, jt_kt_j) = match self.local_stiffness {
-                    Some(d) => {
-                        let mut dj = j;
-                        for (mut row, &di) in dj.row_iter_mut().zip(d.iter()) {
-                            row *= di;
-                        }
-                        (Matrix6::from_diagonal(&d.into()), j.tr_mul(&dj))
-                    }
+                    Some((d, sqrt_d)) => (
+                        Matrix6::from_diagonal(&d.into()),
+                        // Jᵀ diag(d) J = Σ_r (√d_r J^r)ᵀ(√d_r J^r) over the rows J^r.
+                        from_rows(&sum_outer(&j_rows, &sqrt_d)),
+                    ),
                     None => {
                         let kt = resolve_target(&self.target, point, &self.params)?
                             .stiffness
@@ -363,7 +356,7 @@ impl Synthesizer6 {
             }
             Arrangement::Serial => {
                 let c_target = match self.local_stiffness {
-                    Some(d) => Matrix6::from_diagonal(&d.map(|x| 1.0 / x).into()),
+                    Some((d, _)) => Matrix6::from_diagonal(&d.map(|x| 1.0 / x).into()),
                     None => {
                         resolve_target(&self.target, point, &self.params)?
                             .compliance
@@ -371,7 +364,7 @@ impl Synthesizer6 {
                     }
                 };
                 let c_c = c_target - c_p;
-                let k_c = inv6(&c_c);
+                let k_c = inv6(&rows_of(&c_c)).map(|k| from_rows(&k));
                 let cc_cond_f = match &k_c {
                     Some(k) => c_c.norm() * k.norm(),
                     None => f64::INFINITY,
@@ -389,11 +382,7 @@ impl Synthesizer6 {
                 (k_c, Some(Compliance::new(c_c, point)), kc_joint)
             }
         };
-        if !(all_finite(k_p.as_slice())
-            && all_finite(k_c.as_slice())
-            && all_finite(kc_joint.as_slice())
-            && all_finite(c_p.as_slice()))
-        {
+        if !all_finite(&[&k_p, &k_c, &kc_joint, &c_p]) {
             return Err(IsotropyError::NonFinite {
                 what: "fast synthesis (overflow)",
             });
@@ -527,14 +516,20 @@ impl Synthesizer6 {
     }
 }
 
-/// `true` when no entry is NaN or infinite: an OR over the exponent bits (branch-free, vectorised), where
-/// `iter().all(is_finite)` is a loop with an exit per entry.
+/// `true` when no entry of the matrices is NaN or infinite: `x · 0` is `0` for every finite `x` and NaN
+/// otherwise, so six column-wise accumulators of `x · 0` (independent, vectorisable adds; no branch per entry,
+/// no overflow) are all zero exactly when every entry is finite.
 #[inline(always)]
-fn all_finite(s: &[f64]) -> bool {
-    const EXP: u64 = 0x7ff0_0000_0000_0000;
-    s.iter()
-        .fold(false, |bad, x| bad | (x.to_bits() & EXP == EXP))
-        .eq(&false)
+fn all_finite(ms: &[&Matrix6<f64>]) -> bool {
+    let mut acc = [0.0f64; 6];
+    for m in ms {
+        for col in m.as_slice().chunks_exact(6) {
+            for (a, &x) in acc.iter_mut().zip(col.iter()) {
+                *a += x * 0.0;
+            }
+        }
+    }
+    acc.iter().sum::<f64>() == 0.0
 }
 
 /// The inverse of a 6×6 matrix by LU with partial pivoting (`P A = L U`), then `A⁻¹` from `L U X = P` by
@@ -543,14 +538,8 @@ fn all_finite(s: &[f64]) -> bool {
 /// `lu().try_inverse()` (and LAPACK `getrf` + solve), on stack arrays with constant bounds that the compiler
 /// unrolls: a third of the instructions.
 #[inline(always)]
-fn inv6(a: &Matrix6<f64>) -> Option<Matrix6<f64>> {
-    // Row-major working copy: m[r][c] = a[(r, c)].
-    let mut m = [[0.0f64; 6]; 6];
-    for (c, col) in a.column_iter().enumerate() {
-        for (r, &x) in col.iter().enumerate() {
-            m[r][c] = x;
-        }
-    }
+fn inv6(a: &Rows6) -> Option<Rows6> {
+    let mut m = *a;
     let mut perm = [0usize, 1, 2, 3, 4, 5];
     let mut rdiag = [0.0f64; 6];
     for k in 0..6 {
@@ -605,7 +594,63 @@ fn inv6(a: &Matrix6<f64>) -> Option<Matrix6<f64>> {
             *xi *= rdiag[i];
         }
     }
-    Some(Matrix6::from_fn(|r, c| x[r][c]))
+    Some(x)
+}
+
+/// A 6×6 matrix as its rows (`m[r][c]`); the kernels below work on these stack arrays, whose constant bounds
+/// the compiler unrolls and vectorises.
+type Rows6 = [[f64; 6]; 6];
+
+/// The rows of `m`.
+#[inline(always)]
+fn rows_of(m: &Matrix6<f64>) -> Rows6 {
+    std::array::from_fn(|r| std::array::from_fn(|c| m[(r, c)]))
+}
+
+/// The columns of `m` (its column-major storage, six at a time).
+#[inline(always)]
+fn columns_of(m: &Matrix6<f64>) -> Rows6 {
+    std::array::from_fn(|c| std::array::from_fn(|r| m[(r, c)]))
+}
+
+/// The matrix with rows `r`.
+#[inline(always)]
+fn from_rows(r: &Rows6) -> Matrix6<f64> {
+    Matrix6::from_fn(|i, j| r[i][j])
+}
+
+/// `Σ_i (s_i v_i)(s_i v_i)ᵀ` for the six vectors `v_i` (so `Vᵀ diag(s²) V` with `v_i` the rows of `V`): each
+/// term is formed from the scaled vector, so the sum is exactly symmetric and needs no symmetrisation.
+#[inline(always)]
+fn sum_outer(v: &Rows6, s: &[f64; 6]) -> Rows6 {
+    let mut out = [[0.0f64; 6]; 6];
+    for (vi, &si) in v.iter().zip(s.iter()) {
+        let y = vi.map(|x| x * si);
+        // The upper triangle only (21 of 36 products); mirrored below.
+        for a in 0..6 {
+            for b in a..6 {
+                out[a][b] += y[a] * y[b];
+            }
+        }
+    }
+    for a in 1..6 {
+        for b in 0..a {
+            out[a][b] = out[b][a];
+        }
+    }
+    out
+}
+
+/// `‖M‖_F²`.
+#[inline(always)]
+fn frobenius2(m: &Rows6) -> f64 {
+    let mut acc = [0.0f64; 6];
+    for row in m {
+        for (a, &x) in acc.iter_mut().zip(row.iter()) {
+            *a += x * x;
+        }
+    }
+    acc.iter().sum()
 }
 
 /// Postures per rayon task in [`Synthesizer6::synthesize_batch_into`].

@@ -109,13 +109,15 @@ fn target(
     }
 }
 
-/// Compare the fast and general results. `J` and `C_p` are computed by the same arithmetic (bit-identical). The
+/// Compare the fast and general results. `J` is computed by the same code (bit-identical); `C_p` is the same sum
+/// of six rank-1 terms formed differently (scaled by `1/√k_i` instead of `1/k_i`), so it agrees to `O(ε)`. The
 /// general `K_p` (Cholesky of `C_p`) carries a rounding error `≲ ε cond(C_p) ‖K_p‖` and its `k_c = Jᵀ K_c J` one
 /// of `≲ ‖J‖² ‖ΔK_c‖`; the bounds below are those estimates with a factor 64 for the 6×6 constants.
 fn assert_agree(fast: &Synthesis6, general: &Synthesis) {
     let eps = f64::EPSILON;
     assert_eq!(fast.j, Matrix6::from_fn(|r, c| general.j[(r, c)]));
-    assert_eq!(fast.c_p.matrix, general.c_p.matrix);
+    let tol_cp = 64.0 * eps * max_abs(&general.c_p.matrix);
+    assert!(max_abs(&(fast.c_p.matrix - general.c_p.matrix)) <= tol_cp);
     assert_eq!(fast.point, general.point);
     let cond_cp = cond6(&general.c_p.matrix);
     let kp_norm = max_abs(&general.k_p.matrix);
@@ -141,7 +143,10 @@ fn assert_agree(fast: &Synthesis6, general: &Synthesis) {
         "k_c differs by {d_joint:e} > {tol_joint:e}"
     );
     match (&fast.c_c, &general.c_c) {
-        (Some(a), Some(b)) => assert_eq!(a.matrix, b.matrix),
+        (Some(a), Some(b)) => {
+            let tol = tol_cp + 64.0 * eps * max_abs(&b.matrix);
+            assert!(max_abs(&(a.matrix - b.matrix)) <= tol)
+        }
         (None, _) => {}
         (Some(_), None) => panic!("the fast path has C_c where the general path has none"),
     }
