@@ -621,6 +621,8 @@ fn from_rows(r: &Rows6) -> Matrix6<f64> {
 
 /// `Σ_i (s_i v_i)(s_i v_i)ᵀ` for the six vectors `v_i` (so `Vᵀ diag(s²) V` with `v_i` the rows of `V`): each
 /// term is formed from the scaled vector, so the sum is exactly symmetric and needs no symmetrisation.
+// Triangular index loops (b ≥ a, then the mirror) say what is computed; iterator chains would hide it.
+#[allow(clippy::needless_range_loop)]
 #[inline(always)]
 fn sum_outer(v: &Rows6, s: &[f64; 6]) -> Rows6 {
     let mut out = [[0.0f64; 6]; 6];
