@@ -7,7 +7,7 @@ use crate::convert::{
     dmatrix, isometry, isometry_to_py, matrix6, matrix_to_py, point3, vector, vector3, vector6,
     vector_to_py,
 };
-use crate::errors::{guard, invalid_input, raise, ErrorClass, Field, OrRaise};
+use crate::errors::{guard, invalid_input, non_finite, raise, ErrorClass, Field, OrRaise};
 use nalgebra::{
     Isometry3, Matrix6xX, Point3, Quaternion, Translation3, Unit, UnitQuaternion, Vector3,
 };
@@ -692,7 +692,8 @@ pub fn twist_at<'py>(
 ) -> PyResult<Bound<'py, PyArray1<f64>>> {
     let t = Twist::from_vector(&vector6(t, "t")?, point3(point, "point")?);
     let q = point3(new_point, "new_point")?;
-    Ok(vector_to_py(py, t.at(q).to_vector().as_slice()))
+    let out = finite_out(t.at(q).to_vector(), "twist_at (overflow)")?;
+    Ok(vector_to_py(py, out.as_slice()))
 }
 
 /// The wrench `w` `(6,)` given at `point`, referred to `new_point`: `m_Q = m_P + (P − Q) × f`.
@@ -709,7 +710,8 @@ pub fn wrench_at<'py>(
 ) -> PyResult<Bound<'py, PyArray1<f64>>> {
     let w = Wrench::from_vector(&vector6(w, "w")?, point3(point, "point")?);
     let q = point3(new_point, "new_point")?;
-    Ok(vector_to_py(py, w.at(q).to_vector().as_slice()))
+    let out = finite_out(w.at(q).to_vector(), "wrench_at (overflow)")?;
+    Ok(vector_to_py(py, out.as_slice()))
 }
 
 /// The compliance `C` `(6, 6)` given at `point`, referred to `new_point`: `C_Q = X C_P Xᵀ`, `X = twist_shift(Q − P)`.
@@ -727,7 +729,10 @@ pub fn compliance_at<'py>(
 ) -> PyResult<Bound<'py, PyArray2<f64>>> {
     let c = Compliance::new(matrix6(c, "C")?, point3(point, "point")?);
     let q = point3(new_point, "new_point")?;
-    Ok(matrix_to_py(py, &c.at(q).matrix))
+    Ok(matrix_to_py(
+        py,
+        &finite_out(c.at(q).matrix, "compliance_at (overflow)")?,
+    ))
 }
 
 /// The stiffness `K` `(6, 6)` given at `point`, referred to `new_point`: `K_Q = X⁻ᵀ K_P X⁻¹`.
@@ -745,7 +750,10 @@ pub fn stiffness_at<'py>(
 ) -> PyResult<Bound<'py, PyArray2<f64>>> {
     let k = Stiffness::new(matrix6(k, "K")?, point3(point, "point")?);
     let q = point3(new_point, "new_point")?;
-    Ok(matrix_to_py(py, &k.at(q).matrix))
+    Ok(matrix_to_py(
+        py,
+        &finite_out(k.at(q).matrix, "stiffness_at (overflow)")?,
+    ))
 }
 
 /// The adjoint `Ad(T)` `(6, 6)` of a 4×4 rigid transform `a_from_b = (R, p)`: `[[R, S(p) R], [0, R]]`.
@@ -786,7 +794,24 @@ pub fn py_adjoint_dual<'py>(
 /// 5.0
 #[pyfunction]
 pub fn reciprocal_product(t: &Bound<'_, PyAny>, w: &Bound<'_, PyAny>) -> PyResult<f64> {
-    Ok(vector6(t, "t")?.dot(&vector6(w, "w")?))
+    let p = vector6(t, "t")?.dot(&vector6(w, "w")?);
+    if p.is_finite() {
+        Ok(p)
+    } else {
+        Err(non_finite("reciprocal_product (overflow)"))
+    }
+}
+
+/// `m`, or `NonFiniteError` when finite inputs near `f64::MAX` overflowed: no inf/NaN reaches Python.
+fn finite_out<R: nalgebra::Dim, C: nalgebra::Dim, S: nalgebra::RawStorage<f64, R, C>>(
+    m: nalgebra::Matrix<f64, R, C, S>,
+    what: &str,
+) -> PyResult<nalgebra::Matrix<f64, R, C, S>> {
+    if m.iter().all(|x| x.is_finite()) {
+        Ok(m)
+    } else {
+        Err(non_finite(what))
+    }
 }
 
 /// `(n, n)` matrix reader re-exported for the sibling binding modules' convenience.
