@@ -60,6 +60,27 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             arm.joint_increments(black_box(&psi), &step.delta_d_g)
         },
     );
+    measure(
+        "control::hybrid_step + δψ = J⁻¹ δD_G (per-tick path)",
+        n,
+        || {
+            let step = hybrid3rpr::control::hybrid_step(
+                black_box(&k_ground),
+                black_box(&contact),
+                black_box(&[1.5]),
+                black_box(&[1e-3, 2e-3]),
+            )?;
+            arm.joint_increments(black_box(&psi), &step.delta_d_g)
+        },
+    );
+    measure("control::hybrid_step (K⁻¹ + δD_G)", n, || {
+        hybrid3rpr::control::hybrid_step(
+            black_box(&k_ground),
+            black_box(&contact),
+            black_box(&[1.5]),
+            black_box(&[1e-3, 2e-3]),
+        )
+    });
     measure("HybridController::new", n, || {
         HybridController::new(black_box(&k_ground), black_box(&contact))
     });

@@ -216,24 +216,7 @@ impl HybridController {
     }
 
     fn compose(&self, eps: &Vector3<f64>, mu: &Vector3<f64>) -> Result<HybridStep, HybridError> {
-        let delta_w_a = self.contact.wrench_from_coordinates(mu);
-        let delta_d_e = self.contact.twist_from_coordinates(eps);
-        let delta_d_f = -self.k_solver.solve(&delta_w_a);
-        let delta_d_g = delta_d_f + delta_d_e;
-        // Finite requests near f64::MAX can overflow W μ or K⁻¹ δŵ_a: a typed error, never an Ok with NaN.
-        if !(delta_d_g.sum() + delta_w_a.sum()).is_finite() {
-            return Err(HybridError::NonFinite {
-                what: "hybrid step (overflow)",
-            });
-        }
-        Ok(HybridStep {
-            delta_d_g,
-            delta_d_f,
-            delta_d_e,
-            delta_w_a,
-            uncontrollable_force: Vector3::zeros(),
-            uncontrollable_motion: Vector3::zeros(),
-        })
+        compose(&self.k_solver, &self.contact, eps, mu)
     }
 
     /// The step for coordinates `μ` (length `dim W`) and `ε` (length `dim T`): always admissible.
@@ -249,29 +232,7 @@ impl HybridController {
     /// assert!(ctl.step_coordinates(&[1.0], &[]).is_err());
     /// ```
     pub fn step_coordinates(&self, mu: &[f64], eps: &[f64]) -> Result<HybridStep, HybridError> {
-        if mu.len() != self.contact.dim_w() {
-            return Err(HybridError::DimensionMismatch {
-                what: "mu",
-                expected: self.contact.dim_w(),
-                found: mu.len(),
-            });
-        }
-        if eps.len() != self.contact.dim_t() {
-            return Err(HybridError::DimensionMismatch {
-                what: "eps",
-                expected: self.contact.dim_t(),
-                found: eps.len(),
-            });
-        }
-        if !mu.iter().chain(eps.iter()).all(|v| v.is_finite()) {
-            return Err(HybridError::NonFinite {
-                what: "hybrid step coordinates",
-            });
-        }
-        let mut m = Vector3::zeros();
-        let mut e = Vector3::zeros();
-        m.as_mut_slice()[..mu.len()].copy_from_slice(mu);
-        e.as_mut_slice()[..eps.len()].copy_from_slice(eps);
+        let (e, m) = coordinates(&self.contact, mu, eps)?;
         self.compose(&e, &m)
     }
 
@@ -375,4 +336,90 @@ impl HybridController {
             delta_w_a: s.delta_w_a,
         })
     }
+}
+
+/// `μ`, `ε` slices checked against the contact's dimensions and padded into 3-vectors `(ε, μ)`.
+fn coordinates(
+    contact: &ContactModel,
+    mu: &[f64],
+    eps: &[f64],
+) -> Result<(Vector3<f64>, Vector3<f64>), HybridError> {
+    if mu.len() != contact.dim_w() {
+        return Err(HybridError::DimensionMismatch {
+            what: "mu",
+            expected: contact.dim_w(),
+            found: mu.len(),
+        });
+    }
+    if eps.len() != contact.dim_t() {
+        return Err(HybridError::DimensionMismatch {
+            what: "eps",
+            expected: contact.dim_t(),
+            found: eps.len(),
+        });
+    }
+    if !mu.iter().chain(eps.iter()).all(|v| v.is_finite()) {
+        return Err(HybridError::NonFinite {
+            what: "hybrid step coordinates",
+        });
+    }
+    let mut m = Vector3::zeros();
+    let mut e = Vector3::zeros();
+    m.as_mut_slice()[..mu.len()].copy_from_slice(mu);
+    e.as_mut_slice()[..eps.len()].copy_from_slice(eps);
+    Ok((e, m))
+}
+
+/// Table 2 for given coordinates: `δŵ_a = W μ`, `δD_E = T ε`, `δD_F = −K⁻¹ δŵ_a`, `δD_G = δD_F + δD_E`.
+fn compose(
+    k: &Solver3,
+    contact: &ContactModel,
+    eps: &Vector3<f64>,
+    mu: &Vector3<f64>,
+) -> Result<HybridStep, HybridError> {
+    let delta_w_a = contact.wrench_from_coordinates(mu);
+    let delta_d_e = contact.twist_from_coordinates(eps);
+    let delta_d_f = -k.solve(&delta_w_a);
+    let delta_d_g = delta_d_f + delta_d_e;
+    // Finite requests near f64::MAX can overflow W μ or K⁻¹ δŵ_a: a typed error, never an Ok with NaN.
+    if !(delta_d_g.sum() + delta_w_a.sum()).is_finite() {
+        return Err(HybridError::NonFinite {
+            what: "hybrid step (overflow)",
+        });
+    }
+    Ok(HybridStep {
+        delta_d_g,
+        delta_d_f,
+        delta_d_e,
+        delta_w_a,
+        uncontrollable_force: Vector3::zeros(),
+        uncontrollable_motion: Vector3::zeros(),
+    })
+}
+
+/// One hybrid step without building a [`HybridController`] (the per-tick hot path): `δD_G = −K⁻¹ W μ + T ε`
+/// (eq. 5.13) for coordinates `μ` (length `dim W`) and `ε` (length `dim T`). It skips the uniqueness test of the
+/// decomposition, which the step itself does not need; use [`HybridController`] to decompose.
+///
+/// # Errors
+/// [`HybridError::DimensionMismatch`], [`HybridError::NonFinite`] (input or overflow), [`HybridError::Singular`]
+/// for a singular `K`.
+///
+/// ```
+/// use hybrid3rpr::{control::hybrid_step, ContactModel, HybridController};
+/// use nalgebra::{Matrix3, Vector2};
+/// let k = Matrix3::new(3000.0, 100.0, 20.0, 80.0, 4000.0, -30.0, 10.0, -25.0, 60.0);
+/// let c = ContactModel::frictionless_point(&Vector2::new(0.5, 0.0), 0.0);
+/// let fast = hybrid_step(&k, &c, &[2.0], &[1e-3, 0.0]).unwrap();
+/// let full = HybridController::new(&k, &c).unwrap().step_coordinates(&[2.0], &[1e-3, 0.0]).unwrap();
+/// assert_eq!(fast, full);
+/// ```
+pub fn hybrid_step(
+    k: &Matrix3<f64>,
+    contact: &ContactModel,
+    mu: &[f64],
+    eps: &[f64],
+) -> Result<HybridStep, HybridError> {
+    let (e, m) = coordinates(contact, mu, eps)?;
+    compose(&Solver3::new(k, "rigidity K")?, contact, &e, &m)
 }

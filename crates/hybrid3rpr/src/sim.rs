@@ -17,7 +17,7 @@
 //! a rigid motion `δD_E` of the loaded wrist rotates its wrench, `δf = δφ k × f`, `δm_O = δr_O × f`), which
 //! the ground must re-balance. Both are corrected by the next cycle.
 
-use crate::{Arm3R, ContactModel, Elbow, HybridController, HybridError, PlanarPose, Wrist3RPR};
+use crate::{Arm3R, ContactModel, Elbow, HybridError, PlanarPose, Wrist3RPR};
 use nalgebra::{Matrix3, Vector2, Vector3};
 use screw_core::planar::PlanarWrench;
 
@@ -731,8 +731,7 @@ pub fn run_closed_loop(
         for v in d_mu.iter_mut().chain(d_q.iter_mut()) {
             *v *= options.gain;
         }
-        let step = HybridController::new(&k_ground, &contact)?
-            .step_coordinates(&d_mu[..dim_w], &d_q[..dim_t])?;
+        let step = crate::control::hybrid_step(&k_ground, &contact, &d_mu[..dim_w], &d_q[..dim_t])?;
         let d_psi = world.arm.joint_increments(&world.psi, &step.delta_d_g)?;
         world.set_joints(world.psi + d_psi)?;
     }
