@@ -159,7 +159,14 @@ impl Arm3R {
         let l = self.lengths.iter().sum::<f64>() + self.base.norm();
         let s = Matrix3::from_diagonal(&Vector3::new(1.0 / l, 1.0 / l, 1.0));
         let j = s * self.jacobian(psi);
-        Ok(Solver3::new(&j, "arm Jacobian J")?.solve(&(s * delta_d_g)))
+        let dpsi = Solver3::new(&j, "arm Jacobian J")?.solve(&(s * delta_d_g));
+        // A finite request near f64::MAX overflows the solve (found by fuzzing): refuse rather than return NaN.
+        if !dpsi.iter().all(|v| v.is_finite()) {
+            return Err(HybridError::NonFinite {
+                what: "joint increments (overflow)",
+            });
+        }
+        Ok(dpsi)
     }
 
     /// Closed-form inverse kinematics: joint angles placing the wrist-base frame at `target` (ground frame).

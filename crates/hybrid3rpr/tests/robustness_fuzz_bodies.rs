@@ -42,3 +42,23 @@ proptest! {
         body::wrist_and_control(&data);
     }
 }
+
+/// Every input kept in `fuzz/seeds/<target>/` (the corpus seeds and the crashes the fuzzer found, each fixed)
+/// runs through its body.
+fn run_seeds(target: &str, body: fn(&[u8])) -> usize {
+    let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/../../fuzz/seeds/").to_owned() + target;
+    let mut n = 0;
+    for entry in std::fs::read_dir(&dir).into_iter().flatten().flatten() {
+        let data = std::fs::read(entry.path()).unwrap();
+        body(&data);
+        n += 1;
+    }
+    n
+}
+
+#[test]
+fn fuzz_seeds_and_past_crashes() {
+    let n = run_seeds("forward_kinematics", body::forward_kinematics)
+        + run_seeds("wrist_and_control", body::wrist_and_control);
+    assert!(n >= 2, "expected the committed crash inputs, found {n}");
+}

@@ -92,10 +92,8 @@ fn invalid_input_classes() {
 
 /// Found by `wrist_and_control` (cargo-fuzz, input in `fuzz/seeds/wrist_and_control_known_failure/`): a finite
 /// force request near `f64::MAX` overflows `K⁻¹ δŵ_a` and `HybridController::step` returns `Ok` with NaN.
-/// NOT FIXED YET: `control.rs` is being rewritten by its owner; the fix is a finiteness check of the composed
-/// step (`HybridError::NonFinite { what: "hybrid step (overflow)" }`). Run with `cargo test -- --ignored`.
+/// Fixed by the crate owner in 03ce9a7.
 #[test]
-#[ignore = "known bug: HybridController::step overflow (control.rs under rewrite), see docs/errors.md"]
 fn hybrid_step_overflow_is_a_typed_error() {
     use hybrid3rpr::{ContactModel, HybridController, OutsidePolicy};
     let ctl = HybridController::new(
@@ -108,4 +106,32 @@ fn hybrid_step_overflow_is_a_typed_error() {
         Ok(s) => assert!(s.delta_d_g.iter().all(|x| x.is_finite()), "{s:?}"),
         Err(e) => assert!(matches!(e, HybridError::NonFinite { .. }), "{e:?}"),
     }
+}
+
+/// Found by `wrist_and_control` (cargo-fuzz, 60 s run): a finite displacement near `f64::MAX` overflowed the
+/// arm solve, and `Arm3R::joint_increments` returned `Ok` with NaN.
+#[test]
+fn joint_increments_overflow_is_a_typed_error() {
+    use hybrid3rpr::Arm3R;
+    let arm = Arm3R::new(
+        Vector2::new(0.0, 0.6),
+        [0.45, 0.40, 0.10],
+        PlanarPose::identity(),
+    )
+    .unwrap();
+    let psi = Vector3::new(0.3, -0.5, 0.2);
+    let r = arm.joint_increments(&psi, &Vector3::new(1.7e308, -1.7e308, 1.7e308));
+    match r {
+        Ok(d) => assert!(d.iter().all(|x| x.is_finite()), "{d:?}"),
+        Err(e) => assert!(
+            matches!(
+                e,
+                HybridError::NonFinite { .. } | HybridError::Singular { .. }
+            ),
+            "{e:?}"
+        ),
+    }
+    assert!(arm
+        .joint_increments(&psi, &Vector3::new(1e-3, 0.0, 0.0))
+        .is_ok());
 }
