@@ -361,3 +361,92 @@ pub fn impedance(data: &[u8]) {
         assert!(all_finite(tau.iter()), "Ok torque is not finite: {tau}");
     }
 }
+
+/// The fixed-size 6-DoF fast path (`isocomp::fast`): `Synthesizer6::new`, `synthesize` and
+/// `synthesize_batch_into` with arbitrary postures, stiffnesses, targets, thresholds and buffer sizes. `Ok`
+/// results are finite; a refused posture of a batch is an `Err` status and NaN-masked outputs (documented).
+pub fn fast_synthesis(data: &[u8]) {
+    use isocomp::fast::{BatchOutputs, Synthesizer6};
+    let mut b = Bytes::new(data);
+    let Some(kp) = joint_stiffness(&mut b, 6) else {
+        return;
+    };
+    let t = target(&mut b);
+    let p = params(&mut b);
+    let arrangement = if b.flag() {
+        Arrangement::Parallel
+    } else {
+        Arrangement::Serial
+    };
+    let fast = match Synthesizer6::new(&puma(), &kp, &t, arrangement, &p) {
+        Ok(f) => f,
+        Err(e) => {
+            assert!(!e.to_string().is_empty());
+            return;
+        }
+    };
+    let near = b.flag();
+    let mut posture = |b: &mut Bytes<'_>| -> Vec<f64> {
+        if near {
+            [0.0f64, 15.0, -40.0, 30.0, 44.0, 66.0]
+                .iter()
+                .map(|d| d.to_radians() + 0.3 * b.f64().clamp(-1.0, 1.0))
+                .collect()
+        } else {
+            b.f64_vec(6)
+        }
+    };
+    let q = posture(&mut b);
+    if let Ok(s) = fast.synthesize(&q) {
+        for m in [
+            &s.j,
+            &s.c_p.matrix,
+            &s.k_p.matrix,
+            &s.k_c.matrix,
+            &s.kc_joint,
+        ] {
+            assert!(
+                all_finite(m.iter()),
+                "Ok fast synthesis is not finite: {s:?}"
+            );
+        }
+        if let Some(c) = &s.c_c {
+            assert!(all_finite(c.matrix.iter()));
+        }
+        assert!(!s.jacobian_cond().is_nan());
+    }
+    let count = b.index(4);
+    let mut qs = Vec::new();
+    for _ in 0..count {
+        qs.extend(posture(&mut b));
+    }
+    if b.byte() == 255 {
+        qs.push(0.0); // not a multiple of 6
+    }
+    let len = |b: &mut Bytes<'_>| {
+        if b.byte() == 255 {
+            36 * count + 1
+        } else {
+            36 * count
+        }
+    };
+    let (mut kc, mut kcart) = (vec![0.0; len(&mut b)], vec![0.0; len(&mut b)]);
+    let mut status = vec![Ok(0.0); if b.byte() == 255 { count + 1 } else { count }];
+    let out = BatchOutputs {
+        kc_joint: &mut kc,
+        k_c: &mut kcart,
+        ..BatchOutputs::default()
+    };
+    if fast.synthesize_batch_into(&qs, out, &mut status).is_ok() {
+        for (i, st) in status.iter().enumerate() {
+            if st.is_ok() {
+                assert!(
+                    all_finite(kc[36 * i..36 * i + 36].iter()),
+                    "posture {i}: {:?}",
+                    &kc[36 * i..36 * i + 36]
+                );
+                assert!(all_finite(kcart[36 * i..36 * i + 36].iter()));
+            }
+        }
+    }
+}

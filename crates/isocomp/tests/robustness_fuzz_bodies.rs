@@ -48,6 +48,11 @@ proptest! {
     }
 
     #[test]
+    fn fast_synthesis_arbitrary_bytes(data in prop::collection::vec(any::<u8>(), 0..500)) {
+        body::fast_synthesis(&data);
+    }
+
+    #[test]
     fn impedance_arbitrary_bytes(data in prop::collection::vec(any::<u8>(), 0..500)) {
         body::impedance(&data);
     }
@@ -71,6 +76,7 @@ fn fuzz_seeds_and_past_crashes() {
     let n = run_seeds("classify_and_map", body::classify_and_map)
         + run_seeds("synthesis", body::synthesis)
         + run_seeds("synthesis_from_jacobian", body::synthesis_from_jacobian)
-        + run_seeds("impedance", body::impedance);
+        + run_seeds("impedance", body::impedance)
+        + run_seeds("fast_synthesis", body::fast_synthesis);
     assert!(n >= 3, "expected the committed crash inputs, found {n}");
 }

@@ -1,0 +1,12 @@
+//! cargo-fuzz target `fast_synthesis`: the body `fast_synthesis` of `fuzz/bodies/isocomp.rs`, which `cargo test` also runs
+//! (`crates/*/tests/robustness_fuzz_bodies.rs`). No panic; every `Ok` finite.
+#![no_main]
+
+#[allow(dead_code)]
+#[path = "../bodies/bytes.rs"]
+mod bytes;
+#[allow(dead_code)]
+#[path = "../bodies/isocomp.rs"]
+mod body;
+
+libfuzzer_sys::fuzz_target!(|data: &[u8]| body::fast_synthesis(data));
