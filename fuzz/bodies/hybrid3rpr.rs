@@ -138,6 +138,16 @@ pub fn wrist_and_control(data: &[u8]) {
         Ok(k) if b.flag() => k,
         _ => screw_core::nalgebra::Matrix3::from_iterator(b.f64_vec(9)),
     };
+    // The per-tick step without a controller, on arbitrary coordinates (any lengths).
+    let (nm, ne) = (b.index(4), b.index(4));
+    let (mu, eps) = (b.f64_vec(nm), b.f64_vec(ne));
+    if let Ok(step) = hybrid3rpr::control::hybrid_step(&k, &contact, &mu, &eps) {
+        let s = format!("{step:?}");
+        assert!(
+            !s.contains("NaN") && !s.contains("inf"),
+            "Ok hybrid_step is not finite: {s}"
+        );
+    }
     let Ok(ctl) = HybridController::new(&k, &contact) else {
         return;
     };
