@@ -176,27 +176,31 @@ def main(argv: Optional[List[str]] = None) -> int:
     rows.append((f"kinestat ks.synthesize_batch (general, full report; {n_gen})", t_gen / n_gen * 1e9,
                  f"kc rel diff {d_gen:.1e}"))
 
+    # np.linalg.inv raises for a stack with one singular matrix: the numpy baselines run on the postures
+    # kinestat accepts (kinestat's own time includes refusing the others).
+    Qok = Q[ok]
+    n_ok_b = len(Qok)
+
     def numpy_fast() -> Dict[str, np.ndarray]:
-        return np_synthesis_batch(np_jacobian_batch(Q), kp, kt)
+        return np_synthesis_batch(np_jacobian_batch(Qok), kp, kt)
 
     def numpy_textbook() -> Dict[str, np.ndarray]:
-        return np_textbook_batch(np_jacobian_batch(Q), kp, kt)
+        return np_textbook_batch(np_jacobian_batch(Qok), kp, kt)
 
     t_np, nb = best(numpy_fast, args.repeat)
-    J_np = np_jacobian_batch(Q)
-    d_j = rel(J_np, fb["J"][ok] if False else np.where(ok[:, None, None], fb["J"], J_np))
-    d_kp = rel(nb["Kp"][ok], fb["Kp"][ok])
-    d_kc = rel(nb["kc"][ok], fb["kc"][ok])
-    rows.append(("numpy batched, J⁻¹ route (same formulas)", t_np / args.n * 1e9,
+    d_j = rel(np_jacobian_batch(Qok), fb["J"][ok])
+    d_kp = rel(nb["Kp"], fb["Kp"][ok])
+    d_kc = rel(nb["kc"], fb["kc"][ok])
+    rows.append(("numpy batched, J⁻¹ route (same formulas)", t_np / n_ok_b * 1e9,
                  f"J {d_j:.1e}, Kp {d_kp:.1e}, kc {d_kc:.1e}"))
     t_tb, tb = best(numpy_textbook, args.repeat)
-    # The textbook route loses ε·cond(J)^4 in k_c: compare where cond(J) < 1e3 only.
-    well = ok & (fb["cond_frobenius"] < 1e3)
-    d_tkp = rel(tb["Kp"][well], fb["Kp"][well])
-    d_tkc = rel(tb["kc"][well], fb["kc"][well])
-    rows.append(("numpy batched, textbook inv(C_p) route", t_tb / args.n * 1e9,
+    # The textbook route loses ε·cond(J)² in K_p and k_c: compare where cond(J) < 1e3 only.
+    well = fb["cond_frobenius"][ok] < 1e3
+    d_tkp = rel(tb["Kp"][well], fb["Kp"][ok][well])
+    d_tkc = rel(tb["kc"][well], fb["kc"][ok][well])
+    rows.append(("numpy batched, textbook inv(C_p) route", t_tb / n_ok_b * 1e9,
                  f"Kp {d_tkp:.1e}, kc {d_tkc:.1e} (cond<1e3)"))
-    best_np = min(t_np, t_tb) / args.n * 1e9
+    best_np = min(t_np, t_tb) / n_ok_b * 1e9
     ref_batch = t_fast / args.n * 1e9
 
     # --- single posture per call ----------------------------------------------------------------------------
