@@ -757,8 +757,13 @@ pub fn _synthesize_fast_batch<'py>(
             }
         }
     }
-    let mut bufs: [Vec<f64>; 5] =
-        std::array::from_fn(|i| if wanted[i] { vec![0.0; 36 * count] } else { Vec::new() });
+    let mut bufs: [Vec<f64>; 5] = std::array::from_fn(|i| {
+        if wanted[i] {
+            vec![0.0; 36 * count]
+        } else {
+            Vec::new()
+        }
+    });
     let mut status: Vec<Result<f64, IsotropyError>> = vec![Ok(0.0); count];
     {
         let [j, cp, kpc, kc, kcj] = &mut bufs;
@@ -791,7 +796,10 @@ pub fn _synthesize_fast_batch<'py>(
         }
     }
     d.set_item("ok", PyArray1::from_owned_array(py, Array1::from(ok)))?;
-    d.set_item("cond_frobenius", PyArray1::from_owned_array(py, Array1::from(cond)))?;
+    d.set_item(
+        "cond_frobenius",
+        PyArray1::from_owned_array(py, Array1::from(cond)),
+    )?;
     d.set_item("errors", errors)?;
     Ok(d)
 }
