@@ -18,6 +18,30 @@ fn benches(c: &mut Criterion) {
     let k_ground = base.stiffness_to_parent(&wrist.rigidity(&rel).expect("regular pose"));
     let contact = ContactModel::frictionless_point(&Vector2::new(0.5, 0.0), 0.0);
 
+    c.bench_function("control::hybrid_step (K⁻¹ + δD_G, eq. 5.13)", |b| {
+        b.iter(|| {
+            hybrid3rpr::control::hybrid_step(
+                black_box(&k_ground),
+                black_box(&contact),
+                black_box(&[1.5]),
+                black_box(&[1e-3, 2e-3]),
+            )
+        })
+    });
+    c.bench_function(
+        "control::hybrid_step + δψ = J⁻¹δD_G (per tick)",
+        |b| {
+            b.iter(|| {
+                let step = hybrid3rpr::control::hybrid_step(
+                    black_box(&k_ground),
+                    black_box(&contact),
+                    black_box(&[1.5]),
+                    black_box(&[1e-3, 2e-3]),
+                )?;
+                arm.joint_increments(black_box(&psi), &step.delta_d_g)
+            })
+        },
+    );
     c.bench_function(
         "hybrid_step (controller + δD_G + δψ = J⁻¹δD_G)",
         |b| {
@@ -28,7 +52,7 @@ fn benches(c: &mut Criterion) {
             })
         },
     );
-    c.bench_function("HybridController::new (K⁻¹, A⁻¹, conditions)", |b| {
+    c.bench_function("HybridController::new (K⁻¹, A, uniqueness test)", |b| {
         b.iter(|| HybridController::new(black_box(&k_ground), black_box(&contact)))
     });
     let d_g = nalgebra::Vector3::new(1e-3, -2e-3, 1e-3);
