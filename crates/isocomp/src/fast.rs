@@ -282,12 +282,22 @@ impl Synthesizer6 {
     /// screw kinds; serial: [`IsotropyError::Singular`] when `cond(C_c) > max_cc_cond`;
     /// [`IsotropyError::NonFinite`] when a finite input overflows.
     pub fn synthesize(&self, q: &[f64]) -> Result<Synthesis6, IsotropyError> {
+        self.run(q, false)
+    }
+
+    /// [`Synthesizer6::synthesize`]; with `lean` (parallel arrangement only) `C_p`, `K_p` and `K_c` are not
+    /// formed (left zero): `k_c = Jᵀ K_target J − k_p` and the refusal test need only `J` and `J⁻¹`. `J`, `k_c`,
+    /// `cond_frobenius` and the refusals are identical either way.
+    #[inline(always)]
+    fn run(&self, q: &[f64], lean: bool) -> Result<Synthesis6, IsotropyError> {
+        let lean = lean && self.arrangement == Arrangement::Parallel;
         let mut j = Matrix6::zeros();
         let tip = self.arm.jacobian_into(q, &self.target.tool_point, &mut j)?;
         let point = tip * self.target.tool_point;
         let j_rows = rows_of(&j);
         // C_p = J k_p⁻¹ Jᵀ = Σ_i (J_i / √k_i)(J_i / √k_i)ᵀ over the columns J_i: symmetric by construction.
         let c_p = match &self.kp {
+            _ if lean => Matrix6::zeros(),
             Kp6::Diagonal { sqrt_inv, .. } => from_rows(&sum_outer(&columns_of(&j), sqrt_inv)),
             Kp6::Full { inv, .. } => {
                 let c = j * inv * j.transpose();
@@ -319,6 +329,7 @@ impl Synthesizer6 {
         };
         // K_p = Xᵀ k_p X = Σ_i (√k_i X_i)ᵀ(√k_i X_i) over the rows X_i: symmetric by construction.
         let k_p = match &self.kp {
+            _ if lean => Matrix6::zeros(),
             Kp6::Diagonal { sqrt_k, .. } => from_rows(&sum_outer(&x, sqrt_k)),
             Kp6::Full { k, .. } => {
                 let x = from_rows(&x);
@@ -352,7 +363,12 @@ impl Synthesizer6 {
                     }
                     Kp6::Full { k, .. } => jt_kt_j - k,
                 };
-                (k_target - k_p, None, kc_joint)
+                let k_c = if lean {
+                    Matrix6::zeros()
+                } else {
+                    k_target - k_p
+                };
+                (k_c, None, kc_joint)
             }
             Arrangement::Serial => {
                 let c_target = match self.local_stiffness {
@@ -404,7 +420,9 @@ impl Synthesizer6 {
     /// entries; 6×6 matrices are stored row-major per posture (`out[36 i + 6 r + c]`, the memory of a C-order
     /// numpy `(N, 6, 6)` array). A refused posture gets NaN in every matrix output and its error in
     /// `status[i]`; an accepted one `Ok(cond_frobenius)`. Nothing is allocated per posture (one small vector
-    /// of chunk handles per call).
+    /// of chunk handles per call). In the parallel arrangement, when none of `c_p`, `k_p`, `k_c` is wanted,
+    /// those matrices are not formed at all (`k_c = Jᵀ K_target J − k_p` needs only `J` and, for the refusal
+    /// test, `J⁻¹`); the results are the same bits.
     ///
     /// # Errors
     /// [`IsotropyError::DimensionMismatch`] when `qs.len()` is not a multiple of 6, when `status` does not have
@@ -482,6 +500,8 @@ impl Synthesizer6 {
         // Chunks of postures per rayon task: large enough that scheduling costs nothing per posture, small
         // enough that both cores get work for a few thousand postures.
         let chunks = count.div_ceil(BATCH_CHUNK);
+        // Only J and k_c wanted: the parallel arrangement skips C_p, K_p and K_c (same J, k_c and refusals).
+        let lean = outputs[1..4].iter().all(|(_, o)| o.is_empty());
         let mut per_output: [Vec<Option<&mut [f64]>>; 5] = outputs.map(|(_, o)| {
             if o.is_empty() {
                 (0..chunks).map(|_| None).collect()
@@ -499,7 +519,7 @@ impl Synthesizer6 {
             .zip(o_kcj.par_iter_mut())
             .for_each(|((((((q, st), oj), ocp), okp), okc), okcj)| {
                 for (i, (qi, s)) in q.chunks_exact(6).zip(st.iter_mut()).enumerate() {
-                    let r = self.synthesize(qi);
+                    let r = self.run(qi, lean);
                     let m = |pick: fn(&Synthesis6) -> Matrix6<f64>| match &r {
                         Ok(s) => pick(s),
                         Err(_) => Matrix6::repeat(f64::NAN),

@@ -61,16 +61,25 @@ fn fast_synthesis_allocates_nothing_per_posture() {
     let mut kc = vec![0.0; 36 * n];
     let mut status = vec![Ok(0.0); n];
 
-    let region = Region::new(GLOBAL);
-    for _ in 0..20 {
-        for s in &synths {
-            black_box(s.synthesize(black_box(&q)).unwrap());
-            // Refusals allocate nothing either (errors carry only numbers and &'static str).
-            black_box(s.synthesize(black_box(&[0.0; 6])).unwrap_err());
-            black_box(s.synthesize(black_box(&q[..5])).unwrap_err());
+    let run = || {
+        let region = Region::new(GLOBAL);
+        for _ in 0..20 {
+            for s in &synths {
+                black_box(s.synthesize(black_box(&q)).unwrap());
+                // Refusals allocate nothing either (errors carry only numbers and &'static str).
+                black_box(s.synthesize(black_box(&[0.0; 6])).unwrap_err());
+                black_box(s.synthesize(black_box(&q[..5])).unwrap_err());
+            }
         }
-    }
-    let stats = region.change();
+        region.change()
+    };
+    // The counter is process-wide and the test harness's main thread allocates at start-up concurrently
+    // (seen as 4 stray allocations in some runs). A per-call allocation would show in every run (≥ 960
+    // here: 20 × 16 synthesizers × 3 calls), so the smallest count of a few runs must be exactly zero.
+    let stats = (0..5)
+        .map(|_| run())
+        .min_by_key(|s| s.allocations + s.reallocations)
+        .unwrap();
     assert_eq!(
         (stats.allocations, stats.reallocations),
         (0, 0),
