@@ -118,10 +118,14 @@ def np_jacobian_one(q: np.ndarray) -> np.ndarray:
         )
         T = T @ Ai
     p = T[:3, 3]
+    Z = np.array(z).T  # (3, 6): joint axes as columns
+    R = p[:, None] - np.array(o).T  # (3, 6): P − o_i
     J = np.empty((6, 6))
-    for i in range(6):
-        J[:3, i] = np.cross(z[i], p - o[i])
-        J[3:, i] = z[i]
+    # z × r for all six columns at once (np.cross costs ~10 µs per call on 3-vectors).
+    J[0] = Z[1] * R[2] - Z[2] * R[1]
+    J[1] = Z[2] * R[0] - Z[0] * R[2]
+    J[2] = Z[0] * R[1] - Z[1] * R[0]
+    J[3:] = Z
     return J
 
 
