@@ -109,6 +109,12 @@ pub fn wrist_and_control(data: &[u8]) {
     let mut b = Bytes::new(data);
     let Some(w) = wrist(&mut b) else { return };
     let pose = PlanarPose::new(b.f64(), b.f64(), b.f64());
+    if let Ok(legs) = w.inverse_kinematics(&pose) {
+        assert!(
+            all_finite(legs.lengths.iter()),
+            "Ok leg lengths are not finite: {legs:?}"
+        );
+    }
     if let Ok(wr) = w.wrench(&pose) {
         assert!(all_finite(wr.iter()), "{wr:?}");
     }

@@ -347,6 +347,12 @@ impl Wrist3RPR {
             let c = platform_pose.transform_point(&self.platform[i]);
             let d = c - b;
             let l = d.norm();
+            // Finite poses near f64::MAX overflow the pivot positions or |d|: refuse rather than return inf.
+            if !l.is_finite() || !c.iter().chain(b.iter()).all(|v| v.is_finite()) {
+                return Err(HybridError::NonFinite {
+                    what: "leg lengths (overflow)",
+                });
+            }
             // A zero-length leg has no direction and ρ = l0/l is undefined; relative to the wrist size it is a
             // collision of pivots, a value the caller must hear about.
             if l <= 1e-12 * self.scale {

@@ -135,3 +135,22 @@ fn joint_increments_overflow_is_a_typed_error() {
         .joint_increments(&psi, &Vector3::new(1e-3, 0.0, 0.0))
         .is_ok());
 }
+
+/// Found by `tests/python/test_robustness.py` (hypothesis): a finite platform pose near `f64::MAX` gave
+/// infinite leg lengths from `inverse_kinematics` (and `legs_in`) as `Ok`.
+#[test]
+fn inverse_kinematics_overflow_is_a_typed_error() {
+    let w = Wrist3RPR::example();
+    let far = PlanarPose::new(1.7e308, -1.7e308, 0.0);
+    assert!(matches!(
+        w.inverse_kinematics(&far),
+        Err(HybridError::NonFinite { .. })
+    ));
+    assert!(matches!(
+        w.legs_in(&PlanarPose::identity(), &far),
+        Err(HybridError::NonFinite { .. })
+    ));
+    assert!(w
+        .inverse_kinematics(&PlanarPose::new(0.0, -0.11, 0.0))
+        .is_ok());
+}
