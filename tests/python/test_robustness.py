@@ -480,3 +480,62 @@ def test_near_singular_accuracy_and_refusal(capsys):
         print("\n  q5 [deg]   cond(J) ref   cond(J) ks    rel.err K_p  rel.err K_c  rel.err k_c")
         for r in rows:
             print("  %-9.1e  %-12.3e  %-12.3e  %-11.2e  %-11.2e  %-11.2e" % r)
+
+
+# --------------------------------------------------------------------------------------------- hybrid (3-RPR)
+
+
+@SETTINGS
+@given(l=vec(3), pose=vec(3), previous=vec(3))
+def test_wrist_hostile(l, pose, previous):
+    hy = ks.hybrid
+    w = hy.Wrist3RPR.example()
+    modes = call(w.forward_kinematics, l)
+    if not isinstance(modes, BaseException):
+        for m in modes:
+            back = w.inverse_kinematics(m)["lengths"] if isinstance(m, np.ndarray) else None
+            if back is not None:
+                assert np.allclose(back, l, rtol=1e-6, atol=1e-9), (l, m, back)
+    call(w.forward_kinematics_near, l, previous)
+    call(w.measured_wrench, l, previous)
+    for fn in (w.wrench, w.rigidity, w.leg_lines, w.inverse_kinematics):
+        call(fn, pose)
+    # singularity() is documented +inf for a singular j or a degenerate leg: never NaN, never a panic.
+    try:
+        c = w.singularity(pose)
+        assert not math.isnan(c), (pose, c)
+    except (ks.KinestatError, ValueError, TypeError):
+        pass
+
+
+@SETTINGS
+@given(b=vec(6), c=vec(6), k=vec(3), l0=vec(3))
+def test_wrist_construction_hostile(b, c, k, l0):
+    call(ks.hybrid.Wrist3RPR, b.reshape(3, 2), c.reshape(3, 2), k, l0)
+
+
+@SETTINGS
+@given(K=st.lists(hostile, min_size=9, max_size=9), dw=vec(3), dd=vec(3), at=vec(2), angle=hostile,
+       kind=st.sampled_from(["frictionless_point", "point_with_friction", "frictionless_planar"]),
+       project=st.booleans())
+def test_hybrid_step_hostile(K, dw, dd, at, angle, kind, project):
+    hy = ks.hybrid
+    contact = call(getattr(hy.ContactModel, kind), at, angle)
+    if isinstance(contact, BaseException):
+        contact = hy.ContactModel.anchored()
+    K = np.array(K).reshape(3, 3)
+    call(hy.hybrid_step, K, contact, dw, dd, project=project)
+    call(hy.decompose, K, contact, dd)
+
+
+@SETTINGS
+@given(base=vec(2), lengths=vec(3), psi=vec(3), d=vec(3), pose=vec(3))
+def test_arm3r_hostile(base, lengths, psi, d, pose):
+    arm = call(ks.hybrid.Arm3R, base, lengths)
+    if isinstance(arm, BaseException):
+        return
+    call(arm.wrist_base_pose, psi)
+    call(arm.jacobian, psi)
+    call(arm.joint_increments, psi, d)
+    for elbow in ("up", "down"):
+        call(arm.inverse_kinematics, pose, elbow)
