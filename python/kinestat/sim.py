@@ -385,6 +385,10 @@ def build_mjcf(
     is only ``1e-3·k_p``) are fast compared with the load ramps: the response is quasi-static. Gravity is off and
     there are no contacts. The tool is the site ``tool`` in the last body, oriented as the tip frame.
 
+    Limit: MuJoCo's compiler merges a body or site with its parent frame when their offset is below its
+    ``mjEPS`` (1e-6 m, 1e-6 rad) — its "sameframe" optimisation — so geometry finer than a micrometre or a
+    microradian (e.g. a DH length of 1e-7 m) is not reproduced by the MuJoCo model; the Rust core is exact there.
+
     >>> m = build_mjcf(SerialChain.from_dh([0.0], [1.0], [0.0]), [0.3], [10.0])
     >>> 'stiffness="10"' in m and 'site name="tool"' in m
     True

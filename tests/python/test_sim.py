@@ -173,8 +173,16 @@ def test_mjcf_reproduces_forward_kinematics_and_jacobian(arm):
         assert np.allclose(np.vstack([jp, jr]), arm.jacobian(q_e + dq, tool), atol=1e-12)
 
 
+def _resolvable(lo: float, hi: float):
+    """Floats in [lo, hi] that are exactly 0 or at least 1e-5 in magnitude. MuJoCo's compiler treats a body or
+    site whose offset from its parent frame is below its mjEPS (1e-6) as the *same* frame ("sameframe"), so
+    sub-micrometre links and sub-microradian twists are snapped away by MuJoCo, not by kinestat (found by
+    hypothesis: a = 9.3e-7 m put the MuJoCo site on its body origin)."""
+    return st.floats(lo, hi).map(lambda x: 0.0 if abs(x) < 1e-5 else x)
+
+
 dh_row = st.tuples(
-    st.floats(-0.5, 0.5), st.floats(-0.5, 0.5), st.floats(-3.1, 3.1), st.floats(-3.1, 3.1), st.booleans()
+    _resolvable(-0.5, 0.5), _resolvable(-0.5, 0.5), _resolvable(-3.1, 3.1), _resolvable(-3.1, 3.1), st.booleans()
 )
 
 
