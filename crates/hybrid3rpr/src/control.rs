@@ -288,6 +288,12 @@ impl HybridController {
                 });
             }
         }
+        // The projections of a finite request near f64::MAX can overflow (found by fuzzing): refuse them too.
+        if !out_w.iter().chain(out_t.iter()).all(|v| v.is_finite()) {
+            return Err(HybridError::NonFinite {
+                what: "hybrid step (overflow)",
+            });
+        }
         let mut step = self.compose(&eps, &mu)?;
         step.uncontrollable_force = out_w;
         step.uncontrollable_motion = out_t;

@@ -154,3 +154,29 @@ fn inverse_kinematics_overflow_is_a_typed_error() {
         .inverse_kinematics(&PlanarPose::new(0.0, -0.11, 0.0))
         .is_ok());
 }
+
+/// Found by `wrist_and_control` (cargo-fuzz, second 60 s run): with `OutsidePolicy::Project`, the part of a
+/// finite motion request outside `T` overflowed and `step` returned `Ok` with `uncontrollable_motion = inf`.
+#[test]
+fn projected_step_overflow_is_a_typed_error() {
+    use hybrid3rpr::{ContactModel, HybridController, OutsidePolicy};
+    let contact = ContactModel::frictionless_point(&Vector2::new(0.0, 0.0), 0.7);
+    let ctl = HybridController::new(&nalgebra::Matrix3::identity(), &contact).unwrap();
+    let huge = Vector3::new(1.7e308, -1.7e308, 1.7e308);
+    for (dw, dd) in [(Vector3::zeros(), huge), (huge, Vector3::zeros())] {
+        match ctl.step(&dw, &dd, OutsidePolicy::Project) {
+            Ok(s) => {
+                let all = [
+                    s.delta_d_g,
+                    s.delta_d_f,
+                    s.delta_d_e,
+                    s.delta_w_a,
+                    s.uncontrollable_force,
+                    s.uncontrollable_motion,
+                ];
+                assert!(all.iter().all(|v| v.iter().all(|x| x.is_finite())), "{s:?}");
+            }
+            Err(e) => assert!(matches!(e, HybridError::NonFinite { .. }), "{e:?}"),
+        }
+    }
+}
