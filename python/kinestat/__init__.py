@@ -46,6 +46,8 @@ from .synthesis import (
     classify,
     synthesize,
     synthesize_batch,
+    synthesize_batch_fast,
+    FastBatchResult,
 )
 from .errors import (
     ConvergenceError,
@@ -80,6 +82,8 @@ __all__ = [
     "reciprocal_product",
     "synthesize",
     "synthesize_batch",
+    "synthesize_batch_fast",
+    "FastBatchResult",
     "classify",
     "SynthesisResult",
     "BatchResult",

@@ -34,6 +34,7 @@ import numpy as np
 
 from . import _native
 from ._native import SerialChain
+from .errors import InvalidInputError
 
 __all__ = [
     "SynthesisResult",
@@ -41,6 +42,8 @@ __all__ = [
     "Classification",
     "synthesize",
     "synthesize_batch",
+    "synthesize_batch_fast",
+    "FastBatchResult",
     "classify",
     "KINDS",
     "ARRANGEMENTS",
@@ -300,6 +303,78 @@ def synthesize_batch(
         on_error,
     )
     return BatchResult(**d)
+
+
+#: The arrays :func:`synthesize_batch_fast` can return.
+FAST_OUTPUTS = ("J", "Cp", "Kp", "Kc", "kc")
+
+
+@dataclass(frozen=True, repr=False)
+class FastBatchResult:
+    """The result of :func:`synthesize_batch_fast` over ``N`` postures.
+
+    ``arrays`` maps each requested name (``J, Cp, Kp, Kc, kc``) to an ``(N, 6, 6)`` array, NaN rows where a
+    posture was refused; ``ok (N,)`` bool; ``cond_frobenius (N,)`` the bound ``‖J‖_F ‖J⁻¹‖_F ≥ cond₂(J)`` (NaN
+    where refused); ``errors`` the ``(index, message)`` of each refused posture. Items are also attributes.
+    """
+
+    arrays: Dict[str, np.ndarray]
+    ok: np.ndarray
+    cond_frobenius: np.ndarray
+    errors: List[Tuple[int, str]]
+
+    def __getattr__(self, name: str) -> np.ndarray:
+        arrays: Dict[str, np.ndarray] = object.__getattribute__(self, "arrays")
+        if name in arrays:
+            return arrays[name]
+        raise AttributeError(name)
+
+    def __len__(self) -> int:
+        return int(self.ok.shape[0])
+
+    def __repr__(self) -> str:
+        return (f"FastBatchResult(N={len(self)}, outputs={sorted(self.arrays)}, "
+                f"refused={int((~self.ok).sum())})")
+
+
+def synthesize_batch_fast(
+    arm: SerialChain,
+    Q: Any,
+    kp: Any,
+    cd: float,
+    cr: float,
+    arrangement: str = "parallel",
+    *,
+    tool_point: Optional[Any] = None,
+    max_cond: float = 1e4,
+    outputs: Sequence[str] = ("kc",),
+) -> FastBatchResult:
+    """Local isotropic compliance for a 6-DoF arm at every row of ``Q`` (N, 6): the allocation-free fixed-size
+    path (``isocomp::fast``), structure-of-arrays, rayon over postures with the GIL released.
+
+    Only the arrays named in ``outputs`` are computed. Refused postures (cond(J) > ``max_cond``) are NaN rows
+    with ``ok == False``; nothing is raised per posture. Compared with :func:`synthesize_batch` it returns no
+    report, and its ``K_p = J⁻ᵀ k_p J⁻¹`` (one LU of ``J``) is more accurate near singularities (error
+    ``O(ε·cond J)`` instead of ``O(ε·cond² J)``); ``k_c`` agrees to rounding. Other kinds, and arms with
+    ``n ≠ 6``: use :func:`synthesize_batch`.
+
+    >>> import numpy as np, kinestat as ks
+    >>> ex = ks.examples.puma_verotti2016()
+    >>> fast = ks.synthesize_batch_fast(ex.arm, np.stack([ex.q, np.zeros(6)]), ex.kp, ex.cd, ex.cr,
+    ...                                 outputs=("Kc", "kc"))
+    >>> fast.ok.tolist(), round(float(fast.Kc[0, 0, 0]), 2), round(float(fast.kc[0, 3, 3]), 2)
+    ([True, False], -22309.98, -163.36)
+    """
+    unknown = [o for o in outputs if o not in FAST_OUTPUTS]
+    if unknown or isinstance(outputs, str):
+        raise InvalidInputError(f"outputs: expected a sequence of names from {FAST_OUTPUTS}, got {outputs!r}",
+                                what="outputs")
+    d = _native._synthesize_fast_batch(
+        arm, Q, kp, float(cd), float(cr), arrangement, tool_point, float(max_cond), list(outputs)
+    )
+    arrays = {name: d[name] for name in FAST_OUTPUTS if name in d}
+    errors = [(int(i), str(msg)) for i, msg in d["errors"]]
+    return FastBatchResult(arrays=arrays, ok=d["ok"], cond_frobenius=d["cond_frobenius"], errors=errors)
 
 
 def classify(

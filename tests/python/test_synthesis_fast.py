@@ -1,0 +1,65 @@
+"""ks.synthesize_batch_fast (isocomp::fast, 6-DoF, local) against the general ks.synthesize_batch."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import kinestat as ks
+
+GOLDEN = json.loads((Path(__file__).resolve().parents[1] / "golden" / "puma_verotti2016.json").read_text())
+
+
+def test_fast_batch_reproduces_the_golden_puma():
+    ex = ks.examples.puma_verotti2016()
+    fast = ks.synthesize_batch_fast(ex.arm, ex.q[None, :], ex.kp, ex.cd, ex.cr, outputs=("J", "Kp", "Kc", "kc"))
+    assert fast.ok.tolist() == [True]
+    assert np.abs(fast.J[0] - ex.arm.jacobian(ex.q)).max() < 1e-15
+    res = ks.synthesize(ex.arm, ex.q, ex.kp, ex.cd, ex.cr)
+    for name, want in (("Kp", res.Kp), ("Kc", res.Kc), ("kc", res.kc)):
+        assert np.allclose(getattr(fast, name)[0], want, rtol=0, atol=1e-9 * np.abs(want).max()), name
+    assert round(float(fast.kc[0, 5, 5]), 2) == 78.24  # eq. 89
+
+
+@pytest.mark.parametrize("arrangement", ["parallel", "serial"])
+def test_fast_batch_agrees_with_the_general_batch(arrangement):
+    ex = ks.examples.puma_verotti2016()
+    rng = np.random.default_rng(7)
+    Q = ex.q + rng.uniform(-1.0, 1.0, (300, 6))
+    Q[:5, 4] = 0.0  # wrist singularity: refused by both
+    gen = ks.synthesize_batch(ex.arm, Q, ex.kp, ex.cd, ex.cr, arrangement=arrangement, on_error="mask")
+    fast = ks.synthesize_batch_fast(ex.arm, Q, ex.kp, ex.cd, ex.cr, arrangement=arrangement,
+                                    outputs=("J", "Cp", "Kp", "Kc", "kc"))
+    assert (fast.ok == gen.ok).all() and not fast.ok[:5].any() and fast.ok.sum() > 250
+    ok = fast.ok
+    assert np.isnan(fast.kc[~ok]).all()
+    assert np.abs(fast.J[ok] - gen.J[ok]).max() < 1e-14
+    assert np.abs(fast.Cp[ok] - gen.Cp[ok]).max() < 1e-15
+    # The general K_p (Cholesky of C_p) carries an error O(ε cond²(J)); the fast one O(ε cond(J)).
+    cond = gen.jacobian_cond[ok]
+    scale = np.abs(gen.Kp[ok]).max(axis=(1, 2))
+    err = np.abs(fast.Kp[ok] - gen.Kp[ok]).max(axis=(1, 2)) / scale
+    assert (err <= 1e-14 * cond**2).all()
+    kc_scale = np.abs(gen.kc[ok]).max(axis=(1, 2))
+    kc_err = np.abs(fast.kc[ok] - gen.kc[ok]).max(axis=(1, 2)) / kc_scale
+    assert (kc_err <= 1e-14 * cond**2).all()
+    assert len(fast.errors) == int((~ok).sum()) and all(0 <= i < len(Q) for i, _ in fast.errors)
+
+
+def test_fast_batch_validates_its_arguments():
+    ex = ks.examples.puma_verotti2016()
+    with pytest.raises(ks.InvalidInputError):
+        ks.synthesize_batch_fast(ex.arm, ex.q[None, :], ex.kp, ex.cd, ex.cr, outputs=("K",))
+    with pytest.raises(ks.InvalidInputError):
+        ks.synthesize_batch_fast(ex.arm, ex.q[None, :], ex.kp, ex.cd, ex.cr, outputs="kc")
+    with pytest.raises(ks.DimensionError):
+        ks.synthesize_batch_fast(ex.arm, np.zeros((3, 5)), ex.kp, ex.cd, ex.cr)
+    with pytest.raises(ks.KinestatError):
+        ks.synthesize_batch_fast(ex.arm, ex.q[None, :], -ex.kp, ex.cd, ex.cr)
+    Q = np.tile(ex.q, (2, 1))
+    Q[1, 0] = np.nan
+    with pytest.raises(ks.KinestatError):
+        ks.synthesize_batch_fast(ex.arm, Q, ex.kp, ex.cd, ex.cr)
