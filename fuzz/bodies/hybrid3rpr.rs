@@ -73,11 +73,15 @@ pub fn forward_kinematics(data: &[u8]) {
     };
     match w.forward_kinematics(&l) {
         Ok(modes) => {
+            // At most 6 regular modes; the degree-8 polynomial in t = tan((φ − φ₀)/2) can leave near-duplicate
+            // *singular* modes (a double root split by rounding, cond > SINGULAR_COND, `is_singular()`), found by
+            // fuzzing on a badly scaled wrist: they are flagged, not merged.
+            let regular = modes.iter().filter(|m| !m.is_singular()).count();
             assert!(
-                modes.len() <= 6,
-                "a 3-RPR has at most 6 assembly modes, got {}",
-                modes.len()
+                regular <= 6,
+                "a 3-RPR has at most 6 regular assembly modes, got {regular}"
             );
+            assert!(modes.len() <= 8, "more modes than roots: {}", modes.len());
             for m in &modes {
                 check_pose(&m.pose);
                 assert!(!m.cond.is_nan(), "{m:?}");
