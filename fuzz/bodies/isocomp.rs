@@ -386,7 +386,7 @@ pub fn fast_synthesis(data: &[u8]) {
         }
     };
     let near = b.flag();
-    let mut posture = |b: &mut Bytes<'_>| -> Vec<f64> {
+    let posture = |b: &mut Bytes<'_>| -> Vec<f64> {
         if near {
             [0.0f64, 15.0, -40.0, 30.0, 44.0, 66.0]
                 .iter()
