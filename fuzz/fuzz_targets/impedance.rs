@@ -3,10 +3,10 @@
 #![no_main]
 
 #[allow(dead_code)]
-#[path = "../bodies/bytes.rs"]
-mod bytes;
-#[allow(dead_code)]
 #[path = "../bodies/isocomp.rs"]
 mod body;
+#[allow(dead_code)]
+#[path = "../bodies/bytes.rs"]
+mod bytes;
 
 libfuzzer_sys::fuzz_target!(|data: &[u8]| body::impedance(data));
