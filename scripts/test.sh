@@ -33,6 +33,13 @@ if [ "$RUST" = 1 ]; then
 
   step "cargo test (workspace, all features)"
   cargo test --workspace --all-features
+
+  # Supply chain (licenses, bans, sources; offline). cargo-deny takes ~8 min to build, so it is not installed
+  # here: it runs where a developer has it (`cargo install cargo-deny --locked`).
+  if command -v cargo-deny >/dev/null 2>&1; then
+    step "cargo deny --offline check licenses bans sources"
+    cargo deny --offline check licenses bans sources
+  fi
 fi
 
 if [ "$PY" = 0 ]; then
