@@ -1,7 +1,7 @@
 //! Bindings of `isocomp::equilibrium`: the quasi-static nonlinear equilibrium `k (q − q_e) = J(q)ᵀ w` of an
 //! arm with joint springs under a dead tip load (seed 000 §11.2). Used by `kinestat.sim`.
 use crate::convert::{dmatrix, point3, vector, vector3, vector_to_py};
-use crate::errors::{raise, screw_error, ErrorClass};
+use crate::errors::{core_dimension_mismatch, core_non_finite, raise, screw_error, ErrorClass};
 use crate::screw::PySerialChain;
 use isocomp::equilibrium::{linear_response, solve, EquilibriumError, EquilibriumParams};
 use nalgebra::Point3;
@@ -17,22 +17,8 @@ fn equilibrium_error(e: EquilibriumError) -> PyErr {
             what,
             expected,
             found,
-        } => raise(
-            ErrorClass::Dimension,
-            "DimensionMismatch",
-            msg,
-            &[
-                ("what", what.into()),
-                ("expected", expected.into()),
-                ("found", found.into()),
-            ],
-        ),
-        EquilibriumError::NonFinite { what } => raise(
-            ErrorClass::NonFinite,
-            "NonFinite",
-            msg,
-            &[("what", what.into())],
-        ),
+        } => core_dimension_mismatch(msg, what, expected, found),
+        EquilibriumError::NonFinite { what } => core_non_finite(msg, what),
         EquilibriumError::InvalidParameter { what, reason } => raise(
             ErrorClass::InvalidInput,
             "InvalidParameter",

@@ -202,6 +202,31 @@ pub fn guard<T>(f: impl FnOnce() -> PyResult<T>) -> PyResult<T> {
     catch_panic(f).map_err(internal)?
 }
 
+/// The `DimensionMismatch` variant every core error enum shares, as a `kinestat.DimensionError` with the fields
+/// `what`, `expected`, `found`.
+pub fn core_dimension_mismatch(msg: String, what: &str, expected: usize, found: usize) -> PyErr {
+    raise(
+        ErrorClass::Dimension,
+        "DimensionMismatch",
+        msg,
+        &[
+            ("what", what.into()),
+            ("expected", expected.into()),
+            ("found", found.into()),
+        ],
+    )
+}
+
+/// The `NonFinite` variant every core error enum shares, as a `kinestat.NonFiniteError` with the field `what`.
+pub fn core_non_finite(msg: String, what: &str) -> PyErr {
+    raise(
+        ErrorClass::NonFinite,
+        "NonFinite",
+        msg,
+        &[("what", what.into())],
+    )
+}
+
 /// The conversion of `screw_core::ScrewError`.
 pub fn screw_error(e: ScrewError) -> PyErr {
     let msg = e.to_string();
@@ -210,22 +235,8 @@ pub fn screw_error(e: ScrewError) -> PyErr {
             what,
             expected,
             found,
-        } => raise(
-            ErrorClass::Dimension,
-            "DimensionMismatch",
-            msg,
-            &[
-                ("what", what.into()),
-                ("expected", expected.into()),
-                ("found", found.into()),
-            ],
-        ),
-        ScrewError::NonFinite { what } => raise(
-            ErrorClass::NonFinite,
-            "NonFinite",
-            msg,
-            &[("what", what.into())],
-        ),
+        } => core_dimension_mismatch(msg, what, expected, found),
+        ScrewError::NonFinite { what } => core_non_finite(msg, what),
         ScrewError::ZeroDirection { what } => raise(
             ErrorClass::DegenerateGeometry,
             "ZeroDirection",

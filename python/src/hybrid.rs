@@ -4,7 +4,7 @@
 //! Planar conventions: poses `(x, y, φ)`, twists `[δr_ox, δr_oy, δφ]` (displacement of the origin first),
 //! wrenches `[f_x, f_y, m_O]`, all in the coordinates of the frame the points are given in (the ground).
 use crate::convert::{matrix3, matrix_to_py, rows, vector, vector3, vector_to_py};
-use crate::errors::{raise, ErrorClass};
+use crate::errors::{core_dimension_mismatch, core_non_finite, raise, ErrorClass};
 use hybrid3rpr::sim::{press_and_slide, run_closed_loop, ContactKind, LoopOptions};
 use hybrid3rpr::{
     Arm3R, ContactModel, Elbow, HybridController, HybridError, OutsidePolicy, PlanarPose, Wrist3RPR,
@@ -19,12 +19,7 @@ use pyo3::types::{PyDict, PyList};
 pub fn hybrid_error(e: HybridError) -> PyErr {
     let msg = e.to_string();
     match e {
-        HybridError::NonFinite { what } => raise(
-            ErrorClass::NonFinite,
-            "NonFinite",
-            msg,
-            &[("what", what.into())],
-        ),
+        HybridError::NonFinite { what } => core_non_finite(msg, what),
         HybridError::InvalidParameter { what, value } => raise(
             ErrorClass::InvalidInput,
             "InvalidParameter",
@@ -35,16 +30,7 @@ pub fn hybrid_error(e: HybridError) -> PyErr {
             what,
             expected,
             found,
-        } => raise(
-            ErrorClass::Dimension,
-            "DimensionMismatch",
-            msg,
-            &[
-                ("what", what.into()),
-                ("expected", expected.into()),
-                ("found", found.into()),
-            ],
-        ),
+        } => core_dimension_mismatch(msg, what, expected, found),
         HybridError::DegenerateLeg { leg } => raise(
             ErrorClass::DegenerateGeometry,
             "DegenerateLeg",

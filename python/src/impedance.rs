@@ -9,7 +9,9 @@ use crate::convert::{
     dmatrix, isometry, matrix6, matrix_to_py, point3, rotation3, vector, vector3, vector6,
     vector_to_py,
 };
-use crate::errors::{raise, screw_error, ErrorClass, Field};
+use crate::errors::{
+    core_dimension_mismatch, core_non_finite, raise, screw_error, ErrorClass, Field,
+};
 use crate::screw::PySerialChain;
 use isocomp::impedance::{
     centre_of_compliance as centre_rs, ControlInput, DampingLaw, ImpedanceController,
@@ -26,26 +28,12 @@ use screw_core::{Stiffness, Twist, Wrench};
 pub fn impedance_error(e: ImpedanceError) -> PyErr {
     let msg = e.to_string();
     match e {
-        ImpedanceError::NonFinite { what } => raise(
-            ErrorClass::NonFinite,
-            "NonFinite",
-            msg,
-            &[("what", what.into())],
-        ),
+        ImpedanceError::NonFinite { what } => core_non_finite(msg, what),
         ImpedanceError::DimensionMismatch {
             what,
             expected,
             found,
-        } => raise(
-            ErrorClass::Dimension,
-            "DimensionMismatch",
-            msg,
-            &[
-                ("what", what.into()),
-                ("expected", expected.into()),
-                ("found", found.into()),
-            ],
-        ),
+        } => core_dimension_mismatch(msg, what, expected, found),
         ImpedanceError::NonPositive { what, index, value } => raise(
             ErrorClass::InvalidInput,
             "NonPositive",

@@ -8,7 +8,8 @@ use crate::convert::{
     vector_to_py,
 };
 use crate::errors::{
-    catch_panic, guard, internal, invalid_input, raise, screw_error, ErrorClass, OrRaise,
+    catch_panic, core_dimension_mismatch, core_non_finite, guard, internal, invalid_input, raise,
+    screw_error, ErrorClass, OrRaise,
 };
 use crate::screw::PySerialChain;
 use isocomp::classify::{classify as classify_rs, Classification, ClassifyParams};
@@ -34,22 +35,8 @@ pub fn isotropy_error(e: IsotropyError) -> PyErr {
             what,
             expected,
             found,
-        } => raise(
-            ErrorClass::Dimension,
-            "DimensionMismatch",
-            msg,
-            &[
-                ("what", what.into()),
-                ("expected", expected.into()),
-                ("found", found.into()),
-            ],
-        ),
-        IsotropyError::NonFinite { what } => raise(
-            ErrorClass::NonFinite,
-            "NonFinite",
-            msg,
-            &[("what", what.into())],
-        ),
+        } => core_dimension_mismatch(msg, what, expected, found),
+        IsotropyError::NonFinite { what } => core_non_finite(msg, what),
         IsotropyError::NonPositive { what, value } => raise(
             ErrorClass::InvalidInput,
             "NonPositive",
