@@ -106,8 +106,11 @@ proptest! {
         prop_assert!(contact.split_twist(&step.delta_d_e).1.norm() <= 1e-12);
         // The real wrist: displace the base by h δD_G and the workpiece by h δD_E (finite rigid motions); the
         // wrench the wrist measures (base frame) changes by h e⁻¹ δŵ_a to first order (central difference).
-        // Scale the FD step so the actual motion is ~1e-7 m/rad whatever |δD_G| (large near singular K).
-        let h = 1e-7 / step.delta_d_g.norm().max(step.delta_d_e.norm()).max(1e-12);
+        // Scale the FD step so the actual motion is ~1e-5 m/rad whatever |δD_G| (large near singular K). Not
+        // smaller: the sensed wrench carries the preload (~10² N), whose evaluation round-off (~1e-10 relative)
+        // the difference quotient amplifies by 1/h — a 1e-7 motion left 7e-3 N of noise in one CI case (seed kept
+        // in the regressions file), while the central difference's truncation error at 1e-5 is still ~1e-6 N.
+        let h = 1e-5 / step.delta_d_g.norm().max(step.delta_d_e.norm()).max(1e-12);
         let sensed = |s: f64| {
             let b = base.displaced_by(&(step.delta_d_g * s));
             let x = work.displaced_by(&(step.delta_d_e * s));
