@@ -32,7 +32,9 @@ if [ "$RUST" = 1 ]; then
   cargo clippy --workspace --all-targets --all-features -- -D warnings
 
   step "cargo test (workspace, all features)"
-  cargo test --workspace --all-features
+  # A fixed proptest seed (set PROPTEST_RNG_SEED to another u64 to vary it): a red run is reproducible.
+  # Developers exploring new inputs run `cargo test` directly, which draws random seeds.
+  PROPTEST_RNG_SEED="${PROPTEST_RNG_SEED:-20261213}" cargo test --workspace --all-features
 
   # Supply chain (licenses, bans, sources; offline). cargo-deny takes ~8 min to build, so it is not installed
   # here: it runs where a developer has it (`cargo install cargo-deny --locked`).

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import os
 import pathlib
 from typing import Any, Dict
 
@@ -10,6 +11,14 @@ import numpy as np
 import pytest
 
 import kinestat as ks
+
+# Under CI, hypothesis draws the same examples on every run (a red CI is then reproducible and not a matter of
+# luck); elsewhere it explores randomly. The Rust side does the same with PROPTEST_RNG_SEED in scripts/test.sh.
+from hypothesis import settings as _hypothesis_settings
+
+_hypothesis_settings.register_profile("ci", derandomize=True, database=None)
+if os.environ.get("CI"):
+    _hypothesis_settings.load_profile("ci")
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 GOLDEN = ROOT / "tests" / "golden" / "puma_verotti2016.json"
