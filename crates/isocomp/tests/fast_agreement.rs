@@ -242,10 +242,31 @@ proptest! {
     }
 }
 
+/// The batch entry points under test: the portable one must be bit-for-bit the single path, the widest
+/// (fused multiply-adds where the CPU has them) equal to it within 1e-12 relative.
+type BatchFn = fn(
+    &Synthesizer6,
+    &[f64],
+    BatchOutputs<'_>,
+    &mut [Result<f64, IsotropyError>],
+) -> Result<(), IsotropyError>;
+
+/// `|a − b|_max / max(|b|_max, 1e-300)`.
+fn rel_max(a: &Matrix6<f64>, b: &Matrix6<f64>) -> f64 {
+    max_abs(&(a - b)) / max_abs(b).max(1e-300)
+}
+
 #[test]
-fn batch_equals_single_bit_for_bit_with_masked_refusals() {
+fn batch_equals_single_with_masked_refusals() {
     let kp = JointStiffness::diagonal(&KP).unwrap();
-    for arrangement in [Arrangement::Parallel, Arrangement::Serial] {
+    let entry_points: [(BatchFn, bool); 2] = [
+        (Synthesizer6::synthesize_batch_into_reproducible, true),
+        (Synthesizer6::synthesize_batch_into, false),
+    ];
+    for ((batch, bitwise), arrangement) in entry_points
+        .into_iter()
+        .flat_map(|e| [(e, Arrangement::Parallel), (e, Arrangement::Serial)])
+    {
         let f = Synthesizer6::new(
             &puma(),
             &kp,
@@ -254,13 +275,15 @@ fn batch_equals_single_bit_for_bit_with_masked_refusals() {
             &SynthesisParams::default(),
         )
         .unwrap();
-        // 1000 postures (several rayon chunks, a partial last one), every 7th at the singular q = 0.
+        // 1000 postures (several rayon chunks, a partial last pack), every 7th at the singular q = 0, one NaN.
         let n = 1000;
         let qs: Vec<f64> = (0..n)
             .flat_map(|i| {
                 let s = i as f64 * 1e-3;
                 if i % 7 == 3 {
                     [0.0; 6]
+                } else if i == 500 {
+                    [f64::NAN; 6]
                 } else {
                     qe().map(|x| x + s)
                 }
@@ -272,7 +295,9 @@ fn batch_equals_single_bit_for_bit_with_masked_refusals() {
         let mut kc = vec![0.0; 36 * n];
         let mut kcj = vec![0.0; 36 * n];
         let mut status = vec![Ok(0.0); n];
-        f.synthesize_batch_into(
+        let mut worst = 0.0f64;
+        batch(
+            &f,
             &qs,
             BatchOutputs {
                 jacobian: &mut j,
@@ -286,18 +311,44 @@ fn batch_equals_single_bit_for_bit_with_masked_refusals() {
         .unwrap();
         for i in 0..n {
             let single = f.synthesize(&qs[6 * i..6 * i + 6]);
-            if i % 7 == 3 {
-                assert!(single.is_err(), "q = 0 is singular");
+            if i % 7 == 3 || i == 500 {
+                assert!(single.is_err(), "q = 0 is singular, NaN is refused");
             }
             let row = |buf: &[f64]| Matrix6::from_row_slice(&buf[36 * i..36 * i + 36]);
             match single {
-                Ok(s) => {
+                Ok(s) if bitwise => {
                     assert_eq!(status[i], Ok(s.cond_frobenius));
                     assert_eq!(row(&j), s.j);
                     assert_eq!(row(&cp), s.c_p.matrix);
                     assert_eq!(row(&kpc), s.k_p.matrix);
                     assert_eq!(row(&kc), s.k_c.matrix);
                     assert_eq!(row(&kcj), s.kc_joint);
+                }
+                Ok(s) => {
+                    let cond = *status[i].as_ref().unwrap();
+                    assert!((cond - s.cond_frobenius).abs() <= 1e-12 * s.cond_frobenius);
+                    // Serial K_c = C_c⁻¹ (and k_c = Jᵀ K_c J) inherit cond(C_c) (C_c = C_target − C_p cancels):
+                    // two correct roundings of them differ by O(ε cond(C_c)), which is above 1e-12 near
+                    // postures where C_p approaches C_target.
+                    let cc_cond = match &s.c_c {
+                        Some(c) => c.matrix.norm() * s.k_c.matrix.norm(),
+                        None => 1.0,
+                    };
+                    let tol_cc = 1e-12f64.max(64.0 * f64::EPSILON * cc_cond);
+                    for (buf, m, tol) in [
+                        (&j, s.j, 1e-12),
+                        (&cp, s.c_p.matrix, 1e-12),
+                        (&kpc, s.k_p.matrix, 1e-12),
+                        (&kc, s.k_c.matrix, tol_cc),
+                        (&kcj, s.kc_joint, tol_cc),
+                    ] {
+                        let e = rel_max(&row(buf), &m);
+                        assert!(
+                            e <= tol,
+                            "posture {i} {arrangement:?}: relative difference {e:e} > {tol:e}"
+                        );
+                        worst = worst.max(e / tol);
+                    }
                 }
                 Err(e) => {
                     assert_eq!(status[i], Err(e));
@@ -307,10 +358,12 @@ fn batch_equals_single_bit_for_bit_with_masked_refusals() {
                 }
             }
         }
+        eprintln!("{arrangement:?} bitwise={bitwise}: worst difference / tolerance {worst:.3}");
         // Only the wanted outputs: the others stay empty and the result is the same.
         let mut kcj2 = vec![0.0; 36 * n];
         let mut status2 = vec![Ok(0.0); n];
-        f.synthesize_batch_into(
+        batch(
+            &f,
             &qs,
             BatchOutputs {
                 kc_joint: &mut kcj2,

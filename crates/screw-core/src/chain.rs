@@ -8,6 +8,7 @@
 //! ```
 //! where `z_i` is joint `i`'s axis and `o_i` its origin in base coordinates, so that `[δp_P; δθ] = J δq`.
 
+use crate::lanes::Lanes;
 use crate::ScrewError;
 use nalgebra::{
     Dim, Isometry3, Matrix, Matrix3, Matrix6xX, Point3, Rotation3, StorageMut, Translation3, Unit,
@@ -129,24 +130,10 @@ struct Frame {
 }
 
 impl Frame {
-    const IDENTITY: Frame = Frame {
-        rotation: Matrix3::new(1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0),
-        translation: Vector3::new(0.0, 0.0, 0.0),
-    };
-
     fn from_isometry(t: &Isometry3<f64>) -> Self {
         Self {
             rotation: t.rotation.to_rotation_matrix().into_inner(),
             translation: t.translation.vector,
-        }
-    }
-
-    /// `self · other`.
-    #[inline(always)]
-    fn then(&self, other: &Frame) -> Frame {
-        Frame {
-            rotation: self.rotation * other.rotation,
-            translation: self.translation + self.rotation * other.translation,
         }
     }
 
@@ -184,8 +171,130 @@ impl Frame {
 #[derive(Debug, Clone, PartialEq)]
 struct Canonical {
     /// `(F_i, kind_i, offset_i)`.
-    links: Vec<(Frame, JointKind, f64)>,
-    tip: Frame,
+    links: Vec<(Link, JointKind, f64)>,
+    tip: Link,
+}
+
+/// A constant link transform `F_i` in the form that is cheapest to apply on the right of a moving frame.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Link {
+    frame: Frame,
+    /// `Some((cos α, sin α))` when the rotation is exactly `Rx(α)` (every DH link, and URDF joints whose origins
+    /// only roll): `R · Rx(α)` changes two columns, 12 products instead of 27.
+    about_x: Option<(f64, f64)>,
+}
+
+impl Link {
+    fn new(frame: Frame) -> Self {
+        let r = &frame.rotation;
+        let (c, s) = (r[(1, 1)], r[(2, 1)]);
+        let is_about_x = r[(0, 0)] == 1.0
+            && [r[(0, 1)], r[(0, 2)], r[(1, 0)], r[(2, 0)]] == [0.0; 4]
+            && r[(1, 2)] == -s
+            && r[(2, 2)] == c;
+        Self {
+            frame,
+            about_x: is_about_x.then_some((c, s)),
+        }
+    }
+}
+
+/// A rigid transform per lane (one posture per lane of `L`): `rotation[i][j]` is row `i`, column `j` of the
+/// rotation matrix, `translation` the origin, in base coordinates: `x_base = R x + t`.
+///
+/// ```
+/// use nalgebra::Point3;
+/// use screw_core::lanes::{F64x4, Lanes};
+/// use screw_core::SerialChain;
+/// let arm = SerialChain::from_dh(&[0.0], &[1.0], &[0.0]).unwrap();
+/// let q = [F64x4([0.0, 0.5, 1.0, 1.5])];
+/// let mut cols = [[F64x4::splat(0.0); 6]];
+/// let tip = arm.jacobian_lanes(&q, &Point3::origin(), &mut cols).unwrap();
+/// let p = tip.transform_point(&Point3::new(0.0, 0.0, 0.0));
+/// assert!((p[0].lane(1) - 0.5f64.cos()).abs() < 1e-15 && (p[1].lane(3) - 1.5f64.sin()).abs() < 1e-15);
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LaneFrame<L> {
+    /// `R` by rows.
+    pub rotation: [[L; 3]; 3],
+    /// `t`.
+    pub translation: [L; 3],
+}
+
+impl<L: Lanes> LaneFrame<L> {
+    /// The constant frame `f` in every lane.
+    #[inline(always)]
+    fn splat(f: &Frame) -> Self {
+        Self {
+            rotation: core::array::from_fn(|i| {
+                core::array::from_fn(|j| L::splat(f.rotation[(i, j)]))
+            }),
+            translation: core::array::from_fn(|i| L::splat(f.translation[i])),
+        }
+    }
+
+    /// `self · link`: `(R R_F, t + R t_F)`.
+    #[inline(always)]
+    fn then(&self, link: &Link) -> Self {
+        let f = &link.frame;
+        let r = &self.rotation;
+        let translation = core::array::from_fn(|i| {
+            let [a, b, c] = r[i];
+            c.mul_add(
+                L::splat(f.translation[2]),
+                b.mul_add(
+                    L::splat(f.translation[1]),
+                    a.mul_add(L::splat(f.translation[0]), self.translation[i]),
+                ),
+            )
+        });
+        let rotation = match link.about_x {
+            Some((cos, sin)) => {
+                let (cos, sin) = (L::splat(cos), L::splat(sin));
+                // R Rx(α): column 1 ← c₁ cos α + c₂ sin α, column 2 ← c₂ cos α − c₁ sin α.
+                core::array::from_fn(|i| {
+                    let [a, b, c] = r[i];
+                    [a, c.mul_add(sin, b * cos), c.mul_add(cos, -(b * sin))]
+                })
+            }
+            None => core::array::from_fn(|i| {
+                let [a, b, c] = r[i];
+                core::array::from_fn(|j| {
+                    c.mul_add(
+                        L::splat(f.rotation[(2, j)]),
+                        b.mul_add(
+                            L::splat(f.rotation[(1, j)]),
+                            a * L::splat(f.rotation[(0, j)]),
+                        ),
+                    )
+                })
+            }),
+        };
+        Self {
+            rotation,
+            translation,
+        }
+    }
+
+    /// `R p + t` for a constant point `p` (tip-frame coordinates to base coordinates).
+    #[inline(always)]
+    pub fn transform_point(&self, p: &Point3<f64>) -> [L; 3] {
+        core::array::from_fn(|i| {
+            let [a, b, c] = self.rotation[i];
+            c.mul_add(
+                L::splat(p.z),
+                b.mul_add(L::splat(p.y), a.mul_add(L::splat(p.x), self.translation[i])),
+            )
+        })
+    }
+
+    /// The frame of lane `i` as a rotation matrix and translation.
+    fn lane_frame(&self, i: usize) -> Frame {
+        Frame {
+            rotation: Matrix3::from_fn(|r, c| self.rotation[r][c].lane(i)),
+            translation: Vector3::from_fn(|r, _| self.translation[r].lane(i)),
+        }
+    }
 }
 
 /// A rotation `Q` with `Q ẑ = a` for a unit `a`: the columns are an orthonormal right-handed basis
@@ -213,45 +322,87 @@ impl Canonical {
                 rotation: prev_q_t * origin.rotation * q,
                 translation: prev_q_t * origin.translation,
             };
-            links.push((f, j.kind, j.offset));
+            links.push((Link::new(f), j.kind, j.offset));
             prev_q_t = q.transpose();
         }
         let tip = Frame::from_isometry(tip);
         Self {
             links,
-            tip: Frame {
+            tip: Link::new(Frame {
                 rotation: prev_q_t * tip.rotation,
                 translation: prev_q_t * tip.translation,
-            },
+            }),
         }
     }
 
-    /// Apply a joint's motion `M_z(s)` on the right of `t`.
+    /// Forward kinematics on lanes, the one implementation behind every FK and Jacobian of this module:
+    /// `F_1 M_z(s_1) … F_n M_z(s_n) tip'` with `s_i = q_i + offset_i`, calling `at_joint(i, frame)` with the
+    /// frame after `F_i` (its `z` column is joint `i`'s axis, its origin a point of the axis) before the motion.
+    /// `q` must have one entry per joint (checked by the callers).
     #[inline(always)]
-    fn apply_motion(t: &mut Frame, kind: JointKind, s: f64) {
-        match kind {
-            JointKind::Revolute => {
-                // R · Rz(s): only the first two columns change.
-                let (sn, cs) = s.sin_cos();
-                let c0 = t.rotation.column(0).into_owned();
-                let c1 = t.rotation.column(1).into_owned();
-                t.rotation.set_column(0, &(c0 * cs + c1 * sn));
-                t.rotation.set_column(1, &(c1 * cs - c0 * sn));
+    fn walk<L: Lanes>(
+        &self,
+        q: &[L],
+        mut at_joint: impl FnMut(usize, &LaneFrame<L>),
+    ) -> LaneFrame<L> {
+        let mut t: Option<LaneFrame<L>> = None;
+        for (i, ((link, kind, offset), &qi)) in self.links.iter().zip(q).enumerate() {
+            let mut f = match &t {
+                Some(t) => t.then(link),
+                None => LaneFrame::splat(&link.frame),
+            };
+            at_joint(i, &f);
+            let s = qi + L::splat(*offset);
+            match kind {
+                JointKind::Revolute => {
+                    // R · Rz(s): only the first two columns change.
+                    let (sn, cs) = s.sin_cos();
+                    for row in f.rotation.iter_mut() {
+                        let [c0, c1, _] = *row;
+                        row[0] = c1.mul_add(sn, c0 * cs);
+                        row[1] = c1.mul_add(cs, -(c0 * sn));
+                    }
+                }
+                JointKind::Prismatic => {
+                    for (tr, row) in f.translation.iter_mut().zip(f.rotation.iter()) {
+                        *tr = row[2].mul_add(s, *tr);
+                    }
+                }
             }
-            JointKind::Prismatic => {
-                t.translation += t.rotation.column(2) * s;
-            }
+            t = Some(f);
+        }
+        match &t {
+            Some(t) => t.then(&self.tip),
+            None => LaneFrame::splat(&self.tip.frame),
         }
     }
 
     /// `base_from_tip` for a posture already checked against the chain.
     fn base_from_tip(&self, q: &[f64]) -> Frame {
-        let mut t = Frame::IDENTITY;
-        for ((f, kind, offset), &qi) in self.links.iter().zip(q) {
-            t = t.then(f);
-            Self::apply_motion(&mut t, *kind, qi + offset);
+        self.walk(q, |_, _| {}).lane_frame(0)
+    }
+}
+
+/// Jacobian column `i` at `P` from joint `i`'s origin `o` and axis `z`: `[z × (P − o); z]` (revolute) or
+/// `[z; 0]` (prismatic).
+#[inline(always)]
+fn finish_column<L: Lanes>(kind: JointKind, o: [L; 3], z: [L; 3], p: &[L; 3]) -> [L; 6] {
+    match kind {
+        JointKind::Revolute => {
+            let d = [p[0] - o[0], p[1] - o[1], p[2] - o[2]];
+            [
+                z[1].mul_add(d[2], -(z[2] * d[1])),
+                z[2].mul_add(d[0], -(z[0] * d[2])),
+                z[0].mul_add(d[1], -(z[1] * d[0])),
+                z[0],
+                z[1],
+                z[2],
+            ]
         }
-        t.then(&self.tip)
+        JointKind::Prismatic => {
+            let zero = L::splat(0.0);
+            [z[0], z[1], z[2], zero, zero, zero]
+        }
     }
 }
 
@@ -638,43 +789,96 @@ impl SerialChain {
         // One pass of FK stores each joint's axis z_i and origin o_i in its own output column (the output is
         // the scratch memory: nothing is allocated); once the tool point P is known the columns are finished
         // in place.
-        let mut t = Frame::IDENTITY;
-        for (i, ((f, kind, offset), &qi)) in self.canonical.links.iter().zip(q).enumerate() {
-            t = t.then(f);
+        let tip = self.canonical.walk(q, |i, f| {
             let mut col = out.column_mut(i);
-            col.fixed_rows_mut::<3>(0).copy_from(&t.translation);
-            col.fixed_rows_mut::<3>(3).copy_from(&t.rotation.column(2));
-            Canonical::apply_motion(&mut t, *kind, qi + offset);
-        }
-        let tip = t.then(&self.canonical.tip);
-        let p = tip.translation + tip.rotation * point_in_tip.coords;
+            for r in 0..3 {
+                col[r] = f.translation[r];
+                col[r + 3] = f.rotation[r][2];
+            }
+        });
+        let p = tip.transform_point(point_in_tip);
         // `x · 0` is ±0 for finite x and NaN for ±∞ or NaN (IEEE: the compiler may not fold it): summed over
         // the column entries that can overflow, this checks them in two instructions each (a full `is_finite`
         // scan of the 6×n output cost a fifth of the function's instructions, measured with callgrind).
         let mut probe = 0.0;
         for (i, (_, kind, _)) in self.canonical.links.iter().enumerate() {
             let mut col = out.column_mut(i);
-            let o: Vector3<f64> = col.fixed_rows::<3>(0).into_owned();
-            let z: Vector3<f64> = col.fixed_rows::<3>(3).into_owned();
-            match kind {
-                JointKind::Revolute => {
-                    // Finite poses can still give an overflowing z × (P − o) for points near ±f64::MAX.
-                    let lin = z.cross(&(p - o));
-                    probe += lin.x * 0.0 + lin.y * 0.0 + lin.z * 0.0;
-                    col.fixed_rows_mut::<3>(0).copy_from(&lin);
-                }
-                JointKind::Prismatic => {
-                    col.fixed_rows_mut::<3>(0).copy_from(&z);
-                    col.fixed_rows_mut::<3>(3).fill(0.0);
-                }
+            let o = [col[0], col[1], col[2]];
+            let z = [col[3], col[4], col[5]];
+            let c = finish_column(*kind, o, z, &p);
+            // Finite poses can still give an overflowing z × (P − o) for points near ±f64::MAX.
+            probe += c[0] * 0.0 + c[1] * 0.0 + c[2] * 0.0;
+            for (dst, v) in col.iter_mut().zip(c) {
+                *dst = v;
             }
         }
         // Every o_i and z_i is finite when the tip pose is: an overflow in any joint frame propagates to it.
-        let tip = tip.to_isometry("forward kinematics (overflow)")?;
+        let tip = tip
+            .lane_frame(0)
+            .to_isometry("forward kinematics (overflow)")?;
         if probe != 0.0 {
             return Err(ScrewError::NonFinite {
                 what: "jacobian (overflow)",
             });
+        }
+        Ok(tip)
+    }
+
+    /// [`SerialChain::jacobian_into`] for [`Lanes::N`] postures at once (lane `l` of every `q[i]` is posture
+    /// `l`): the same arithmetic, one instruction stream for the pack. `columns[i]` receives column `i`,
+    /// linear-first; returns `base_from_tip` per lane. With [`crate::lanes::F64x4`] each lane is bit-for-bit
+    /// [`SerialChain::jacobian_into`] of that posture.
+    ///
+    /// The lanes are not checked: a lane with a non-finite `q`, or one whose pose overflows, gets non-finite
+    /// entries (check the results, e.g. with `x · 0 == 0`, where it matters).
+    ///
+    /// # Errors
+    /// [`ScrewError::DimensionMismatch`] if `q` or `columns` has not `n` entries; [`ScrewError::NonFinite`] for
+    /// a non-finite point.
+    ///
+    /// ```
+    /// use nalgebra::{Matrix6xX, Point3};
+    /// use screw_core::lanes::{F64x4, Lanes};
+    /// use screw_core::SerialChain;
+    /// let arm = SerialChain::from_dh(&[0.1, 0.0, 0.2], &[0.5, 0.4, 0.1], &[1.2, -0.4, 0.3]).unwrap();
+    /// let postures = [[0.1, 0.2, 0.3], [-1.0, 0.5, 2.0], [0.0; 3], [3.0, -2.0, 1.0]];
+    /// let q: Vec<F64x4> = (0..3).map(|j| F64x4::from_fn(|l| postures[l][j])).collect();
+    /// let mut cols = vec![[F64x4::splat(0.0); 6]; 3];
+    /// let tool = Point3::new(0.0, 0.0, 0.1);
+    /// arm.jacobian_lanes(&q, &tool, &mut cols).unwrap();
+    /// for (l, ql) in postures.iter().enumerate() {
+    ///     let mut j = Matrix6xX::zeros(3);
+    ///     arm.jacobian_into(ql, &tool, &mut j).unwrap();
+    ///     for (c, col) in cols.iter().enumerate() {
+    ///         for r in 0..6 {
+    ///             assert_eq!(col[r].lane(l), j[(r, c)]);
+    ///         }
+    ///     }
+    /// }
+    /// ```
+    #[inline(always)]
+    pub fn jacobian_lanes<L: Lanes>(
+        &self,
+        q: &[L],
+        point_in_tip: &Point3<f64>,
+        columns: &mut [[L; 6]],
+    ) -> Result<LaneFrame<L>, ScrewError> {
+        check_len("q", self.dof(), q.len())?;
+        check_len("jacobian columns", self.dof(), columns.len())?;
+        check_finite(point_in_tip.coords.as_slice(), "point")?;
+        let tip = self.canonical.walk(q, |i, f| {
+            if let Some(col) = columns.get_mut(i) {
+                for r in 0..3 {
+                    col[r] = f.translation[r];
+                    col[r + 3] = f.rotation[r][2];
+                }
+            }
+        });
+        let p = tip.transform_point(point_in_tip);
+        for (col, (_, kind, _)) in columns.iter_mut().zip(self.canonical.links.iter()) {
+            let o = [col[0], col[1], col[2]];
+            let z = [col[3], col[4], col[5]];
+            *col = finish_column(*kind, o, z, &p);
         }
         Ok(tip)
     }

@@ -28,6 +28,8 @@
 //!   magnitude, with pure couples / translations and zero as values; [`reciprocal_product`].
 //! - [`chain`]: [`SerialChain`] from standard/modified DH or URDF ([`SerialChain::from_urdf_str`]); forward
 //!   kinematics, Jacobians at any tool point (allocation-free [`SerialChain::jacobian_into`]), body Jacobian.
+//! - [`lanes`]: SIMD lanes across postures ([`lanes::Lanes`], [`lanes::F64x4`]), a lane-wise `sin_cos`, and the
+//!   run-time choice of the widest lanes ([`lanes::with_widest_lanes`]).
 //! - [`planar`]: the planar twists, wrenches, lines and frame changes of seed 002.
 //! - `strategies` (feature `proptest-support`): proptest strategies for downstream property tests.
 //!
@@ -36,6 +38,7 @@
 
 pub mod chain;
 mod error;
+pub mod lanes;
 pub mod planar;
 pub mod screw;
 pub mod spatial;

@@ -56,6 +56,16 @@ use nalgebra::{Matrix6, Point3, SymmetricEigen};
 use rayon::prelude::*;
 use screw_core::{Compliance, SerialChain, Stiffness};
 
+mod batch;
+mod kernels;
+
+use batch::LaneChoice;
+
+use kernels::{
+    all_finite, diagonal_minus, frobenius2, inv6, jt_m_j, minus_diagonal, sum_outer, transpose,
+    Rows,
+};
+
 /// The passive joint stiffness in the form the fast path uses.
 // Built once per synthesizer and read every posture: inline storage (no Box indirection) is the point.
 #[allow(clippy::large_enum_variant)]
@@ -291,24 +301,26 @@ impl Synthesizer6 {
     #[inline(always)]
     fn run(&self, q: &[f64], lean: bool) -> Result<Synthesis6, IsotropyError> {
         let lean = lean && self.arrangement == Arrangement::Parallel;
+        let zero = [[0.0f64; 6]; 6];
         let mut j = Matrix6::zeros();
         let tip = self.arm.jacobian_into(q, &self.target.tool_point, &mut j)?;
         let point = tip * self.target.tool_point;
         let j_rows = rows_of(&j);
         // C_p = J k_p⁻¹ Jᵀ = Σ_i (J_i / √k_i)(J_i / √k_i)ᵀ over the columns J_i: symmetric by construction.
         let c_p = match &self.kp {
-            _ if lean => Matrix6::zeros(),
-            Kp6::Diagonal { sqrt_inv, .. } => from_rows(&sum_outer(&columns_of(&j), sqrt_inv)),
+            _ if lean => zero,
+            Kp6::Diagonal { sqrt_inv, .. } => sum_outer(&transpose(&j_rows), sqrt_inv),
             Kp6::Full { inv, .. } => {
                 let c = j * inv * j.transpose();
-                (c + c.transpose()) * 0.5
+                rows_of(&((c + c.transpose()) * 0.5))
             }
         };
         // X = J⁻¹ by one LU; K_p = Xᵀ k_p X.
-        let x = inv6(&j_rows);
-        let cond_frobenius = match &x {
-            Some(x) => (frobenius2(&j_rows) * frobenius2(x)).sqrt(),
-            None => f64::INFINITY,
+        let (x, pivots_ok) = inv6(&j_rows);
+        let cond_frobenius = if pivots_ok {
+            (frobenius2(&j_rows) * frobenius2(&x)).sqrt()
+        } else {
+            f64::INFINITY
         };
         let cond_ok = decide(cond_frobenius, self.params.max_cond, || {
             exact_jacobian_cond(&j)
@@ -318,23 +330,20 @@ impl Synthesizer6 {
             max_cond: self.params.max_cond,
         })?;
         // `decide` accepted, so cond₂(J) ≤ max_cond < ∞ and the LU found every pivot non-zero.
-        let x = match (cond_ok, x) {
-            (_, Some(x)) => x,
-            (cond, None) => {
-                return Err(IsotropyError::SingularPosture {
-                    cond,
-                    max_cond: self.params.max_cond,
-                })
-            }
-        };
+        if !pivots_ok {
+            return Err(IsotropyError::SingularPosture {
+                cond: cond_ok,
+                max_cond: self.params.max_cond,
+            });
+        }
         // K_p = Xᵀ k_p X = Σ_i (√k_i X_i)ᵀ(√k_i X_i) over the rows X_i: symmetric by construction.
         let k_p = match &self.kp {
-            _ if lean => Matrix6::zeros(),
-            Kp6::Diagonal { sqrt_k, .. } => from_rows(&sum_outer(&x, sqrt_k)),
+            _ if lean => zero,
+            Kp6::Diagonal { sqrt_k, .. } => sum_outer(&x, sqrt_k),
             Kp6::Full { k, .. } => {
                 let x = from_rows(&x);
                 let m = x.tr_mul(&(k * x));
-                (m + m.transpose()) * 0.5
+                rows_of(&((m + m.transpose()) * 0.5))
             }
         };
         let (k_c, c_c, kc_joint) = match self.arrangement {
@@ -344,58 +353,63 @@ impl Synthesizer6 {
                     Some((d, sqrt_d)) => (
                         Matrix6::from_diagonal(&d.into()),
                         // Jᵀ diag(d) J = Σ_r (√d_r J^r)ᵀ(√d_r J^r) over the rows J^r.
-                        from_rows(&sum_outer(&j_rows, &sqrt_d)),
+                        sum_outer(&j_rows, &sqrt_d),
                     ),
                     None => {
                         let kt = resolve_target(&self.target, point, &self.params)?
                             .stiffness
                             .matrix;
-                        (kt, j.tr_mul(&(kt * j)))
+                        // The screw kinds' target need not be symmetric: the dense product.
+                        (kt, rows_of(&j.tr_mul(&(kt * j))))
                     }
                 };
                 let kc_joint = match &self.kp {
-                    Kp6::Diagonal { k, .. } => {
-                        let mut m = jt_kt_j;
-                        for (i, &ki) in k.iter().enumerate() {
-                            m[(i, i)] -= ki;
-                        }
-                        m
-                    }
-                    Kp6::Full { k, .. } => jt_kt_j - k,
+                    Kp6::Diagonal { k, .. } => minus_diagonal(jt_kt_j, k),
+                    Kp6::Full { k, .. } => rows_of(&(from_rows(&jt_kt_j) - k)),
                 };
-                let k_c = if lean {
-                    Matrix6::zeros()
-                } else {
-                    k_target - k_p
+                let k_c = match self.local_stiffness {
+                    _ if lean => zero,
+                    Some((d, _)) => diagonal_minus(&d, &k_p),
+                    None => rows_of(&(k_target - from_rows(&k_p))),
                 };
                 (k_c, None, kc_joint)
             }
             Arrangement::Serial => {
-                let c_target = match self.local_stiffness {
-                    Some((d, _)) => Matrix6::from_diagonal(&d.map(|x| 1.0 / x).into()),
-                    None => {
-                        resolve_target(&self.target, point, &self.params)?
+                let c_c = match self.local_stiffness {
+                    Some((d, _)) => diagonal_minus(&d.map(|x| 1.0 / x), &c_p),
+                    None => rows_of(
+                        &(resolve_target(&self.target, point, &self.params)?
                             .compliance
                             .matrix
-                    }
+                            - from_rows(&c_p)),
+                    ),
                 };
-                let c_c = c_target - c_p;
-                let k_c = inv6(&rows_of(&c_c)).map(|k| from_rows(&k));
-                let cc_cond_f = match &k_c {
-                    Some(k) => c_c.norm() * k.norm(),
-                    None => f64::INFINITY,
+                let (k_c, cc_pivots_ok) = inv6(&c_c);
+                let cc_cond_f = if cc_pivots_ok {
+                    (frobenius2(&c_c) * frobenius2(&k_c)).sqrt()
+                } else {
+                    f64::INFINITY
                 };
                 let singular = |cond| IsotropyError::Singular {
                     what: "C_c = C_target - C_p",
                     cond,
                 };
                 let cc_ok = decide(cc_cond_f, self.params.max_cc_cond, || {
-                    crate::mapping::cond6(&c_c)
+                    crate::mapping::cond6(&from_rows(&c_c))
                 })
                 .map_err(singular)?;
-                let k_c = k_c.ok_or_else(|| singular(cc_ok))?;
-                let kc_joint = j.tr_mul(&(k_c * j));
-                (k_c, Some(Compliance::new(c_c, point)), kc_joint)
+                if !cc_pivots_ok {
+                    return Err(singular(cc_ok));
+                }
+                let kc_joint = match self.local_stiffness {
+                    // C_c = diag − C_p is symmetric, so is its inverse: the symmetric product.
+                    Some(_) => jt_m_j(&j_rows, &k_c),
+                    None => {
+                        let k = from_rows(&k_c);
+                        rows_of(&j.tr_mul(&(k * j)))
+                    }
+                };
+                (k_c, Some(Compliance::new(from_rows(&c_c), point)), kc_joint)
             }
         };
         if !all_finite(&[&k_p, &k_c, &kc_joint, &c_p]) {
@@ -406,11 +420,11 @@ impl Synthesizer6 {
         Ok(Synthesis6 {
             j,
             point,
-            c_p: Compliance::new(c_p, point),
-            k_p: Stiffness::new(k_p, point),
-            k_c: Stiffness::new(k_c, point),
+            c_p: Compliance::new(from_rows(&c_p), point),
+            k_p: Stiffness::new(from_rows(&k_p), point),
+            k_c: Stiffness::new(from_rows(&k_c), point),
             c_c,
-            kc_joint,
+            kc_joint: from_rows(&kc_joint),
             cond_frobenius,
         })
     }
@@ -455,6 +469,52 @@ impl Synthesizer6 {
         qs: &[f64],
         out: BatchOutputs<'_>,
         status: &mut [Result<f64, IsotropyError>],
+    ) -> Result<(), IsotropyError> {
+        self.batch(qs, out, status, LaneChoice::Widest)
+    }
+
+    /// [`Synthesizer6::synthesize_batch_into`] on portable four-lane packs: every output and status is
+    /// bit-for-bit that of [`Synthesizer6::synthesize`] for the posture, on every CPU (no fused multiply-adds;
+    /// about a third slower where the CPU has FMA). For results that must not depend on the machine.
+    ///
+    /// # Errors
+    /// As [`Synthesizer6::synthesize_batch_into`].
+    ///
+    /// ```
+    /// use isocomp::fast::{BatchOutputs, Synthesizer6};
+    /// use isocomp::mapping::JointStiffness;
+    /// use isocomp::synthesis::{Arrangement, SynthesisParams, Target};
+    /// let arm = screw_core::SerialChain::from_dh(&[0.0; 6], &[0.3, 0.2, 0.1, 0.05, 0.0, 0.1],
+    ///     &[1.0, 1.2, -0.7, 1.5, -1.5, 0.0]).unwrap();
+    /// let kp = JointStiffness::diagonal(&[100.0; 6]).unwrap();
+    /// let f = Synthesizer6::new(&arm, &kp, &Target::local(1e-2, 1e-2), Arrangement::Serial,
+    ///     &SynthesisParams { max_cond: 1e9, ..Default::default() }).unwrap();
+    /// let qs: Vec<f64> = (0..30).map(|i| (i as f64 * 0.37).sin()).collect();
+    /// let (mut kc, mut status) = (vec![0.0; 5 * 36], vec![Ok(0.0); 5]);
+    /// f.synthesize_batch_into_reproducible(&qs, BatchOutputs { kc_joint: &mut kc, ..Default::default() },
+    ///     &mut status).unwrap();
+    /// for i in 0..5 {
+    ///     let s = f.synthesize(&qs[6 * i..6 * i + 6]).unwrap();
+    ///     assert_eq!(status[i], Ok(s.cond_frobenius));
+    ///     assert_eq!(&kc[36 * i..36 * i + 36], s.kc_joint.transpose().as_slice());
+    /// }
+    /// ```
+    pub fn synthesize_batch_into_reproducible(
+        &self,
+        qs: &[f64],
+        out: BatchOutputs<'_>,
+        status: &mut [Result<f64, IsotropyError>],
+    ) -> Result<(), IsotropyError> {
+        self.batch(qs, out, status, LaneChoice::Portable)
+    }
+
+    /// The batch on the chosen lanes (see [`Synthesizer6::synthesize_batch_into`]).
+    fn batch(
+        &self,
+        qs: &[f64],
+        out: BatchOutputs<'_>,
+        status: &mut [Result<f64, IsotropyError>],
+        lanes: LaneChoice,
     ) -> Result<(), IsotropyError> {
         if qs.len() % 6 != 0 {
             return Err(IsotropyError::DimensionMismatch {
@@ -518,161 +578,29 @@ impl Synthesizer6 {
             .zip(o_kc.par_iter_mut())
             .zip(o_kcj.par_iter_mut())
             .for_each(|((((((q, st), oj), ocp), okp), okc), okcj)| {
-                for (i, (qi, s)) in q.chunks_exact(6).zip(st.iter_mut()).enumerate() {
-                    let r = self.run(qi, lean);
-                    let m = |pick: fn(&Synthesis6) -> Matrix6<f64>| match &r {
-                        Ok(s) => pick(s),
-                        Err(_) => Matrix6::repeat(f64::NAN),
-                    };
-                    put(oj, i, || m(|s| s.j));
-                    put(ocp, i, || m(|s| s.c_p.matrix));
-                    put(okp, i, || m(|s| s.k_p.matrix));
-                    put(okc, i, || m(|s| s.k_c.matrix));
-                    put(okcj, i, || m(|s| s.kc_joint));
-                    *s = r.map(|s| s.cond_frobenius);
+                batch::Chunk {
+                    synth: self,
+                    q,
+                    status: st,
+                    outputs: [oj, ocp, okp, okc, okcj],
+                    lean,
                 }
+                .run(lanes);
             });
         Ok(())
     }
 }
 
-/// `true` when no entry of the matrices is NaN or infinite: `x · 0` is `0` for every finite `x` and NaN
-/// otherwise, so six column-wise accumulators of `x · 0` (independent, vectorisable adds; no branch per entry,
-/// no overflow) are all zero exactly when every entry is finite.
-#[inline(always)]
-fn all_finite(ms: &[&Matrix6<f64>]) -> bool {
-    let mut acc = [0.0f64; 6];
-    for m in ms {
-        for col in m.as_slice().chunks_exact(6) {
-            for (a, &x) in acc.iter_mut().zip(col.iter()) {
-                *a += x * 0.0;
-            }
-        }
-    }
-    acc.iter().sum::<f64>() == 0.0
-}
-
-/// The inverse of a 6×6 matrix by LU with partial pivoting (`P A = L U`), then `A⁻¹` from `L U X = P` by
-/// forward and back substitution on all six right-hand sides at once (the rows of `X` are 6-vectors, so the
-/// substitutions vectorise). `None` when a pivot is zero or not finite. The same algorithm as nalgebra's
-/// `lu().try_inverse()` (and LAPACK `getrf` + solve), on stack arrays with constant bounds that the compiler
-/// unrolls: a third of the instructions.
-#[inline(always)]
-fn inv6(a: &Rows6) -> Option<Rows6> {
-    let mut m = *a;
-    let mut perm = [0usize, 1, 2, 3, 4, 5];
-    let mut rdiag = [0.0f64; 6];
-    for k in 0..6 {
-        let mut p = k;
-        let mut best = m[k][k].abs();
-        for (r, row) in m.iter().enumerate().skip(k + 1) {
-            if row[k].abs() > best {
-                best = row[k].abs();
-                p = r;
-            }
-        }
-        // `!(best > 0)` also catches NaN; an infinite pivot would turn the inverse into NaN.
-        if !(best > 0.0 && best.is_finite()) {
-            return None;
-        }
-        m.swap(k, p);
-        perm.swap(k, p);
-        let inv_pivot = 1.0 / m[k][k];
-        rdiag[k] = inv_pivot;
-        let pivot_row = m[k];
-        for row in m.iter_mut().skip(k + 1) {
-            let l = row[k] * inv_pivot;
-            row[k] = l;
-            for c in k + 1..6 {
-                row[c] -= l * pivot_row[c];
-            }
-        }
-    }
-    // X = U⁻¹ L⁻¹ P: start from the rows of P (row i of P A is row perm[i] of A, so (P)_{i, perm[i]} = 1).
-    let mut x = [[0.0f64; 6]; 6];
-    for (row, &pi) in x.iter_mut().zip(perm.iter()) {
-        row[pi] = 1.0;
-    }
-    for i in 1..6 {
-        for k in 0..i {
-            let l = m[i][k];
-            let xk = x[k];
-            for (xi, xk) in x[i].iter_mut().zip(xk.iter()) {
-                *xi -= l * xk;
-            }
-        }
-    }
-    for i in (0..6).rev() {
-        for k in i + 1..6 {
-            let u = m[i][k];
-            let xk = x[k];
-            for (xi, xk) in x[i].iter_mut().zip(xk.iter()) {
-                *xi -= u * xk;
-            }
-        }
-        for xi in x[i].iter_mut() {
-            *xi *= rdiag[i];
-        }
-    }
-    Some(x)
-}
-
-/// A 6×6 matrix as its rows (`m[r][c]`); the kernels below work on these stack arrays, whose constant bounds
-/// the compiler unrolls and vectorises.
-type Rows6 = [[f64; 6]; 6];
-
 /// The rows of `m`.
 #[inline(always)]
-fn rows_of(m: &Matrix6<f64>) -> Rows6 {
+fn rows_of(m: &Matrix6<f64>) -> Rows<f64> {
     std::array::from_fn(|r| std::array::from_fn(|c| m[(r, c)]))
-}
-
-/// The columns of `m` (its column-major storage, six at a time).
-#[inline(always)]
-fn columns_of(m: &Matrix6<f64>) -> Rows6 {
-    std::array::from_fn(|c| std::array::from_fn(|r| m[(r, c)]))
 }
 
 /// The matrix with rows `r`.
 #[inline(always)]
-fn from_rows(r: &Rows6) -> Matrix6<f64> {
+fn from_rows(r: &Rows<f64>) -> Matrix6<f64> {
     Matrix6::from_fn(|i, j| r[i][j])
-}
-
-/// `Σ_i (s_i v_i)(s_i v_i)ᵀ` for the six vectors `v_i` (so `Vᵀ diag(s²) V` with `v_i` the rows of `V`): each
-/// term is formed from the scaled vector, so the sum is exactly symmetric and needs no symmetrisation.
-// Triangular index loops (b ≥ a, then the mirror) say what is computed; iterator chains would hide it.
-#[allow(clippy::needless_range_loop)]
-#[inline(always)]
-fn sum_outer(v: &Rows6, s: &[f64; 6]) -> Rows6 {
-    let mut out = [[0.0f64; 6]; 6];
-    for (vi, &si) in v.iter().zip(s.iter()) {
-        let y = vi.map(|x| x * si);
-        // The upper triangle only (21 of 36 products); mirrored below.
-        for a in 0..6 {
-            for b in a..6 {
-                out[a][b] += y[a] * y[b];
-            }
-        }
-    }
-    for a in 1..6 {
-        for b in 0..a {
-            out[a][b] = out[b][a];
-        }
-    }
-    out
-}
-
-/// `‖M‖_F²`.
-#[inline(always)]
-fn frobenius2(m: &Rows6) -> f64 {
-    let mut acc = [0.0f64; 6];
-    for row in m {
-        for (a, &x) in acc.iter_mut().zip(row.iter()) {
-            *a += x * x;
-        }
-    }
-    acc.iter().sum()
 }
 
 /// Postures per rayon task in [`Synthesizer6::synthesize_batch_into`].
