@@ -14,7 +14,8 @@
 //! ```
 //!
 //! gives instructions per call as `(I(N) − I(0)) / N`. Kernels: `fk_j`, `fast_parallel`, `fast_serial`,
-//! `exact_cond`, `general_parallel`, `fast_batch` (N postures in one batch call).
+//! `exact_cond`, `general_parallel`, `fast_batch` (N postures in one batch call, `k_c` only),
+//! `fast_batch_full` (the same with `J`, `K_p`, `K_c`, `k_c`).
 #![allow(missing_docs)]
 
 use criterion::{BenchmarkId, Criterion, Throughput};
@@ -83,6 +84,45 @@ fn run_batch(
     .expect("sizes match");
 }
 
+/// The four outputs of the Python bench's headline row: `J`, `K_p`, `K_c`, `k_c` (each `36 N`).
+struct FullOutputs {
+    j: Vec<f64>,
+    kp: Vec<f64>,
+    kc: Vec<f64>,
+    kcj: Vec<f64>,
+}
+
+impl FullOutputs {
+    fn new(n: usize) -> Self {
+        Self {
+            j: vec![0.0; 36 * n],
+            kp: vec![0.0; 36 * n],
+            kc: vec![0.0; 36 * n],
+            kcj: vec![0.0; 36 * n],
+        }
+    }
+}
+
+fn run_batch_full(
+    f: &Synthesizer6,
+    qs: &[f64],
+    o: &mut FullOutputs,
+    status: &mut [Result<f64, IsotropyError>],
+) {
+    f.synthesize_batch_into(
+        qs,
+        BatchOutputs {
+            jacobian: &mut o.j,
+            k_p: &mut o.kp,
+            k_c: &mut o.kc,
+            kc_joint: &mut o.kcj,
+            ..BatchOutputs::default()
+        },
+        status,
+    )
+    .expect("sizes match");
+}
+
 fn bench(c: &mut Criterion) {
     let arm = puma();
     let q = QE_DEG.map(f64::to_radians);
@@ -138,6 +178,19 @@ fn bench(c: &mut Criterion) {
             ),
             &threads,
             |b, _| b.iter(|| pool.install(|| run_batch(&f, black_box(&qs), &mut kc, &mut status))),
+        );
+        let mut full = FullOutputs::new(n);
+        group.bench_with_input(
+            BenchmarkId::new(
+                "fast synthesize_batch_into (J, K_p, K_c, k_c)",
+                format!("{threads} threads"),
+            ),
+            &threads,
+            |b, _| {
+                b.iter(|| {
+                    pool.install(|| run_batch_full(&f, black_box(&qs), &mut full, &mut status))
+                })
+            },
         );
     }
     let qs_small = postures(1000);
@@ -199,6 +252,15 @@ fn count(spec: &str) {
                 run_batch(&par, &qs, &mut kc, &mut status);
             }
             black_box(&kc);
+        }
+        "fast_batch_full" => {
+            let qs = postures(n.max(1));
+            let mut full = FullOutputs::new(qs.len() / 6);
+            let mut status = vec![Ok(0.0); qs.len() / 6];
+            if n > 0 {
+                run_batch_full(&par, &qs, &mut full, &mut status);
+            }
+            black_box(&full.kcj);
         }
         other => eprintln!("unknown kernel {other}"),
     }

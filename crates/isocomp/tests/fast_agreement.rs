@@ -373,10 +373,42 @@ fn batch_equals_single_with_masked_refusals() {
         )
         .unwrap();
         assert_eq!(status, status2);
-        assert!(kcj
-            .iter()
-            .zip(&kcj2)
-            .all(|(a, b)| a == b || (a.is_nan() && b.is_nan())));
+        let same = |a: &[f64], b: &[f64]| {
+            a.iter()
+                .zip(b)
+                .all(|(x, y)| x == y || (x.is_nan() && y.is_nan()))
+        };
+        assert!(same(&kcj, &kcj2));
+        // The pack forms only the wanted matrices (C_p without K_p, K_p without C_p): the same bits and
+        // verdicts as with every output.
+        let (mut cp3, mut status3) = (vec![0.0; 36 * n], vec![Ok(0.0); n]);
+        batch(
+            &f,
+            &qs,
+            BatchOutputs {
+                c_p: &mut cp3,
+                ..BatchOutputs::default()
+            },
+            &mut status3,
+        )
+        .unwrap();
+        assert_eq!(status, status3);
+        assert!(same(&cp, &cp3));
+        let (mut kp4, mut kc4, mut status4) =
+            (vec![0.0; 36 * n], vec![0.0; 36 * n], vec![Ok(0.0); n]);
+        batch(
+            &f,
+            &qs,
+            BatchOutputs {
+                k_p: &mut kp4,
+                k_c: &mut kc4,
+                ..BatchOutputs::default()
+            },
+            &mut status4,
+        )
+        .unwrap();
+        assert_eq!(status, status4);
+        assert!(same(&kpc, &kp4) && same(&kc, &kc4));
     }
 }
 
@@ -600,4 +632,59 @@ fn serial_singular_control_compliance_is_refused() {
     assert!((s.j - Matrix6::identity()).amax() < 1e-15);
     assert!(s.kc_joint.fixed_view::<3, 3>(0, 0).amax() < 1e-12);
     assert!((s.kc_joint[(4, 4)] + 50.0).abs() < 1e-12);
+}
+
+/// A pack that does not form `C_p` (only `K_p` wanted) must still refuse the postures where the scalar path's
+/// `C_p` overflows: huge links (|J| ~ 1e150), a tiny joint stiffness (1/k = 1e10) and `max_cond` out of the way.
+#[test]
+fn unformed_matrices_that_would_overflow_are_refused_like_the_scalar_path() {
+    let arm = SerialChain::from_dh(
+        &[0.0; 6],
+        &[1e150, 1e150, 1e150, 0.0, 0.0, 0.0],
+        &[1.0, -0.5, 0.7, 1.2, -1.1, 0.0],
+    )
+    .unwrap();
+    let kp = JointStiffness::diagonal(&[1e-10; 6]).unwrap();
+    let params = SynthesisParams {
+        max_cond: f64::MAX,
+        ..Default::default()
+    };
+    let f = Synthesizer6::new(
+        &arm,
+        &kp,
+        &Target::local(2e-3, 1.7e-3),
+        Arrangement::Parallel,
+        &params,
+    )
+    .unwrap();
+    let qs: Vec<f64> = (0..48).map(|i| 0.3 + (i as f64 * 0.71).sin()).collect();
+    for (i, q) in qs.chunks_exact(6).enumerate() {
+        assert!(
+            matches!(f.synthesize(q), Err(IsotropyError::NonFinite { .. })),
+            "posture {i}: the scalar path's C_p overflows"
+        );
+    }
+    for batch in [
+        Synthesizer6::synthesize_batch_into as BatchFn,
+        Synthesizer6::synthesize_batch_into_reproducible,
+    ] {
+        let (mut kp_out, mut status) = (vec![0.0; 36 * 8], vec![Ok(0.0); 8]);
+        batch(
+            &f,
+            &qs,
+            BatchOutputs {
+                k_p: &mut kp_out,
+                ..BatchOutputs::default()
+            },
+            &mut status,
+        )
+        .unwrap();
+        assert!(
+            status
+                .iter()
+                .all(|s| matches!(s, Err(IsotropyError::NonFinite { .. }))),
+            "{status:?}"
+        );
+        assert!(kp_out.iter().all(|x| x.is_nan()));
+    }
 }

@@ -321,10 +321,8 @@ macro_rules! f64x4_type {
             }
             #[inline(always)]
             fn select(m: M64x4, a: Self, b: Self) -> Self {
-                // Bitwise blend: no branch, and exact for every value (NaN payloads and signed zeros kept).
-                Self(lanes4!(|i| f64::from_bits(
-                    (a.0[i].to_bits() & m.0[i]) | (b.0[i].to_bits() & !m.0[i])
-                )))
+                // On the mask's sign bit: one `blendvpd` per four lanes, no branch, exact for every value.
+                Self(lanes4!(|i| if (m.0[i] as i64) < 0 { a.0[i] } else { b.0[i] }))
             }
             #[inline(always)]
             fn and(m: M64x4, o: M64x4) -> M64x4 {

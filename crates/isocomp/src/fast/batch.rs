@@ -99,6 +99,7 @@ fn write_lane<L: Lanes>(chunk: &mut Option<&mut [f64]>, i: usize, m: &Rows<L>, l
 }
 
 /// What a pack computes for its lanes, and which lanes it accepts.
+#[derive(Clone, Copy)]
 struct Pack<L: Lanes> {
     j: Rows<L>,
     c_p: Rows<L>,
@@ -109,6 +110,39 @@ struct Pack<L: Lanes> {
     accepted: L::Mask,
 }
 
+impl<L: Lanes> Pack<L> {
+    /// All zero, nothing accepted.
+    fn zeros() -> Self {
+        let zero = [[L::splat(0.0); 6]; 6];
+        Self {
+            j: zero,
+            c_p: zero,
+            k_p: zero,
+            k_c: zero,
+            kc_joint: zero,
+            cond_frobenius: L::splat(0.0),
+            accepted: L::splat(0.0).gt(L::splat(0.0)),
+        }
+    }
+}
+
+/// Write the full pack `m` (every lane accepted) row-major into the slots of postures `base..base + N`:
+/// entry by entry, with the lane index a constant of the unrolled inner loop (a lane extract, not a memory
+/// round trip).
+#[inline(always)]
+fn write_full_pack<L: Lanes>(chunk: &mut Option<&mut [f64]>, base: usize, m: &Rows<L>) {
+    if let Some(slots) = chunk
+        .as_deref_mut()
+        .and_then(|c| c.get_mut(36 * base..36 * (base + L::N)))
+    {
+        for (e, v) in m.iter().flatten().enumerate() {
+            for l in 0..L::N {
+                slots[36 * l + e] = v.lane(l);
+            }
+        }
+    }
+}
+
 /// The constants of the pack kernel: diagonal `k_p` (`k`, `√k`, `√(1/k)`) and the local target's diagonal
 /// stiffness `d` and `√d`.
 pub(super) struct PackConfig<'a> {
@@ -117,9 +151,32 @@ pub(super) struct PackConfig<'a> {
     sqrt_inv: &'a [f64; 6],
     d: &'a [f64; 6],
     sqrt_d: &'a [f64; 6],
+    /// `max 1/k_i`, `max k_i`, `max d_i` (the finiteness bounds of the matrices a pack does not form).
+    max_inv_k: f64,
+    max_k: f64,
+    max_d: f64,
+}
+
+/// Entries below this are finite with room for the sums that form them.
+const FINITE_BOUND: f64 = 1e300;
+
+/// Which outputs a chunk wants: `lean` when none of `C_p`, `K_p`, `K_c` is (the scalar path's `lean`), `c_p`,
+/// and `k` for `K_p` or `K_c`.
+#[derive(Debug, Clone, Copy)]
+struct Want {
+    lean: bool,
+    c_p: bool,
+    k: bool,
 }
 
 impl Synthesizer6 {
+    /// The scalar path for a lane the pack did not accept: rare, so kept out of the pack loop, whose
+    /// registers and code it would otherwise crowd.
+    #[inline(never)]
+    fn run_out_of_line(&self, q: &[f64], lean: bool) -> Result<Synthesis6, IsotropyError> {
+        self.run(q, lean)
+    }
+
     /// The pack kernel's constants, or `None` when the configuration needs the scalar path (full `k_p`, or a
     /// target that depends on the tool point).
     pub(super) fn pack_config(&self) -> Option<PackConfig<'_>> {
@@ -131,72 +188,110 @@ impl Synthesizer6 {
                     sqrt_inv,
                 },
                 Some((d, sqrt_d)),
-            ) => Some(PackConfig {
-                k,
-                sqrt_k,
-                sqrt_inv,
-                d,
-                sqrt_d,
-            }),
+            ) => {
+                let max = |v: &[f64; 6]| v.iter().fold(0.0f64, |m, &x| m.max(x));
+                Some(PackConfig {
+                    k,
+                    sqrt_k,
+                    sqrt_inv,
+                    d,
+                    sqrt_d,
+                    max_inv_k: max(sqrt_inv).powi(2),
+                    max_k: max(k),
+                    max_d: max(d),
+                })
+            }
             _ => None,
         }
     }
 
     /// The scalar `run` on a pack (diagonal `k_p`, local target): the same formulas in the same order, with
     /// every refusal test turned into a lane mask; a lane is accepted only where `run` accepts on the cheap
-    /// test. `None` only if the chain refuses the pack's dimensions (not reachable: checked at construction).
+    /// test. Writes into `out` (reused from pack to pack: a pack is 5.8 kB of matrices, which must not be
+    /// moved around); in the lean case `C_p`, `K_p`, `K_c` are left as they were (not wanted). `false` only
+    /// if the chain refuses the pack's dimensions (not reachable: checked at construction).
     #[inline(always)]
-    fn pack<L: Lanes>(&self, c: &PackConfig<'_>, q: &[L; 6], lean: bool) -> Option<Pack<L>> {
-        let lean = lean && self.arrangement == Arrangement::Parallel;
-        let zero = [[L::splat(0.0); 6]; 6];
-        let mut columns = zero;
-        self.arm
+    fn pack<L: Lanes>(
+        &self,
+        c: &PackConfig<'_>,
+        q: &[L; 6],
+        want: Want,
+        out: &mut Pack<L>,
+    ) -> bool {
+        let serial = self.arrangement == Arrangement::Serial;
+        // What the scalar path forms (all of C_p, K_p, K_c unless lean) and what the pack forms: only the
+        // wanted ones (C_p always in the serial arrangement). A matrix formed by the scalar path but not by the
+        // pack must still be known finite for the verdicts to agree: the bounds below guarantee it.
+        let lean = want.lean && !serial;
+        let form_cp = !lean && (want.c_p || serial);
+        let form_kp = !lean && want.k;
+        let mut columns = [[L::splat(0.0); 6]; 6];
+        if self
+            .arm
             .jacobian_lanes(q, &self.target.tool_point, &mut columns)
-            .ok()?;
-        let j = transpose(&columns);
+            .is_err()
+        {
+            return false;
+        }
+        out.j = transpose(&columns);
+        let j = &out.j;
         let q_finite = q.iter().fold(all_true::<L>(), |m, x| {
             L::and(m, x.abs().le(L::splat(f64::MAX)))
         });
-        let c_p = if lean {
-            zero
-        } else {
-            sum_outer(&columns, c.sqrt_inv)
-        };
-        let (x, pivots_ok) = inv6(&j);
-        let cond_frobenius = (frobenius2(&j) * frobenius2(&x)).sqrt();
-        let cond_ok = cheap_accept(cond_frobenius, self.params.max_cond);
-        let k_p = if lean { zero } else { sum_outer(&x, c.sqrt_k) };
-        let (k_c, kc_joint, cc_ok) = match self.arrangement {
+        let (x, pivots_ok) = inv6(j);
+        let fro2_j = frobenius2(j);
+        let fro2_x = frobenius2(&x);
+        out.cond_frobenius = (fro2_j * fro2_x).sqrt();
+        let cond_ok = cheap_accept(out.cond_frobenius, self.params.max_cond);
+        // |C_p|_ab ≤ Σ_i |J_ai| |J_bi| / k_i ≤ ‖J‖_F² max 1/k; |K_p|_ab ≤ ‖X‖_F² max k, |K_c|_ab ≤ that + max d.
+        let unformed_finite = L::and(
+            if !lean && !form_cp {
+                (fro2_j * L::splat(c.max_inv_k)).le(L::splat(FINITE_BOUND))
+            } else {
+                all_true::<L>()
+            },
+            if !lean && !form_kp {
+                fro2_x
+                    .mul_add(L::splat(c.max_k), L::splat(c.max_d))
+                    .le(L::splat(FINITE_BOUND))
+            } else {
+                all_true::<L>()
+            },
+        );
+        if form_cp {
+            out.c_p = sum_outer(&columns, c.sqrt_inv);
+        }
+        if form_kp {
+            out.k_p = sum_outer(&x, c.sqrt_k);
+        }
+        let cc_ok = match self.arrangement {
             Arrangement::Parallel => {
-                let kc_joint = minus_diagonal(sum_outer(&j, c.sqrt_d), c.k);
-                let k_c = if lean {
-                    zero
-                } else {
-                    diagonal_minus(c.d, &k_p)
-                };
-                (k_c, kc_joint, all_true::<L>())
+                out.kc_joint = minus_diagonal(sum_outer(j, c.sqrt_d), c.k);
+                if form_kp {
+                    out.k_c = diagonal_minus(c.d, &out.k_p);
+                }
+                all_true::<L>()
             }
             Arrangement::Serial => {
-                let c_c = diagonal_minus(&c.d.map(|x| 1.0 / x), &c_p);
+                let c_c = diagonal_minus(&c.d.map(|x| 1.0 / x), &out.c_p);
                 let (k_c, cc_pivots_ok) = inv6(&c_c);
                 let cc_cond = (frobenius2(&c_c) * frobenius2(&k_c)).sqrt();
-                let cc_ok = L::and(cc_pivots_ok, cheap_accept(cc_cond, self.params.max_cc_cond));
-                (k_c, jt_m_j(&j, &k_c), cc_ok)
+                out.kc_joint = jt_m_j(j, &k_c);
+                out.k_c = k_c;
+                L::and(cc_pivots_ok, cheap_accept(cc_cond, self.params.max_cc_cond))
             }
         };
-        let finite = all_finite(&[&k_p, &k_c, &kc_joint, &c_p]);
-        let accepted = [q_finite, pivots_ok, cond_ok, cc_ok, finite]
+        // The scalar path also checks the zero matrices of the lean case: finite, the same verdict.
+        let finite = match (form_cp, form_kp) {
+            (true, true) => all_finite(&[&out.k_p, &out.k_c, &out.kc_joint, &out.c_p]),
+            (true, false) => all_finite(&[&out.kc_joint, &out.c_p]),
+            (false, true) => all_finite(&[&out.k_p, &out.k_c, &out.kc_joint]),
+            (false, false) => all_finite(&[&out.kc_joint]),
+        };
+        out.accepted = [q_finite, pivots_ok, cond_ok, cc_ok, finite, unformed_finite]
             .into_iter()
             .fold(all_true::<L>(), L::and);
-        Some(Pack {
-            j,
-            c_p,
-            k_p,
-            k_c,
-            kc_joint,
-            cond_frobenius,
-            accepted,
-        })
+        true
     }
 }
 
@@ -226,6 +321,12 @@ impl LaneKernel for Chunk<'_, '_, '_> {
         };
         let [oj, ocp, okp, okc, okcj] = outputs;
         let count = status.len();
+        let want = Want {
+            lean,
+            c_p: ocp.is_some(),
+            k: okp.is_some() || okc.is_some(),
+        };
+        let mut pack = Pack::<L>::zeros();
         let mut base = 0;
         while base < count {
             let lanes = L::N.min(count - base);
@@ -234,27 +335,36 @@ impl LaneKernel for Chunk<'_, '_, '_> {
             for (jj, x) in qp.iter_mut().enumerate() {
                 *x = L::from_fn(|l| q[6 * (base + l.min(lanes - 1)) + jj]);
             }
-            let pack = synth.pack::<L>(&config, &qp, lean);
+            let computed = synth.pack::<L>(&config, &qp, want, &mut pack);
+            if computed && lanes == L::N && L::all(pack.accepted) {
+                write_full_pack(oj, base, &pack.j);
+                write_full_pack(ocp, base, &pack.c_p);
+                write_full_pack(okp, base, &pack.k_p);
+                write_full_pack(okc, base, &pack.k_c);
+                write_full_pack(okcj, base, &pack.kc_joint);
+                for (l, st) in status[base..base + L::N].iter_mut().enumerate() {
+                    *st = Ok(pack.cond_frobenius.lane(l));
+                }
+                base += L::N;
+                continue;
+            }
             for l in 0..lanes {
                 let i = base + l;
-                match &pack {
-                    Some(p) if L::mask_lane(p.accepted, l) => {
-                        write_lane(oj, i, &p.j, l);
-                        write_lane(ocp, i, &p.c_p, l);
-                        write_lane(okp, i, &p.k_p, l);
-                        write_lane(okc, i, &p.k_c, l);
-                        write_lane(okcj, i, &p.kc_joint, l);
-                        status[i] = Ok(p.cond_frobenius.lane(l));
-                    }
-                    _ => {
-                        let r = synth.run(&q[6 * i..6 * i + 6], lean);
-                        write_scalar(
-                            &r,
-                            [&mut *oj, &mut *ocp, &mut *okp, &mut *okc, &mut *okcj],
-                            i,
-                        );
-                        status[i] = r.map(|s| s.cond_frobenius);
-                    }
+                if computed && L::mask_lane(pack.accepted, l) {
+                    write_lane(oj, i, &pack.j, l);
+                    write_lane(ocp, i, &pack.c_p, l);
+                    write_lane(okp, i, &pack.k_p, l);
+                    write_lane(okc, i, &pack.k_c, l);
+                    write_lane(okcj, i, &pack.kc_joint, l);
+                    status[i] = Ok(pack.cond_frobenius.lane(l));
+                } else {
+                    let r = synth.run_out_of_line(&q[6 * i..6 * i + 6], lean);
+                    write_scalar(
+                        &r,
+                        [&mut *oj, &mut *ocp, &mut *okp, &mut *okc, &mut *okcj],
+                        i,
+                    );
+                    status[i] = r.map(|s| s.cond_frobenius);
                 }
             }
             base += L::N;

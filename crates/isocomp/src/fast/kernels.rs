@@ -63,6 +63,7 @@ pub(super) fn inv6<L: Lanes>(a: &Rows<L>) -> (Rows<L>, L::Mask) {
         );
         for r in k + 1..6 {
             let pick = p.eq_lanes(L::splat(r as f64));
+            // Rows no lane picks (most of them: pivots repeat across nearby postures) skip the blends.
             if !L::any(pick) {
                 continue;
             }
