@@ -238,8 +238,20 @@ def main(argv: Optional[List[str]] = None) -> int:
     t1_fast, kc1 = best(loop_fast, args.repeat)
     ref_kc = fb["kc"][:m][oks]
     rows_single: List[Tuple[str, float, str]] = []
-    rows_single.append(("kinestat _synthesize_fast (one call per posture)", t1_fast / n_ok * 1e9,
-                        f"= batch: {np.array_equal(np.array(kc1), ref_kc)}"))
+    # The batch runs packs of postures with fused multiply-adds where the CPU has them: equal to the single
+    # call within rounding (issue 8: 1e-12), not bit for bit (the Rust reproducible batch is bit for bit).
+    d_single = rel(np.array(kc1), ref_kc)
+    assert d_single <= 1e-12, f"single call and batch differ by {d_single:.1e}"
+    synth = ks.FastSynthesizer(arm, kp, cd, cr)
+
+    def loop_synth() -> List[Any]:
+        return [synth.synthesize(q)["kc"] for q, good in zip(Qs, oks) if good]
+
+    t1_obj, kco = best(loop_synth, args.repeat)
+    rows_single.append(("kinestat FastSynthesizer.synthesize (validated once)", t1_obj / n_ok * 1e9,
+                        f"= one-shot call: {np.array_equal(np.array(kco), np.array(kc1))}"))
+    rows_single.append(("kinestat _synthesize_fast (validates every call)", t1_fast / n_ok * 1e9,
+                        f"vs batch kc rel diff {d_single:.1e}"))
     t1_gen, kcg = best(loop_general, args.repeat)
     rows_single.append(("kinestat ks.synthesize (general, full report)", t1_gen / n_ok * 1e9,
                         f"kc rel diff {rel(np.array(kcg), ref_kc):.1e}"))
@@ -281,7 +293,7 @@ def main(argv: Optional[List[str]] = None) -> int:
     for label, ns, note in rows:
         print(f"  {label:<{w}} {ns:10.0f}   {ns / ref_batch:8.1f}x        {note}")
     print(f"  => kinestat fast batch is {best_np / ref_batch:.1f}x faster than the best numpy batch")
-    ref1 = t1_fast / n_ok * 1e9
+    ref1 = t1_obj / n_ok * 1e9
     print(f"\none call per posture ({n_ok} postures)")
     for label, ns, note in rows_single:
         print(f"  {label:<{w}} {ns:10.0f}   {ns / ref1:8.1f}x        {note}")

@@ -47,6 +47,7 @@ from .synthesis import (
     synthesize,
     synthesize_batch,
     synthesize_batch_fast,
+    FastSynthesizer,
     FastBatchResult,
 )
 from .errors import (
@@ -83,6 +84,7 @@ __all__ = [
     "synthesize",
     "synthesize_batch",
     "synthesize_batch_fast",
+    "FastSynthesizer",
     "FastBatchResult",
     "classify",
     "SynthesisResult",

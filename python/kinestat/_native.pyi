@@ -120,6 +120,20 @@ def _synthesize_fast(
     tool_point: Optional[_ArrayLike] = None,
     max_cond: float = 1e4,
 ) -> dict[str, Any]: ...
+class FastSynthesizer:
+    def __init__(
+        self,
+        arm: SerialChain,
+        kp: _ArrayLike,
+        cd: float,
+        cr: float,
+        arrangement: str = "parallel",
+        tool_point: Optional[_ArrayLike] = None,
+        max_cond: float = 1e4,
+    ) -> None: ...
+    def synthesize(self, q: _ArrayLike) -> dict[str, Any]: ...
+    def synthesize_batch(self, qs: _ArrayLike, outputs: list[str] = ...) -> dict[str, Any]: ...
+
 def _synthesize_fast_batch(
     arm: SerialChain,
     qs: _ArrayLike,

@@ -365,16 +365,60 @@ def synthesize_batch_fast(
     >>> fast.ok.tolist(), round(float(fast.Kc[0, 0, 0]), 2), round(float(fast.kc[0, 3, 3]), 2)
     ([True, False], -22309.98, -163.36)
     """
-    unknown = [o for o in outputs if o not in FAST_OUTPUTS]
-    if unknown or isinstance(outputs, str):
-        raise InvalidInputError(f"outputs: expected a sequence of names from {FAST_OUTPUTS}, got {outputs!r}",
-                                what="outputs")
-    d = _native._synthesize_fast_batch(
-        arm, Q, kp, float(cd), float(cr), arrangement, tool_point, float(max_cond), list(outputs)
-    )
-    arrays = {name: d[name] for name in FAST_OUTPUTS if name in d}
-    errors = [(int(i), str(msg)) for i, msg in d["errors"]]
-    return FastBatchResult(arrays=arrays, ok=d["ok"], cond_frobenius=d["cond_frobenius"], errors=errors)
+    return FastSynthesizer(arm, kp, cd, cr, arrangement, tool_point=tool_point,
+                           max_cond=max_cond).synthesize_batch(Q, outputs=outputs)
+
+
+class FastSynthesizer:
+    """The fast 6-DoF local-isotropy synthesis (``isocomp::fast``) with its inputs validated once, for control
+    loops and repeated sweeps: :meth:`synthesize` per posture (a dict of ``J, Cp, Kp, Kc, kc`` ``(6, 6)`` arrays
+    and ``cond_frobenius``), :meth:`synthesize_batch` for ``(N, 6)`` postures (see
+    :func:`synthesize_batch_fast`). Raises :class:`~kinestat.IsotropyError` subclasses like :func:`synthesize`.
+
+    >>> import kinestat as ks
+    >>> ex = ks.examples.puma_verotti2016()
+    >>> fast = ks.FastSynthesizer(ex.arm, ex.kp, ex.cd, ex.cr)
+    >>> fast
+    FastSynthesizer(cd=0.002, cr=0.0017, arrangement='parallel', max_cond=10000.0)
+    >>> s = fast.synthesize(ex.q)
+    >>> round(float(s["Kp"][0, 0]), 2), round(float(s["kc"][3, 3]), 2)   # seed 000 eq. 87, 89
+    (22809.98, -163.36)
+    """
+
+    __slots__ = ("_inner",)
+
+    def __init__(
+        self,
+        arm: SerialChain,
+        kp: Any,
+        cd: float,
+        cr: float,
+        arrangement: str = "parallel",
+        *,
+        tool_point: Optional[Any] = None,
+        max_cond: float = 1e4,
+    ) -> None:
+        self._inner = _native.FastSynthesizer(arm, kp, float(cd), float(cr), arrangement, tool_point,
+                                              float(max_cond))
+
+    def synthesize(self, q: Any) -> Dict[str, Any]:
+        """One posture ``q (6,)``: ``{"J", "Cp", "Kp", "Kc", "kc"}`` ``(6, 6)`` arrays and ``"cond_frobenius"``."""
+        return self._inner.synthesize(q)
+
+    def synthesize_batch(self, Q: Any, outputs: Sequence[str] = ("kc",)) -> FastBatchResult:
+        """Every row of ``Q (N, 6)``; only the arrays named in ``outputs`` are computed (see
+        :func:`synthesize_batch_fast`)."""
+        unknown = [o for o in outputs if o not in FAST_OUTPUTS]
+        if unknown or isinstance(outputs, str):
+            raise InvalidInputError(f"outputs: expected a sequence of names from {FAST_OUTPUTS}, got {outputs!r}",
+                                    what="outputs")
+        d = self._inner.synthesize_batch(Q, list(outputs))
+        arrays = {name: d[name] for name in FAST_OUTPUTS if name in d}
+        errors = [(int(i), str(msg)) for i, msg in d["errors"]]
+        return FastBatchResult(arrays=arrays, ok=d["ok"], cond_frobenius=d["cond_frobenius"], errors=errors)
+
+    def __repr__(self) -> str:
+        return repr(self._inner)
 
 
 def classify(

@@ -21,7 +21,7 @@ use isocomp::synthesis::{
 use isocomp::IsotropyError;
 use nalgebra::{Point3, Vector3};
 use numpy::ndarray::{Array1, Array2, Array3};
-use numpy::{PyArray1, PyArray2, PyArray3, PyUntypedArrayMethods};
+use numpy::{PyArray1, PyArray2, PyArray3, PyArrayMethods, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 use rayon::prelude::*;
@@ -676,6 +676,97 @@ fn fast_synthesizer(
     isocomp::fast::Synthesizer6::new(chain, &kp, &target, arrangement, &params).or_raise()
 }
 
+/// The fast synthesizer (`isocomp::fast::Synthesizer6`, 6-DoF arm, local isotropy), validated once: then
+/// `synthesize(q)` per posture (no re-validation, no chain copy) or `synthesize_batch(Q, outputs)`. The
+/// `_synthesize_fast*` functions build one per call.
+#[pyclass(name = "FastSynthesizer", module = "kinestat._native", frozen)]
+pub struct PyFastSynthesizer {
+    inner: isocomp::fast::Synthesizer6,
+    /// `(cd, cr, arrangement, max_cond)` for the repr.
+    summary: (f64, f64, &'static str, f64),
+}
+
+#[pymethods]
+impl PyFastSynthesizer {
+    #[new]
+    #[pyo3(signature = (arm, kp, cd, cr, arrangement="parallel", tool_point=None, max_cond=1e4))]
+    #[allow(clippy::too_many_arguments)]
+    fn new(
+        arm: &Bound<'_, PySerialChain>,
+        kp: &Bound<'_, PyAny>,
+        cd: f64,
+        cr: f64,
+        arrangement: &str,
+        tool_point: Option<&Bound<'_, PyAny>>,
+        max_cond: f64,
+    ) -> PyResult<Self> {
+        let inner = fast_synthesizer(
+            &arm.get().chain,
+            kp,
+            cd,
+            cr,
+            arrangement,
+            tool_point,
+            max_cond,
+        )?;
+        let arrangement = match inner.arrangement() {
+            Arrangement::Parallel => "parallel",
+            Arrangement::Serial => "serial",
+        };
+        Ok(Self {
+            inner,
+            summary: (cd, cr, arrangement, max_cond),
+        })
+    }
+
+    /// One posture: a dict of `J, Cp, Kp, Kc, kc (6, 6)` and `cond_frobenius` (`‖J‖_F ‖J⁻¹‖_F ≥ cond₂(J)`).
+    fn synthesize<'py>(
+        &self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        fast_single(py, &self.inner, q)
+    }
+
+    /// `N` postures (`Q (N, 6)`), rayon with the GIL released: see `_synthesize_fast_batch`.
+    #[pyo3(signature = (qs, outputs=vec!["kc".to_string()]))]
+    fn synthesize_batch<'py>(
+        &self,
+        py: Python<'py>,
+        qs: &Bound<'py, PyAny>,
+        outputs: Vec<String>,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        fast_batch(py, &self.inner, qs, outputs)
+    }
+
+    fn __repr__(&self) -> String {
+        let (cd, cr, arrangement, max_cond) = self.summary;
+        format!(
+            "FastSynthesizer(cd={cd:?}, cr={cr:?}, arrangement='{arrangement}', max_cond={max_cond:?})"
+        )
+    }
+}
+
+/// `synthesize` of a built synthesizer, as the dict of `_synthesize_fast`.
+fn fast_single<'py>(
+    py: Python<'py>,
+    fast: &isocomp::fast::Synthesizer6,
+    q: &Bound<'py, PyAny>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let q = vector(q, "q", Some(6))?;
+    let s = catch_panic(|| fast.synthesize(&q))
+        .map_err(internal)?
+        .or_raise()?;
+    let d = PyDict::new(py);
+    d.set_item("J", matrix_to_py(py, &s.j))?;
+    d.set_item("Cp", matrix_to_py(py, &s.c_p.matrix))?;
+    d.set_item("Kp", matrix_to_py(py, &s.k_p.matrix))?;
+    d.set_item("Kc", matrix_to_py(py, &s.k_c.matrix))?;
+    d.set_item("kc", matrix_to_py(py, &s.kc_joint))?;
+    d.set_item("cond_frobenius", s.cond_frobenius)?;
+    Ok(d)
+}
+
 /// Fast path, one posture (6-DoF arm, local isotropy): a dict of `J, Cp, Kp, Kc, kc (6, 6)` and
 /// `cond_frobenius` (`‖J‖_F ‖J⁻¹‖_F ≥ cond₂(J)`). Errors as `_synthesize`.
 #[pyfunction]
@@ -694,18 +785,7 @@ pub fn _synthesize_fast<'py>(
 ) -> PyResult<Bound<'py, PyDict>> {
     let chain = &arm.get().chain;
     let fast = fast_synthesizer(chain, kp, cd, cr, arrangement, tool_point, max_cond)?;
-    let q = vector(q, "q", Some(6))?;
-    let s = catch_panic(|| fast.synthesize(&q))
-        .map_err(internal)?
-        .or_raise()?;
-    let d = PyDict::new(py);
-    d.set_item("J", matrix_to_py(py, &s.j))?;
-    d.set_item("Cp", matrix_to_py(py, &s.c_p.matrix))?;
-    d.set_item("Kp", matrix_to_py(py, &s.k_p.matrix))?;
-    d.set_item("Kc", matrix_to_py(py, &s.k_c.matrix))?;
-    d.set_item("kc", matrix_to_py(py, &s.kc_joint))?;
-    d.set_item("cond_frobenius", s.cond_frobenius)?;
-    Ok(d)
+    fast_single(py, &fast, q)
 }
 
 /// Fast path over `N` postures (`Q (N, 6)`), rayon with the GIL released, structure-of-arrays: only the
@@ -728,9 +808,19 @@ pub fn _synthesize_fast_batch<'py>(
     max_cond: f64,
     outputs: Vec<String>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    const NAMES: [&str; 5] = ["J", "Cp", "Kp", "Kc", "kc"];
     let chain = &arm.get().chain;
     let fast = fast_synthesizer(chain, kp, cd, cr, arrangement, tool_point, max_cond)?;
+    fast_batch(py, &fast, qs, outputs)
+}
+
+/// `synthesize_batch_into` of a built synthesizer, as the dict of `_synthesize_fast_batch`.
+fn fast_batch<'py>(
+    py: Python<'py>,
+    fast: &isocomp::fast::Synthesizer6,
+    qs: &Bound<'py, PyAny>,
+    outputs: Vec<String>,
+) -> PyResult<Bound<'py, PyDict>> {
+    const NAMES: [&str; 5] = ["J", "Cp", "Kp", "Kc", "kc"];
     let (count, flat) = rows(qs, "Q", 6)?;
     let mut wanted = [false; 5];
     for o in &outputs {
@@ -744,16 +834,32 @@ pub fn _synthesize_fast_batch<'py>(
             }
         }
     }
-    let mut bufs: [Vec<f64>; 5] = std::array::from_fn(|i| {
-        if wanted[i] {
-            vec![0.0; 36 * count]
-        } else {
-            Vec::new()
-        }
-    });
+    // The outputs are numpy's own arrays, written in place with the GIL released: numpy allocates large
+    // arrays on transparent huge pages where the kernel offers them, so first-touch page faults (which cost as
+    // much as the synthesis for fresh 29 MB outputs) are 512 times fewer than for a plain Rust Vec.
+    let arrays: Vec<Option<Bound<'py, PyArray3<f64>>>> = wanted
+        .iter()
+        .map(|&w| w.then(|| PyArray3::<f64>::zeros(py, [count, 6, 6], false)))
+        .collect();
+    let mut guards = arrays
+        .iter()
+        .map(|a| a.as_ref().map(|a| a.try_readwrite()).transpose())
+        .collect::<Result<Vec<_>, _>>()
+        .map_err(|e| internal(format!("batch output borrowed: {e}")))?;
+    let mut slices: Vec<&mut [f64]> = Vec::with_capacity(5);
+    for g in guards.iter_mut() {
+        slices.push(match g {
+            Some(g) => g
+                .as_slice_mut()
+                .map_err(|e| internal(format!("batch output not contiguous: {e}")))?,
+            None => &mut [],
+        });
+    }
     let mut status: Vec<Result<f64, IsotropyError>> = vec![Ok(0.0); count];
     {
-        let [j, cp, kpc, kc, kcj] = &mut bufs;
+        let [j, cp, kpc, kc, kcj]: [&mut [f64]; 5] = slices
+            .try_into()
+            .map_err(|_| internal("five batch outputs"))?;
         let out = isocomp::fast::BatchOutputs {
             jacobian: j,
             c_p: cp,
@@ -765,10 +871,11 @@ pub fn _synthesize_fast_batch<'py>(
             .map_err(internal)?
             .or_raise()?;
     }
+    drop(guards);
     let d = PyDict::new(py);
-    for ((name, buf), w) in NAMES.iter().zip(bufs).zip(wanted) {
-        if w {
-            d.set_item(*name, array3(py, buf, (count, 6, 6))?)?;
+    for (name, a) in NAMES.iter().zip(arrays) {
+        if let Some(a) = a {
+            d.set_item(*name, a)?;
         }
     }
     let ok: Vec<bool> = status.iter().map(|s| s.is_ok()).collect();
@@ -797,6 +904,7 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(_synthesize_batch, m)?)?;
     m.add_function(wrap_pyfunction!(_synthesize_fast, m)?)?;
     m.add_function(wrap_pyfunction!(_synthesize_fast_batch, m)?)?;
+    m.add_class::<PyFastSynthesizer>()?;
     m.add_function(wrap_pyfunction!(_classify, m)?)?;
     m.add_function(wrap_pyfunction!(_panic_for_tests, m)?)?;
     Ok(())

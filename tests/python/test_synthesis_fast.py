@@ -63,3 +63,48 @@ def test_fast_batch_validates_its_arguments():
     Q[1, 0] = np.nan
     with pytest.raises(ks.KinestatError):
         ks.synthesize_batch_fast(ex.arm, Q, ex.kp, ex.cd, ex.cr)
+
+
+@pytest.mark.parametrize("arrangement", ["parallel", "serial"])
+def test_fast_synthesizer_is_the_fast_path_validated_once(arrangement):
+    ex = ks.examples.puma_verotti2016()
+    fast = ks.FastSynthesizer(ex.arm, ex.kp, ex.cd, ex.cr, arrangement)
+    assert repr(fast) == (f"FastSynthesizer(cd={ex.cd!r}, cr={ex.cr!r}, arrangement={arrangement!r}, "
+                          "max_cond=10000.0)")
+    rng = np.random.default_rng(11)
+    Q = ex.q + rng.uniform(-0.8, 0.8, (64, 6))
+    batch = fast.synthesize_batch(Q, outputs=("J", "Cp", "Kp", "Kc", "kc"))
+    assert batch.ok.all()
+    for i, q in enumerate(Q):
+        one = fast.synthesize(q)
+        ref = ks._native._synthesize_fast(ex.arm, q, ex.kp, ex.cd, ex.cr, arrangement)
+        for name in ("J", "Cp", "Kp", "Kc", "kc"):
+            # The same Rust call as the free function: bit for bit.
+            assert np.array_equal(one[name], ref[name]), name
+            # The batch runs packs of postures (fused multiply-adds where the CPU has them): within rounding.
+            # Serial K_c = C_c⁻¹ inherits cond(C_c): compare against its scale.
+            got, want = getattr(batch, name)[i], one[name]
+            assert np.abs(got - want).max() <= 1e-10 * np.abs(want).max(), name
+        assert one["cond_frobenius"] == ref["cond_frobenius"]
+    same = ks.synthesize_batch_fast(ex.arm, Q, ex.kp, ex.cd, ex.cr, arrangement, outputs=("kc",))
+    assert np.array_equal(same.kc, batch.kc)
+
+
+def test_fast_synthesizer_refusals_and_validation():
+    ex = ks.examples.puma_verotti2016()
+    fast = ks.FastSynthesizer(ex.arm, ex.kp, ex.cd, ex.cr)
+    with pytest.raises(ks.SingularPostureError):
+        fast.synthesize(np.zeros(6))  # q5 = 0: wrist singular
+    with pytest.raises(ks.DimensionError):
+        fast.synthesize(np.zeros(5))
+    with pytest.raises(ks.NonFiniteError):
+        fast.synthesize(np.full(6, np.nan))
+    with pytest.raises(ks.InvalidInputError):
+        fast.synthesize_batch(ex.q[None, :], outputs=("K",))
+    with pytest.raises(ks.KinestatError):
+        ks.FastSynthesizer(ex.arm, -ex.kp, ex.cd, ex.cr)
+    with pytest.raises(ks.InvalidInputError):
+        ks.FastSynthesizer(ex.arm, ex.kp, ex.cd, ex.cr, max_cond=-1.0)
+    arm7 = ks.SerialChain.from_dh(np.zeros(7), np.full(7, 0.1), np.full(7, 0.5))
+    with pytest.raises(ks.DimensionError):
+        ks.FastSynthesizer(arm7, np.full(7, 100.0), ex.cd, ex.cr)
