@@ -369,6 +369,13 @@ def synthesize_batch_fast(
                            max_cond=max_cond).synthesize_batch(Q, outputs=outputs)
 
 
+def _check_outputs(outputs: Sequence[str]) -> None:
+    """``InvalidInputError`` unless ``outputs`` is a sequence (not a string) of names from ``FAST_OUTPUTS``."""
+    if isinstance(outputs, str) or any(o not in FAST_OUTPUTS for o in outputs):
+        raise InvalidInputError(f"outputs: expected a sequence of names from {FAST_OUTPUTS}, got {outputs!r}",
+                                what="outputs")
+
+
 class FastSynthesizer:
     """The fast 6-DoF local-isotropy synthesis (``isocomp::fast``) with its inputs validated once, for control
     loops and repeated sweeps: :meth:`synthesize` per posture (a dict of ``J, Cp, Kp, Kc, kc`` ``(6, 6)`` arrays
@@ -401,17 +408,17 @@ class FastSynthesizer:
         self._inner = _native.FastSynthesizer(arm, kp, float(cd), float(cr), arrangement, tool_point,
                                               float(max_cond))
 
-    def synthesize(self, q: Any) -> Dict[str, Any]:
-        """One posture ``q (6,)``: ``{"J", "Cp", "Kp", "Kc", "kc"}`` ``(6, 6)`` arrays and ``"cond_frobenius"``."""
-        return self._inner.synthesize(q)
+    def synthesize(self, q: Any, outputs: Sequence[str] = FAST_OUTPUTS) -> Dict[str, Any]:
+        """One posture ``q (6,)``: the ``outputs`` among ``J, Cp, Kp, Kc, kc`` as ``(6, 6)`` arrays, and
+        ``"cond_frobenius"``. Each array costs a numpy allocation (about half a microsecond, more than the
+        synthesis itself): ask a control loop's call for what it uses, e.g. ``outputs=("kc",)``."""
+        _check_outputs(outputs)
+        return self._inner.synthesize(q, list(outputs))
 
     def synthesize_batch(self, Q: Any, outputs: Sequence[str] = ("kc",)) -> FastBatchResult:
         """Every row of ``Q (N, 6)``; only the arrays named in ``outputs`` are computed (see
         :func:`synthesize_batch_fast`)."""
-        unknown = [o for o in outputs if o not in FAST_OUTPUTS]
-        if unknown or isinstance(outputs, str):
-            raise InvalidInputError(f"outputs: expected a sequence of names from {FAST_OUTPUTS}, got {outputs!r}",
-                                    what="outputs")
+        _check_outputs(outputs)
         d = self._inner.synthesize_batch(Q, list(outputs))
         arrays = {name: d[name] for name in FAST_OUTPUTS if name in d}
         errors = [(int(i), str(msg)) for i, msg in d["errors"]]

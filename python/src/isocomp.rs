@@ -719,13 +719,21 @@ impl PyFastSynthesizer {
         })
     }
 
-    /// One posture: a dict of `J, Cp, Kp, Kc, kc (6, 6)` and `cond_frobenius` (`‖J‖_F ‖J⁻¹‖_F ≥ cond₂(J)`).
+    /// One posture: a dict of the `outputs` among `J, Cp, Kp, Kc, kc (6, 6)` (all by default; each array
+    /// costs a numpy allocation, the larger part of a call) and `cond_frobenius`
+    /// (`‖J‖_F ‖J⁻¹‖_F ≥ cond₂(J)`).
+    #[pyo3(signature = (q, outputs=None))]
     fn synthesize<'py>(
         &self,
         py: Python<'py>,
         q: &Bound<'py, PyAny>,
+        outputs: Option<Vec<String>>,
     ) -> PyResult<Bound<'py, PyDict>> {
-        fast_single(py, &self.inner, q)
+        let wanted = match outputs {
+            Some(o) => wanted_outputs(&o)?,
+            None => [true; 5],
+        };
+        fast_single(py, &self.inner, q, wanted)
     }
 
     /// `N` postures (`Q (N, 6)`), rayon with the GIL released: see `_synthesize_fast_batch`.
@@ -752,19 +760,47 @@ fn fast_single<'py>(
     py: Python<'py>,
     fast: &isocomp::fast::Synthesizer6,
     q: &Bound<'py, PyAny>,
+    wanted: [bool; 5],
 ) -> PyResult<Bound<'py, PyDict>> {
     let q = vector(q, "q", Some(6))?;
     let s = catch_panic(|| fast.synthesize(&q))
         .map_err(internal)?
         .or_raise()?;
     let d = PyDict::new(py);
-    d.set_item("J", matrix_to_py(py, &s.j))?;
-    d.set_item("Cp", matrix_to_py(py, &s.c_p.matrix))?;
-    d.set_item("Kp", matrix_to_py(py, &s.k_p.matrix))?;
-    d.set_item("Kc", matrix_to_py(py, &s.k_c.matrix))?;
-    d.set_item("kc", matrix_to_py(py, &s.kc_joint))?;
+    let matrices = [
+        &s.j,
+        &s.c_p.matrix,
+        &s.k_p.matrix,
+        &s.k_c.matrix,
+        &s.kc_joint,
+    ];
+    for ((name, m), w) in FAST_OUTPUTS.iter().zip(matrices).zip(wanted) {
+        if w {
+            d.set_item(*name, matrix_to_py(py, m))?;
+        }
+    }
     d.set_item("cond_frobenius", s.cond_frobenius)?;
     Ok(d)
+}
+
+/// The names of the fast path's matrices, in the order of `isocomp::fast::BatchOutputs`.
+const FAST_OUTPUTS: [&str; 5] = ["J", "Cp", "Kp", "Kc", "kc"];
+
+/// Which of [`FAST_OUTPUTS`] are named in `outputs` (`InvalidInputError` for any other name).
+fn wanted_outputs(outputs: &[String]) -> PyResult<[bool; 5]> {
+    let mut wanted = [false; 5];
+    for o in outputs {
+        match FAST_OUTPUTS.iter().position(|n| n == o) {
+            Some(i) => wanted[i] = true,
+            None => {
+                return Err(invalid_input(
+                    "outputs",
+                    format!("output {o:?}: expected any of {FAST_OUTPUTS:?}"),
+                ))
+            }
+        }
+    }
+    Ok(wanted)
 }
 
 /// Fast path, one posture (6-DoF arm, local isotropy): a dict of `J, Cp, Kp, Kc, kc (6, 6)` and
@@ -785,7 +821,7 @@ pub fn _synthesize_fast<'py>(
 ) -> PyResult<Bound<'py, PyDict>> {
     let chain = &arm.get().chain;
     let fast = fast_synthesizer(chain, kp, cd, cr, arrangement, tool_point, max_cond)?;
-    fast_single(py, &fast, q)
+    fast_single(py, &fast, q, [true; 5])
 }
 
 /// Fast path over `N` postures (`Q (N, 6)`), rayon with the GIL released, structure-of-arrays: only the
@@ -820,20 +856,8 @@ fn fast_batch<'py>(
     qs: &Bound<'py, PyAny>,
     outputs: Vec<String>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    const NAMES: [&str; 5] = ["J", "Cp", "Kp", "Kc", "kc"];
     let (count, flat) = rows(qs, "Q", 6)?;
-    let mut wanted = [false; 5];
-    for o in &outputs {
-        match NAMES.iter().position(|n| n == o) {
-            Some(i) => wanted[i] = true,
-            None => {
-                return Err(invalid_input(
-                    "outputs",
-                    format!("output {o:?}: expected any of {NAMES:?}"),
-                ))
-            }
-        }
-    }
+    let wanted = wanted_outputs(&outputs)?;
     // The outputs are numpy's own arrays, written in place with the GIL released: numpy allocates large
     // arrays on transparent huge pages where the kernel offers them, so first-touch page faults (which cost as
     // much as the synthesis for fresh 29 MB outputs) are 512 times fewer than for a plain Rust Vec.
@@ -873,7 +897,7 @@ fn fast_batch<'py>(
     }
     drop(guards);
     let d = PyDict::new(py);
-    for (name, a) in NAMES.iter().zip(arrays) {
+    for (name, a) in FAST_OUTPUTS.iter().zip(arrays) {
         if let Some(a) = a {
             d.set_item(*name, a)?;
         }

@@ -101,6 +101,11 @@ def test_fast_synthesizer_refusals_and_validation():
         fast.synthesize(np.full(6, np.nan))
     with pytest.raises(ks.InvalidInputError):
         fast.synthesize_batch(ex.q[None, :], outputs=("K",))
+    with pytest.raises(ks.InvalidInputError):
+        fast.synthesize(ex.q, outputs="kc")
+    lean = fast.synthesize(ex.q, outputs=("kc",))
+    assert sorted(lean) == ["cond_frobenius", "kc"]
+    assert np.array_equal(lean["kc"], fast.synthesize(ex.q)["kc"])
     with pytest.raises(ks.KinestatError):
         ks.FastSynthesizer(ex.arm, -ex.kp, ex.cd, ex.cr)
     with pytest.raises(ks.InvalidInputError):
