@@ -539,3 +539,33 @@ def test_arm3r_hostile(base, lengths, psi, d, pose):
     call(arm.joint_increments, psi, d)
     for elbow in ("up", "down"):
         call(arm.inverse_kinematics, pose, elbow)
+
+
+def test_fast_paths_stay_accurate_up_to_cond_1e6():
+    """Issue 8: the fast single call and the fast batch (packs of postures, fused multiply-adds where the CPU
+    has them) against a 50-digit reference from the exact posture, approaching the wrist singularity: K_p and
+    K_c = K_t − K_p lose ε·cond(J) (one LU of J), J and k_c = Jᵀ K_t J − k_p stay at rounding level."""
+    mp = pytest.importorskip("mpmath").mp
+    mp.dps = 50
+    kp_mp = [mp.mpf(float(k)) for k in PUMA.kp]
+    K_target = mp.diag([1 / mp.mpf(PUMA.cd)] * 3 + [1 / mp.mpf(PUMA.cr)] * 3)
+    fast = ks.FastSynthesizer(PUMA.arm, PUMA.kp, PUMA.cd, PUMA.cr, max_cond=1e12)
+    eps = 2.2e-16
+    for q5_deg in [44.0, 5.0, 0.5, 5e-2, 5e-3, 5e-4, 5e-5]:
+        q = PUMA.q.copy()
+        q[4] = math.radians(q5_deg)
+        J = _mp_puma_jacobian(mp, q)
+        X = J**-1
+        Kp = X.T * mp.diag(kp_mp) * X
+        refs = {"J": J, "Kp": Kp, "Kc": K_target - Kp, "kc": J.T * (K_target - Kp) * J}
+        s = mp.svd_r(J, compute_uv=False)
+        cond = float(max(s) / min(s))
+        one = fast.synthesize(q)
+        # Five copies: one full pack of four plus a partial one.
+        batch = fast.synthesize_batch(np.stack([q] * 5), outputs=("J", "Kp", "Kc", "kc"))
+        assert batch.ok.all()
+        for name, ref in refs.items():
+            bound = 4 * eps * cond + 1e-15 if name in ("Kp", "Kc") else 8 * eps
+            for label, value in (("single", one[name]), ("batch", getattr(batch, name)[4])):
+                err = _rel(mp, value, ref)
+                assert err <= bound, (label, name, q5_deg, cond, err, bound)
