@@ -210,3 +210,44 @@ fn axes_nearly_along_plus_or_minus_z_are_exact() {
         }
     }
 }
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(128))]
+
+    /// Four postures of a random chain (DH, modified DH, prismatic joints, arbitrary axes, tool offsets) as one
+    /// pack: `jacobian_lanes` on `F64x4` is `jacobian_into` bit for bit per lane, on `F64x4Fma` within rounding
+    /// (fused multiply-adds), and its tip frame is `base_from_tip`.
+    #[test]
+    fn packed_jacobian_is_the_scalar_one_per_lane(
+        (arm, q0, p) in chain_posture_point(7),
+        shifts in prop::collection::vec(-2.0..2.0f64, 3),
+    ) {
+        use screw_core::lanes::{F64x4, F64x4Fma, Lanes};
+        let n = arm.dof();
+        let postures: Vec<Vec<f64>> = std::iter::once(q0.clone())
+            .chain(shifts.iter().map(|s| q0.iter().map(|x| x + s).collect()))
+            .collect();
+        let q4: Vec<F64x4> = (0..n).map(|j| F64x4::from_fn(|l| postures[l][j])).collect();
+        let qf: Vec<F64x4Fma> = (0..n).map(|j| F64x4Fma::from_fn(|l| postures[l][j])).collect();
+        let mut c4 = vec![[F64x4::splat(0.0); 6]; n];
+        let mut cf = vec![[F64x4Fma::splat(0.0); 6]; n];
+        let tip4 = arm.jacobian_lanes(&q4, &p, &mut c4).unwrap();
+        arm.jacobian_lanes(&qf, &p, &mut cf).unwrap();
+        for (l, q) in postures.iter().enumerate() {
+            let mut j = Matrix6xX::zeros(n);
+            let tip = arm.jacobian_into(q, &p, &mut j).unwrap();
+            let scale = j.amax().max(1.0);
+            for c in 0..n {
+                for r in 0..6 {
+                    prop_assert_eq!(c4[c][r].lane(l), j[(r, c)]);
+                    prop_assert!((cf[c][r].lane(l) - j[(r, c)]).abs() <= 1e-13 * scale);
+                }
+            }
+            let origin = tip4.transform_point(&Point3::origin());
+            for r in 0..3 {
+                prop_assert!((origin[r].lane(l) - tip.translation.vector[r]).abs() <= 1e-13 * scale);
+            }
+        }
+        prop_assert!(arm.jacobian_lanes(&q4[..n - 1], &p, &mut c4).is_err());
+    }
+}
