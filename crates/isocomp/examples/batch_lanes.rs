@@ -73,42 +73,37 @@ fn main() {
     let mut full = [vec![0.0; 36 * n], vec![0.0; 36 * n], vec![0.0; 36 * n]];
     let mut status = vec![Ok(0.0); n];
     let per = |t: Instant| t.elapsed().as_nanos() as f64 / n as f64;
+    // One timed batch call on one thread, on the chosen lanes; ns per posture.
+    let mut timed = |out: BatchOutputs<'_>, status: &mut [_], reproducible: bool| {
+        let t = Instant::now();
+        pool.install(|| {
+            if reproducible {
+                f.synthesize_batch_into_reproducible(&qs, out, status)
+            } else {
+                f.synthesize_batch_into(&qs, out, status)
+            }
+        })
+        .expect("sizes match");
+        per(t)
+    };
     for round in 0..3 {
         for (name, reproducible) in [("widest", false), ("portable", true)] {
-            let t = Instant::now();
-            pool.install(|| {
-                let out = BatchOutputs {
-                    kc_joint: &mut kc,
-                    ..BatchOutputs::default()
-                };
-                if reproducible {
-                    f.synthesize_batch_into_reproducible(&qs, out, &mut status)
-                } else {
-                    f.synthesize_batch_into(&qs, out, &mut status)
-                }
-            })
-            .expect("sizes match");
-            let lean = per(t);
-            let t = Instant::now();
-            pool.install(|| {
-                let [j, kpm, kcm] = &mut full;
-                let out = BatchOutputs {
-                    jacobian: j,
-                    k_p: kpm,
-                    k_c: kcm,
-                    kc_joint: &mut kc,
-                    ..BatchOutputs::default()
-                };
-                if reproducible {
-                    f.synthesize_batch_into_reproducible(&qs, out, &mut status)
-                } else {
-                    f.synthesize_batch_into(&qs, out, &mut status)
-                }
-            })
-            .expect("sizes match");
+            let lean = BatchOutputs {
+                kc_joint: &mut kc,
+                ..BatchOutputs::default()
+            };
+            let lean = timed(lean, &mut status, reproducible);
+            let [j, kpm, kcm] = &mut full;
+            let all = BatchOutputs {
+                jacobian: j,
+                k_p: kpm,
+                k_c: kcm,
+                kc_joint: &mut kc,
+                ..BatchOutputs::default()
+            };
+            let all = timed(all, &mut status, reproducible);
             println!(
-                "round {round} {name:>8}: k_c only {lean:6.0} ns/posture, J K_p K_c k_c {:6.0} ns/posture",
-                per(t)
+                "round {round} {name:>8}: k_c only {lean:6.0} ns/posture, J K_p K_c k_c {all:6.0} ns/posture"
             );
         }
     }

@@ -55,25 +55,28 @@ impl Chunk<'_, '_, '_> {
             synth,
             q,
             status,
-            outputs,
+            mut outputs,
             lean,
         } = self;
-        let [oj, ocp, okp, okc, okcj] = outputs;
         for i in 0..status.len() {
-            let r = synth.run(&q[6 * i..6 * i + 6], lean);
-            write_scalar(
-                &r,
-                [&mut *oj, &mut *ocp, &mut *okp, &mut *okc, &mut *okcj],
-                i,
-            );
-            status[i] = r.map(|s| s.cond_frobenius);
+            scalar_posture(synth, q, lean, &mut outputs, status, i);
         }
     }
 }
 
-/// Write one scalar result (NaN rows for a refusal) into slot `i` of the wanted outputs.
-fn write_scalar(r: &Result<Synthesis6, IsotropyError>, outputs: ChunkOutputs<'_, '_>, i: usize) {
-    let m = |pick: fn(&Synthesis6) -> Matrix6<f64>| match r {
+/// Posture `i` of a chunk by the scalar path: its result (NaN rows for a refusal) into the wanted outputs and
+/// its status. Out of line: in the pack loop it is the rare case, whose code would crowd the registers.
+#[inline(never)]
+fn scalar_posture(
+    synth: &Synthesizer6,
+    q: &[f64],
+    lean: bool,
+    outputs: &mut ChunkOutputs<'_, '_>,
+    status: &mut [Result<f64, IsotropyError>],
+    i: usize,
+) {
+    let r = synth.run(&q[6 * i..6 * i + 6], lean);
+    let m = |pick: fn(&Synthesis6) -> Matrix6<f64>| match &r {
         Ok(s) => pick(s),
         Err(_) => Matrix6::repeat(f64::NAN),
     };
@@ -83,6 +86,7 @@ fn write_scalar(r: &Result<Synthesis6, IsotropyError>, outputs: ChunkOutputs<'_,
     put(okp, i, || m(|s| s.k_p.matrix));
     put(okc, i, || m(|s| s.k_c.matrix));
     put(okcj, i, || m(|s| s.kc_joint));
+    status[i] = r.map(|s| s.cond_frobenius);
 }
 
 /// Write lane `l` of `m` row-major into posture `i`'s slot (skipped when the output is not wanted).
@@ -170,13 +174,6 @@ struct Want {
 }
 
 impl Synthesizer6 {
-    /// The scalar path for a lane the pack did not accept: rare, so kept out of the pack loop, whose
-    /// registers and code it would otherwise crowd.
-    #[inline(never)]
-    fn run_out_of_line(&self, q: &[f64], lean: bool) -> Result<Synthesis6, IsotropyError> {
-        self.run(q, lean)
-    }
-
     /// The pack kernel's constants, or `None` when the configuration needs the scalar path (full `k_p`, or a
     /// target that depends on the tool point).
     pub(super) fn pack_config(&self) -> Option<PackConfig<'_>> {
@@ -309,18 +306,20 @@ impl LaneKernel for Chunk<'_, '_, '_> {
 
     #[inline(always)]
     fn run<L: Lanes>(self) {
+        // Locals, not `self.field`: stores into the outputs could otherwise alias the chunk's own fields for
+        // the optimiser (measured: 25 % more instructions per posture).
         let Chunk {
             synth,
             q,
             status,
-            outputs,
+            mut outputs,
             lean,
         } = self;
         let Some(config) = synth.pack_config() else {
             return;
         };
-        let [oj, ocp, okp, okc, okcj] = outputs;
         let count = status.len();
+        let [_, ocp, okp, okc, _] = &outputs;
         let want = Want {
             lean,
             c_p: ocp.is_some(),
@@ -336,6 +335,7 @@ impl LaneKernel for Chunk<'_, '_, '_> {
                 *x = L::from_fn(|l| q[6 * (base + l.min(lanes - 1)) + jj]);
             }
             let computed = synth.pack::<L>(&config, &qp, want, &mut pack);
+            let [oj, ocp, okp, okc, okcj] = &mut outputs;
             if computed && lanes == L::N && L::all(pack.accepted) {
                 write_full_pack(oj, base, &pack.j);
                 write_full_pack(ocp, base, &pack.c_p);
@@ -345,26 +345,20 @@ impl LaneKernel for Chunk<'_, '_, '_> {
                 for (l, st) in status[base..base + L::N].iter_mut().enumerate() {
                     *st = Ok(pack.cond_frobenius.lane(l));
                 }
-                base += L::N;
-                continue;
-            }
-            for l in 0..lanes {
-                let i = base + l;
-                if computed && L::mask_lane(pack.accepted, l) {
-                    write_lane(oj, i, &pack.j, l);
-                    write_lane(ocp, i, &pack.c_p, l);
-                    write_lane(okp, i, &pack.k_p, l);
-                    write_lane(okc, i, &pack.k_c, l);
-                    write_lane(okcj, i, &pack.kc_joint, l);
-                    status[i] = Ok(pack.cond_frobenius.lane(l));
-                } else {
-                    let r = synth.run_out_of_line(&q[6 * i..6 * i + 6], lean);
-                    write_scalar(
-                        &r,
-                        [&mut *oj, &mut *ocp, &mut *okp, &mut *okc, &mut *okcj],
-                        i,
-                    );
-                    status[i] = r.map(|s| s.cond_frobenius);
+            } else {
+                for l in 0..lanes {
+                    let i = base + l;
+                    if computed && L::mask_lane(pack.accepted, l) {
+                        write_lane(oj, i, &pack.j, l);
+                        write_lane(ocp, i, &pack.c_p, l);
+                        write_lane(okp, i, &pack.k_p, l);
+                        write_lane(okc, i, &pack.k_c, l);
+                        write_lane(okcj, i, &pack.kc_joint, l);
+                        status[i] = Ok(pack.cond_frobenius.lane(l));
+                    } else {
+                        let mut one = [&mut **oj, &mut **ocp, &mut **okp, &mut **okc, &mut **okcj];
+                        scalar_posture(synth, q, lean, &mut one, status, i);
+                    }
                 }
             }
             base += L::N;
