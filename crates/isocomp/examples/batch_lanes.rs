@@ -74,7 +74,7 @@ fn main() {
     let mut status = vec![Ok(0.0); n];
     let per = |t: Instant| t.elapsed().as_nanos() as f64 / n as f64;
     // One timed batch call on one thread, on the chosen lanes; ns per posture.
-    let mut timed = |out: BatchOutputs<'_>, status: &mut [_], reproducible: bool| {
+    let timed = |out: BatchOutputs<'_>, status: &mut [_], reproducible: bool| {
         let t = Instant::now();
         pool.install(|| {
             if reproducible {
