@@ -448,5 +448,35 @@ pub fn fast_synthesis(data: &[u8]) {
                 assert!(all_finite(kcart[36 * i..36 * i + 36].iter()));
             }
         }
+        // The reproducible batch (portable packs) is the single call bit for bit, refusals included.
+        let mut status2 = vec![Ok(0.0); status.len()];
+        let mut kc2 = vec![0.0; kc.len()];
+        let out = BatchOutputs {
+            kc_joint: &mut kc2,
+            ..BatchOutputs::default()
+        };
+        if fast
+            .synthesize_batch_into_reproducible(&qs, out, &mut status2)
+            .is_ok()
+        {
+            for (i, st) in status2.iter().enumerate() {
+                let single = fast.synthesize(&qs[6 * i..6 * i + 6]);
+                match (st, &single) {
+                    (Ok(c), Ok(s)) => {
+                        assert_eq!(c.to_bits(), s.cond_frobenius.to_bits(), "posture {i}");
+                        let row: Vec<f64> = s.kc_joint.transpose().iter().copied().collect();
+                        assert!(
+                            kc2[36 * i..36 * i + 36]
+                                .iter()
+                                .zip(&row)
+                                .all(|(a, b)| a.to_bits() == b.to_bits()),
+                            "posture {i}"
+                        );
+                    }
+                    (Err(a), Err(b)) => assert_eq!(a, b, "posture {i}"),
+                    _ => panic!("posture {i}: batch {st:?} vs single {single:?}"),
+                }
+            }
+        }
     }
 }

@@ -451,8 +451,8 @@ pub const SIN_COS_REDUCTION_LIMIT: f64 = 823_549.6;
 /// k mod 4 = 0: ( sin r,  cos r)   1: ( cos r, −sin r)   2: (−sin r, −cos r)   3: (−cos r,  sin r)
 /// ```
 ///
-/// Every lane follows the same instructions (quadrant by `select`). A pack with any lane beyond
-/// [`SIN_COS_REDUCTION_LIMIT`] or not finite is computed lane by lane with `f64::sin_cos` (NaN in, NaN out).
+/// Every lane follows the same instructions (quadrant by `select`). A lane beyond [`SIN_COS_REDUCTION_LIMIT`]
+/// or not finite gets `f64::sin_cos` (NaN in, NaN out); the other lanes of its pack are unaffected.
 ///
 /// ```
 /// use screw_core::lanes::{sin_cos, F64x4, Lanes};
@@ -462,16 +462,47 @@ pub const SIN_COS_REDUCTION_LIMIT: f64 = 823_549.6;
 ///     assert!((c.lane(i) - x.cos()).abs() <= 2.0 * f64::EPSILON);
 /// }
 /// ```
+#[inline(always)]
+pub fn sin_cos<L: Lanes>(x: L) -> (L, L) {
+    let in_range = x.abs().le(L::splat(SIN_COS_REDUCTION_LIMIT));
+    if L::all(in_range) {
+        sin_cos_reduced(x)
+    } else if L::N == 1 {
+        // One lane: nothing to mix (and an inline call keeps the hot path's registers, measured).
+        (
+            L::from_fn(|i| x.lane(i).sin()),
+            L::from_fn(|i| x.lane(i).cos()),
+        )
+    } else {
+        sin_cos_mixed(x, in_range)
+    }
+}
+
+/// [`sin_cos`] of a pack with lanes out of range: only those take `f64::sin_cos`, every other lane keeps the
+/// polynomial's bits, so a lane's result never depends on its neighbours (a pack equals the scalar calls, lane
+/// by lane). Rare, so out of line and away from the hot code.
+#[cold]
+#[inline(never)]
+fn sin_cos_mixed<L: Lanes>(x: L, in_range: L::Mask) -> (L, L) {
+    let (sin, cos) = sin_cos_reduced(x);
+    let pick = |i: usize, poly: L, exact: fn(f64) -> f64| {
+        if L::mask_lane(in_range, i) {
+            poly.lane(i)
+        } else {
+            exact(x.lane(i))
+        }
+    };
+    (
+        L::from_fn(|i| pick(i, sin, f64::sin)),
+        L::from_fn(|i| pick(i, cos, f64::cos)),
+    )
+}
+
+/// [`sin_cos`] for lanes within [`SIN_COS_REDUCTION_LIMIT`] (others: meaningless values, never NaN-trapping).
 // fdlibm's coefficients as published (17+ digits), so that they can be checked against the source.
 #[allow(clippy::excessive_precision)]
 #[inline(always)]
-pub fn sin_cos<L: Lanes>(x: L) -> (L, L) {
-    if !L::all(x.abs().le(L::splat(SIN_COS_REDUCTION_LIMIT))) {
-        return (
-            L::from_fn(|i| x.lane(i).sin()),
-            L::from_fn(|i| x.lane(i).cos()),
-        );
-    }
+fn sin_cos_reduced<L: Lanes>(x: L) -> (L, L) {
     // fdlibm __rem_pio2 medium case: π/2 in three 33-bit pieces (each product with |k| < 2²⁰ is exact).
     const PIO2_1: f64 = f64::from_bits(0x3FF9_21FB_5440_0000);
     const PIO2_2: f64 = f64::from_bits(0x3DD0_B461_1A60_0000);
@@ -568,6 +599,18 @@ mod tests {
         assert!(s.lane(2).is_nan() && c.lane(3).is_nan());
         let (s, c) = sin_cos(f64::NAN);
         assert!(s.is_nan() && c.is_nan());
+    }
+
+    #[test]
+    fn a_lane_out_of_range_does_not_change_its_neighbours() {
+        let x = [0.7, 1e7, -2.0, f64::NAN];
+        let (s, c) = sin_cos(F64x4(x));
+        for (i, &xi) in x.iter().enumerate() {
+            let (s1, c1) = sin_cos(xi);
+            assert_eq!(s.lane(i).to_bits(), s1.to_bits(), "lane {i}");
+            assert_eq!(c.lane(i).to_bits(), c1.to_bits(), "lane {i}");
+        }
+        assert_eq!(s.lane(1), 1e7f64.sin());
     }
 
     #[test]

@@ -244,8 +244,8 @@ proptest! {
                 }
             }
             let origin = tip4.transform_point(&Point3::origin());
-            for r in 0..3 {
-                prop_assert!((origin[r].lane(l) - tip.translation.vector[r]).abs() <= 1e-13 * scale);
+            for (o, t) in origin.iter().zip(tip.translation.vector.iter()) {
+                prop_assert!((o.lane(l) - t).abs() <= 1e-13 * scale);
             }
         }
         prop_assert!(arm.jacobian_lanes(&q4[..n - 1], &p, &mut c4).is_err());

@@ -9,7 +9,7 @@ use super::kernels::{
     all_finite, all_true, diagonal_minus, frobenius2, inv6, jt_m_j, minus_diagonal, sum_outer,
     transpose, Rows,
 };
-use super::{put, Kp6, Synthesis6, Synthesizer6};
+use super::{put, FiniteBounds, Kp6, Synthesis6, Synthesizer6};
 use crate::synthesis::Arrangement;
 use crate::IsotropyError;
 use nalgebra::Matrix6;
@@ -155,14 +155,9 @@ pub(super) struct PackConfig<'a> {
     sqrt_inv: &'a [f64; 6],
     d: &'a [f64; 6],
     sqrt_d: &'a [f64; 6],
-    /// `max 1/k_i`, `max k_i`, `max d_i` (the finiteness bounds of the matrices a pack does not form).
-    max_inv_k: f64,
-    max_k: f64,
-    max_d: f64,
+    /// The finiteness bounds of the matrices a pack does not form.
+    bounds: &'a FiniteBounds,
 }
-
-/// Entries below this are finite with room for the sums that form them.
-const FINITE_BOUND: f64 = 1e300;
 
 /// Which outputs a chunk wants: `lean` when none of `C_p`, `K_p`, `K_c` is (the scalar path's `lean`), `c_p`,
 /// and `k` for `K_p` or `K_c`.
@@ -177,7 +172,7 @@ impl Synthesizer6 {
     /// The pack kernel's constants, or `None` when the configuration needs the scalar path (full `k_p`, or a
     /// target that depends on the tool point).
     pub(super) fn pack_config(&self) -> Option<PackConfig<'_>> {
-        match (&self.kp, &self.local_stiffness) {
+        match (&self.kp, &self.local_stiffness, &self.finite_bounds) {
             (
                 Kp6::Diagonal {
                     k,
@@ -185,19 +180,15 @@ impl Synthesizer6 {
                     sqrt_inv,
                 },
                 Some((d, sqrt_d)),
-            ) => {
-                let max = |v: &[f64; 6]| v.iter().fold(0.0f64, |m, &x| m.max(x));
-                Some(PackConfig {
-                    k,
-                    sqrt_k,
-                    sqrt_inv,
-                    d,
-                    sqrt_d,
-                    max_inv_k: max(sqrt_inv).powi(2),
-                    max_k: max(k),
-                    max_d: max(d),
-                })
-            }
+                Some(bounds),
+            ) => Some(PackConfig {
+                k,
+                sqrt_k,
+                sqrt_inv,
+                d,
+                sqrt_d,
+                bounds,
+            }),
             _ => None,
         }
     }
@@ -240,19 +231,17 @@ impl Synthesizer6 {
         let fro2_x = frobenius2(&x);
         out.cond_frobenius = (fro2_j * fro2_x).sqrt();
         let cond_ok = cheap_accept(out.cond_frobenius, self.params.max_cond);
-        // |C_p|_ab ≤ Σ_i |J_ai| |J_bi| / k_i ≤ ‖J‖_F² max 1/k; |K_p|_ab ≤ ‖X‖_F² max k, |K_c|_ab ≤ that + max d.
+        // The matrices the scalar path forms and the pack does not (also in the lean case: see `run`).
         let unformed_finite = L::and(
-            if !lean && !form_cp {
-                (fro2_j * L::splat(c.max_inv_k)).le(L::splat(FINITE_BOUND))
-            } else {
+            if form_cp {
                 all_true::<L>()
+            } else {
+                c.bounds.guarantee_cp(fro2_j)
             },
-            if !lean && !form_kp {
-                fro2_x
-                    .mul_add(L::splat(c.max_k), L::splat(c.max_d))
-                    .le(L::splat(FINITE_BOUND))
-            } else {
+            if form_kp {
                 all_true::<L>()
+            } else {
+                c.bounds.guarantee_kp_kc(fro2_x)
             },
         );
         if form_cp {

@@ -54,6 +54,7 @@ use crate::synthesis::{resolve_target, Arrangement, IsotropyKind, SynthesisParam
 use crate::IsotropyError;
 use nalgebra::{Matrix6, Point3, SymmetricEigen};
 use rayon::prelude::*;
+use screw_core::lanes::Lanes;
 use screw_core::{Compliance, SerialChain, Stiffness};
 
 mod batch;
@@ -170,6 +171,8 @@ pub struct Synthesizer6 {
     /// `diag(1/c_d, 1/c_r)` per row, and its square roots, for the local kind, whose target does not depend on
     /// `P`.
     local_stiffness: Option<([f64; 6], [f64; 6])>,
+    /// For diagonal `k_p` and the local kind: the bounds that prove unformed matrices finite.
+    finite_bounds: Option<FiniteBounds>,
     arrangement: Arrangement,
     params: SynthesisParams,
 }
@@ -258,11 +261,23 @@ impl Synthesizer6 {
         } else {
             None
         };
+        let finite_bounds = match (&kp, &local_stiffness) {
+            (Kp6::Diagonal { k, .. }, Some((d, _))) => {
+                let max = |v: &[f64; 6]| v.iter().fold(0.0f64, |m, &x| m.max(x));
+                Some(FiniteBounds {
+                    max_inv_k: max(&k.map(|x| 1.0 / x)),
+                    max_k: max(k),
+                    max_d: max(d),
+                })
+            }
+            _ => None,
+        };
         Ok(Self {
             arm: arm.clone(),
             kp,
             target: *target,
             local_stiffness,
+            finite_bounds,
             arrangement,
             params: *params,
         })
@@ -300,12 +315,26 @@ impl Synthesizer6 {
     /// `cond_frobenius` and the refusals are identical either way.
     #[inline(always)]
     fn run(&self, q: &[f64], lean: bool) -> Result<Synthesis6, IsotropyError> {
-        let lean = lean && self.arrangement == Arrangement::Parallel;
         let zero = [[0.0f64; 6]; 6];
         let mut j = Matrix6::zeros();
         let tip = self.arm.jacobian_into(q, &self.target.tool_point, &mut j)?;
         let point = tip * self.target.tool_point;
         let j_rows = rows_of(&j);
+        // X = J⁻¹ by one LU; K_p = Xᵀ k_p X.
+        let (x, pivots_ok) = inv6(&j_rows);
+        let (fro2_j, fro2_x) = (frobenius2(&j_rows), frobenius2(&x));
+        let cond_frobenius = if pivots_ok {
+            (fro2_j * fro2_x).sqrt()
+        } else {
+            f64::INFINITY
+        };
+        // Lean only where the skipped C_p, K_p, K_c are provably finite: then the full path would refuse nothing
+        // more, and the refusals are the same either way.
+        let lean = lean
+            && self.arrangement == Arrangement::Parallel
+            && self
+                .finite_bounds
+                .is_some_and(|b| b.guarantee_cp(fro2_j) && b.guarantee_kp_kc(fro2_x));
         // C_p = J k_p⁻¹ Jᵀ = Σ_i (J_i / √k_i)(J_i / √k_i)ᵀ over the columns J_i: symmetric by construction.
         let c_p = match &self.kp {
             _ if lean => zero,
@@ -314,13 +343,6 @@ impl Synthesizer6 {
                 let c = j * inv * j.transpose();
                 rows_of(&((c + c.transpose()) * 0.5))
             }
-        };
-        // X = J⁻¹ by one LU; K_p = Xᵀ k_p X.
-        let (x, pivots_ok) = inv6(&j_rows);
-        let cond_frobenius = if pivots_ok {
-            (frobenius2(&j_rows) * frobenius2(&x)).sqrt()
-        } else {
-            f64::INFINITY
         };
         let cond_ok = decide(cond_frobenius, self.params.max_cond, || {
             exact_jacobian_cond(&j)
@@ -588,6 +610,38 @@ impl Synthesizer6 {
                 .run(lanes);
             });
         Ok(())
+    }
+}
+
+/// Bounds that prove matrices finite without forming them (diagonal `k_p`, local target `diag(d)`):
+///
+/// ```text
+/// |C_p|_ab ≤ Σ_i |J_ai| |J_bi| / k_i ≤ ‖J‖_F² max 1/k
+/// |K_p|_ab ≤ ‖X‖_F² max k,   |K_c|_ab = |d_a δ_ab − (K_p)_ab| ≤ ‖X‖_F² max k + max d
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct FiniteBounds {
+    max_inv_k: f64,
+    max_k: f64,
+    max_d: f64,
+}
+
+/// Entries bounded by this are finite with room for the sums that form them.
+const FINITE_BOUND: f64 = 1e300;
+
+impl FiniteBounds {
+    /// Whether `C_p` is finite, from `‖J‖_F²` (false for NaN).
+    #[inline(always)]
+    fn guarantee_cp<L: Lanes>(&self, fro2_j: L) -> L::Mask {
+        (fro2_j * L::splat(self.max_inv_k)).le(L::splat(FINITE_BOUND))
+    }
+
+    /// Whether `K_p` and `K_c` are finite, from `‖X‖_F²` (false for NaN).
+    #[inline(always)]
+    fn guarantee_kp_kc<L: Lanes>(&self, fro2_x: L) -> L::Mask {
+        fro2_x
+            .mul_add(L::splat(self.max_k), L::splat(self.max_d))
+            .le(L::splat(FINITE_BOUND))
     }
 }
 
