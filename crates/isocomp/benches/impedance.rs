@@ -1,8 +1,23 @@
 //! Cost of one control tick of the spatial impedance controller (eq. 41, seed 001) on a 6-DoF PUMA-like arm;
 //! the target is ≤ 300 ns per tick (a 1–4 kHz loop). `torque_into` with a reused workspace allocates nothing.
+//!
+//! ```text
+//! cargo bench -p isocomp --bench impedance -- --warm-up-time 1 --measurement-time 3
+//! ```
+//!
+//! Instruction counts (stable on a loaded machine): with `KINESTAT_COUNT=<kernel>:<N>` the binary runs that
+//! kernel `N` times and exits without criterion, so that
+//!
+//! ```text
+//! valgrind --tool=callgrind --callgrind-out-file=/dev/null target/release/deps/impedance-<hash> # N = 0 and N
+//! ```
+//!
+//! gives instructions per call as `(I(N) − I(0)) / N`. Kernels: `jacobian` (screw-core `jacobian_into`,
+//! `Matrix6xX`), `tick_joint`, `tick_spatial`, `tick_inertial`, `tick_none` (`torque_into` with the damping
+//! law named), `compliance` (`compliance_torque_into`), `body_wrench`.
 #![allow(missing_docs)]
 
-use criterion::{criterion_group, criterion_main, Criterion};
+use criterion::Criterion;
 use isocomp::impedance::{
     ControlInput, DampingLaw, ImpedanceController, MovingFrame, SpatialCompliance, SpatialDamping,
 };
@@ -17,7 +32,18 @@ fn puma() -> SerialChain {
     SerialChain::from_dh(&d, &a, &alpha).expect("finite DH table")
 }
 
-fn bench(c: &mut Criterion) {
+struct Fixture {
+    arm: SerialChain,
+    comp: SpatialCompliance,
+    damp: SpatialDamping,
+    q: [f64; 6],
+    qdot: [f64; 6],
+    grav: [f64; 6],
+    virt: MovingFrame,
+    sensed: Wrench,
+}
+
+fn fixture() -> Fixture {
     let arm = puma();
     let comp = SpatialCompliance::new(
         Rotation3::from_euler_angles(0.1, 0.2, 0.3),
@@ -47,37 +73,62 @@ fn bench(c: &mut Criterion) {
         Vector3::new(0.1, 0.0, 0.0),
         Point3::origin(),
     );
-    let input = ControlInput {
-        q: &q,
-        qdot: &qdot,
-        virtual_frame: virt,
-        sensed_wrench: sensed,
-        gravity_compensation: Some(&grav),
+    Fixture {
+        arm,
+        comp,
+        damp,
+        q,
+        qdot,
+        grav,
+        virt,
+        sensed,
+    }
+}
+
+fn input(f: &Fixture) -> ControlInput<'_> {
+    ControlInput {
+        q: &f.q,
+        qdot: &f.qdot,
+        virtual_frame: f.virt,
+        sensed_wrench: f.sensed,
+        gravity_compensation: Some(&f.grav),
         friction_compensation: None,
+    }
+}
+
+fn controller(f: &Fixture, kernel: &str) -> Option<ImpedanceController> {
+    let (law, gamma) = match kernel {
+        "tick_joint" => (DampingLaw::Joint(DMatrix::identity(6, 6) * 2.0), 1.5),
+        "tick_spatial" => (DampingLaw::Spatial(f.damp), 1.5),
+        "tick_inertial" => (DampingLaw::Inertial(f.damp), 1.5),
+        "tick_none" => (DampingLaw::None, 1.5),
+        "compliance" => (DampingLaw::None, 1.0),
+        _ => return None,
     };
+    Some(ImpedanceController::new(f.arm.clone(), f.comp, law, gamma).expect("valid controller"))
+}
+
+fn bench(c: &mut Criterion) {
+    let f = fixture();
+    let (arm, q, virt) = (&f.arm, f.q, f.virt);
+    let input = input(&f);
     let mut j = Matrix6xX::zeros(6);
     c.bench_function("impedance: jacobian_into (6R)", |b| {
         b.iter(|| arm.jacobian_into(black_box(&q), &Point3::origin(), &mut j))
     });
-    for (name, law) in [
-        (
-            "eq. 41, B_j joint damping",
-            DampingLaw::Joint(DMatrix::identity(6, 6) * 2.0),
-        ),
-        ("eq. 31, spatial damping eq. 35", DampingLaw::Spatial(damp)),
-        (
-            "eq. 31, inertial damping eq. 36",
-            DampingLaw::Inertial(damp),
-        ),
+    for (name, kernel) in [
+        ("eq. 41, B_j joint damping", "tick_joint"),
+        ("eq. 31, spatial damping eq. 35", "tick_spatial"),
+        ("eq. 31, inertial damping eq. 36", "tick_inertial"),
     ] {
-        let ctl = ImpedanceController::new(arm.clone(), comp, law, 1.5).expect("valid controller");
+        let ctl = controller(&f, kernel).expect("known kernel");
         let mut ws = ctl.workspace();
         let mut tau = [0.0; 6];
         c.bench_function(&format!("impedance tick 6R: {name}"), |b| {
             b.iter(|| ctl.torque_into(black_box(&input), &mut ws, &mut tau))
         });
     }
-    let ctl = ImpedanceController::new(arm.clone(), comp, DampingLaw::None, 1.0).expect("valid");
+    let ctl = controller(&f, "compliance").expect("known kernel");
     let mut ws = ctl.workspace();
     let mut tau = [0.0; 6];
     c.bench_function("impedance: compliance_torque_into (eq. 32, 6R)", |b| {
@@ -85,9 +136,63 @@ fn bench(c: &mut Criterion) {
     });
     let h_r = arm.base_from_tip(&q).expect("valid q");
     c.bench_function("impedance: body_wrench (eq. 17)", |b| {
-        b.iter(|| comp.body_wrench(black_box(&h_r), &virt.pose))
+        b.iter(|| f.comp.body_wrench(black_box(&h_r), &virt.pose))
     });
 }
 
-criterion_group!(benches, bench);
-criterion_main!(benches);
+/// `KINESTAT_COUNT=<kernel>:<N>`: run a kernel N times for instruction counting (see the module docs).
+fn count(spec: &str) {
+    let (kernel, n) = spec.split_once(':').unwrap_or((spec, "1000"));
+    let n: usize = n.parse().unwrap_or(1000);
+    let f = fixture();
+    let input = input(&f);
+    let mut tau = [0.0; 6];
+    match (kernel, controller(&f, kernel)) {
+        ("jacobian", _) => {
+            let mut j = Matrix6xX::zeros(6);
+            (0..n).for_each(|_| {
+                black_box(
+                    f.arm
+                        .jacobian_into(black_box(&f.q), &Point3::origin(), &mut j),
+                )
+                .ok();
+            })
+        }
+        ("body_wrench", _) => {
+            let h_r = f.arm.base_from_tip(&f.q).expect("valid q");
+            (0..n).for_each(|_| {
+                black_box(f.comp.body_wrench(black_box(&h_r), &f.virt.pose)).ok();
+            })
+        }
+        ("compliance", Some(ctl)) => {
+            let mut ws = ctl.workspace();
+            (0..n).for_each(|_| {
+                black_box(ctl.compliance_torque_into(
+                    black_box(&f.q),
+                    &f.virt.pose,
+                    &mut ws,
+                    &mut tau,
+                ))
+                .ok();
+            })
+        }
+        (_, Some(ctl)) => {
+            let mut ws = ctl.workspace();
+            (0..n).for_each(|_| {
+                black_box(ctl.torque_into(black_box(&input), &mut ws, &mut tau)).ok();
+            })
+        }
+        (other, None) => eprintln!("unknown kernel {other}"),
+    }
+    black_box(tau);
+}
+
+fn main() {
+    if let Ok(spec) = std::env::var("KINESTAT_COUNT") {
+        count(&spec);
+        return;
+    }
+    let mut c = Criterion::default().configure_from_args();
+    bench(&mut c);
+    c.final_summary();
+}
