@@ -261,18 +261,24 @@ impl SpatialCompliance {
     ) -> Result<Wrench, ImpedanceError> {
         check_pose(h_r, "H_r")?;
         check_pose(h_v, "H_v")?;
-        finite_wrench(self.wrench_unchecked(&rotation_matrix(h_r), &h_r.translation.vector, h_v))
+        finite_wrench(self.wrench_unchecked(
+            &rotation_matrix(h_r),
+            &h_r.translation.vector,
+            &rotation_matrix(h_v),
+            &h_v.translation.vector,
+        ))
     }
 
-    /// World-axes wrench from the already-extracted `R_r`, `p_r` (inputs known finite): the hot-path kernel.
+    /// World-axes wrench `[K_t (p_r − p_v); −Σ λ_io e_ir × e_iv]` from the already-extracted `R_r`, `p_r`,
+    /// `R_v`, `p_v` (inputs known finite): the hot-path kernel.
     pub(crate) fn wrench_unchecked(
         &self,
         r_r: &Matrix3<f64>,
         p_r: &Vector3<f64>,
-        h_v: &Isometry3<f64>,
+        r_v: &Matrix3<f64>,
+        p_v: &Vector3<f64>,
     ) -> Wrench {
-        let r_v = rotation_matrix(h_v);
-        let f = self.k_t * (p_r - h_v.translation.vector);
+        let f = self.k_t * (p_r - p_v);
         let mut m = Vector3::zeros();
         for i in 0..3 {
             m -= self.lambda_o[i] * r_r.column(i).cross(&r_v.column(i));

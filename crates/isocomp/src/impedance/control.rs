@@ -17,7 +17,8 @@
 //! Erratum: eq. 35 as extracted reads `R_v R_rᵀ ė_iv`; the power of eq. 33–34 (and Claim 3) require
 //! `R_r R_vᵀ ė_iv`, which is what is implemented (it gives the body form `Δω = ω_r − ω_v` of eq. 26).
 
-use super::frames::{check_finite, rotation_matrix, MovingFrame};
+use super::frames::{all_finite, check_finite, rotation_matrix, wrench_is_finite, MovingFrame};
+use super::kinematics::{Frame, Kinematics};
 use super::{ImpedanceError, SpatialCompliance, SpatialDamping};
 use nalgebra::{
     DMatrix, DVector, Isometry3, Matrix3, Matrix6xX, Point3, SymmetricEigen, Vector3, Vector6,
@@ -27,7 +28,7 @@ use screw_core::{SerialChain, Twist, Wrench};
 /// Finite measurements can still overflow (poses or velocities near `f64::MAX`, huge gains): a torque
 /// command must never be inf or NaN, so refuse it.
 fn check_torque(out: &[f64]) -> Result<(), ImpedanceError> {
-    if out.iter().all(|x| x.is_finite()) {
+    if all_finite(out) {
         Ok(())
     } else {
         Err(ImpedanceError::NonFinite {
@@ -127,12 +128,27 @@ pub struct TickReport {
 /// assert!(tau.iter().all(|t| t.abs() < 1e-12));             // ... no torque
 /// # Ok::<(), Box<dyn std::error::Error>>(())
 /// ```
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Clone, PartialEq)]
 pub struct ImpedanceController {
     chain: SerialChain,
+    /// The chain in the form the tick evaluates (derived from `chain`; `None` for a joint kind it does not
+    /// know, then screw-core's `jacobian_into` is used).
+    kinematics: Option<Kinematics>,
     compliance: SpatialCompliance,
     damping: DampingLaw,
     gamma: f64,
+}
+
+impl core::fmt::Debug for ImpedanceController {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        // The canonical kinematics are derived data: leave them out.
+        f.debug_struct("ImpedanceController")
+            .field("chain", &self.chain)
+            .field("compliance", &self.compliance)
+            .field("damping", &self.damping)
+            .field("gamma", &self.gamma)
+            .finish()
+    }
 }
 
 fn check_len(what: &'static str, expected: usize, found: usize) -> Result<(), ImpedanceError> {
@@ -149,9 +165,22 @@ fn check_len(what: &'static str, expected: usize, found: usize) -> Result<(), Im
 
 /// `out[i] += s · J_iᵀ w` for every column (no allocation).
 fn add_jt(j: &Matrix6xX<f64>, w: &Vector6<f64>, s: f64, out: &mut [f64]) {
-    for (o, col) in out.iter_mut().zip(j.column_iter()) {
-        *o += s * col.dot(w);
+    for (o, col) in out.iter_mut().zip(j.as_slice().chunks_exact(6)) {
+        let dot = col[0] * w[0]
+            + col[1] * w[1]
+            + col[2] * w[2]
+            + col[3] * w[3]
+            + col[4] * w[4]
+            + col[5] * w[5];
+        *o += s * dot;
     }
+}
+
+/// The sensed wrench in world axes about `p_r`: `[R_r f_s; R_r m_s]` with `m_s` moved to the end-effector
+/// origin first (eq. 40).
+fn world_wrench(r_r: &Matrix3<f64>, p_r: &Vector3<f64>, w: &Wrench) -> Wrench {
+    let m = w.angular + w.point.coords.cross(&w.linear);
+    Wrench::new(r_r * w.linear, r_r * m, Point3::from(*p_r))
 }
 
 impl ImpedanceController {
@@ -202,6 +231,7 @@ impl ImpedanceController {
             }
         }
         Ok(Self {
+            kinematics: Kinematics::new(&chain),
             chain,
             compliance,
             damping,
@@ -239,14 +269,17 @@ impl ImpedanceController {
         ControlWorkspace::new(self.chain.dof())
     }
 
-    fn jacobian(
-        &self,
-        q: &[f64],
-        ws: &mut ControlWorkspace,
-    ) -> Result<Isometry3<f64>, ImpedanceError> {
-        Ok(self
-            .chain
-            .jacobian_into(q, &Point3::origin(), &mut ws.jacobian)?)
+    /// `J` at `p_r` into the workspace (one forward-kinematics pass); returns `(R_r, p_r)`.
+    fn jacobian(&self, q: &[f64], ws: &mut ControlWorkspace) -> Result<Frame, ImpedanceError> {
+        match &self.kinematics {
+            Some(k) => Ok(k.jacobian_into(q, &mut ws.jacobian)?),
+            None => {
+                let h = self
+                    .chain
+                    .jacobian_into(q, &Point3::origin(), &mut ws.jacobian)?;
+                Ok(Frame::from_isometry(&h))
+            }
+        }
     }
 
     fn check_out(&self, out: &[f64]) -> Result<(), ImpedanceError> {
@@ -267,10 +300,13 @@ impl ImpedanceController {
     ) -> Result<Wrench, ImpedanceError> {
         self.check_out(out)?;
         super::frames::check_pose(h_v, "H_v")?;
-        let h_r = self.jacobian(q, ws)?;
-        let w =
-            self.compliance
-                .wrench_unchecked(&rotation_matrix(&h_r), &h_r.translation.vector, h_v);
+        let tip = self.jacobian(q, ws)?;
+        let w = self.compliance.wrench_unchecked(
+            &tip.rotation,
+            &tip.translation,
+            &rotation_matrix(h_v),
+            &h_v.translation.vector,
+        );
         out.fill(0.0);
         add_jt(&ws.jacobian, &w.to_vector(), 1.0, out);
         check_torque(out)?;
@@ -292,17 +328,20 @@ impl ImpedanceController {
     ) -> Result<(), ImpedanceError> {
         self.check_out(out)?;
         check_len("qdot", self.chain.dof(), qdot.len())?;
-        check_finite(qdot.iter(), "qdot")?;
+        if !all_finite(qdot) {
+            return Err(ImpedanceError::NonFinite { what: "qdot" });
+        }
         if !virtual_frame.is_finite() {
             return Err(ImpedanceError::NonFinite {
                 what: "virtual frame",
             });
         }
-        let h_r = self.jacobian(q, ws)?;
-        let (r_r, p_r) = (rotation_matrix(&h_r), h_r.translation.vector);
-        let velocity = Self::world_velocity(&p_r, qdot, ws);
+        let tip = self.jacobian(q, ws)?;
+        let (r_r, p_r) = (&tip.rotation, &tip.translation);
+        let r_v = rotation_matrix(&virtual_frame.pose);
+        let velocity = Self::world_velocity(p_r, qdot, ws);
         out.fill(0.0);
-        let w = self.damping_wrench(&r_r, &p_r, &velocity, qdot, virtual_frame, 1.0, out);
+        let w = self.damping_wrench(r_r, p_r, &r_v, &velocity, qdot, virtual_frame, 1.0, out);
         add_jt(&ws.jacobian, &w.to_vector(), 1.0, out);
         check_torque(out)
     }
@@ -314,6 +353,7 @@ impl ImpedanceController {
         &self,
         r_r: &Matrix3<f64>,
         p_r: &Vector3<f64>,
+        r_v: &Matrix3<f64>,
         velocity: &Twist,
         qdot: &[f64],
         virtual_frame: &MovingFrame,
@@ -337,6 +377,7 @@ impl ImpedanceController {
                 p_r,
                 &velocity.linear,
                 &velocity.angular,
+                r_v,
                 virtual_frame,
                 false,
             ),
@@ -345,6 +386,7 @@ impl ImpedanceController {
                 p_r,
                 &velocity.linear,
                 &velocity.angular,
+                r_v,
                 virtual_frame,
                 true,
             ),
@@ -353,11 +395,17 @@ impl ImpedanceController {
 
     /// `J θ̇` as a world-axes twist at `p_r`.
     fn world_velocity(p_r: &Vector3<f64>, qdot: &[f64], ws: &ControlWorkspace) -> Twist {
-        let mut v = Vector6::zeros();
-        for (col, &qd) in ws.jacobian.column_iter().zip(qdot) {
-            v += col * qd;
+        let mut v = [0.0; 6];
+        for (col, &qd) in ws.jacobian.as_slice().chunks_exact(6).zip(qdot) {
+            for (vk, ck) in v.iter_mut().zip(col) {
+                *vk += ck * qd;
+            }
         }
-        Twist::from_vector(&v, Point3::from(*p_r))
+        Twist::new(
+            Vector3::new(v[0], v[1], v[2]),
+            Vector3::new(v[3], v[4], v[5]),
+            Point3::from(*p_r),
+        )
     }
 
     /// The scaling force feedback `τ_ff = (γ − 1) τ_int = (γ − 1) Jᵀ [R_r f_s; R_r m_s]` (eq. 39–40) into `out`.
@@ -372,13 +420,13 @@ impl ImpedanceController {
         out: &mut [f64],
     ) -> Result<(), ImpedanceError> {
         self.check_out(out)?;
-        if !sensed_wrench.is_finite() {
+        if !wrench_is_finite(sensed_wrench) {
             return Err(ImpedanceError::NonFinite {
                 what: "sensed wrench",
             });
         }
-        let h_r = self.jacobian(q, ws)?;
-        let w = sensed_wrench.at(Point3::origin()).expressed_in(&h_r);
+        let tip = self.jacobian(q, ws)?;
+        let w = world_wrench(&tip.rotation, &tip.translation, sensed_wrench);
         out.fill(0.0);
         add_jt(&ws.jacobian, &w.to_vector(), self.gamma - 1.0, out);
         check_torque(out)
@@ -400,13 +448,15 @@ impl ImpedanceController {
         let n = self.chain.dof();
         self.check_out(out)?;
         check_len("qdot", n, input.qdot.len())?;
-        check_finite(input.qdot.iter(), "qdot")?;
+        if !all_finite(input.qdot) {
+            return Err(ImpedanceError::NonFinite { what: "qdot" });
+        }
         if !input.virtual_frame.is_finite() {
             return Err(ImpedanceError::NonFinite {
                 what: "virtual frame",
             });
         }
-        if !input.sensed_wrench.is_finite() {
+        if !wrench_is_finite(&input.sensed_wrench) {
             return Err(ImpedanceError::NonFinite {
                 what: "sensed wrench",
             });
@@ -417,15 +467,19 @@ impl ImpedanceController {
         ] {
             if let Some(c) = c {
                 check_len(what, n, c.len())?;
-                check_finite(c.iter(), what)?;
+                if !all_finite(c) {
+                    return Err(ImpedanceError::NonFinite { what });
+                }
             }
         }
-        let h_r = self.jacobian(input.q, ws)?;
-        let (r_r, p_r) = (rotation_matrix(&h_r), h_r.translation.vector);
+        let tip = self.jacobian(input.q, ws)?;
+        let (r_r, p_r) = (&tip.rotation, &tip.translation);
+        let h_v = &input.virtual_frame.pose;
+        let r_v = rotation_matrix(h_v);
         let w_comp = self
             .compliance
-            .wrench_unchecked(&r_r, &p_r, &input.virtual_frame.pose);
-        let velocity = Self::world_velocity(&p_r, input.qdot, ws);
+            .wrench_unchecked(r_r, p_r, &r_v, &h_v.translation.vector);
+        let velocity = Self::world_velocity(p_r, input.qdot, ws);
         out.fill(0.0);
         for c in [input.gravity_compensation, input.friction_compensation]
             .into_iter()
@@ -437,21 +491,22 @@ impl ImpedanceController {
         }
         // τ_damp enters eq. 31 with a minus sign: joint damping is accumulated as −B_j θ̇.
         let w_damp = self.damping_wrench(
-            &r_r,
-            &p_r,
+            r_r,
+            p_r,
+            &r_v,
             &velocity,
             input.qdot,
             &input.virtual_frame,
             -1.0,
             out,
         );
-        let w_int = input.sensed_wrench.at(Point3::origin()).expressed_in(&h_r);
+        let w_int = world_wrench(r_r, p_r, &input.sensed_wrench);
         let total =
             -(w_comp.to_vector() + w_damp.to_vector()) + w_int.to_vector() * (self.gamma - 1.0);
         add_jt(&ws.jacobian, &total, 1.0, out);
         check_torque(out)?;
         Ok(TickReport {
-            world_from_tool: h_r,
+            world_from_tool: tip.to_isometry(),
             tool_velocity: velocity,
             compliance_wrench: w_comp,
             damping_wrench: w_damp,

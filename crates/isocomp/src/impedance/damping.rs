@@ -152,24 +152,27 @@ impl SpatialDamping {
         finite_wrench(self.body_wrench(r, v)?.expressed_in(&r.pose))
     }
 
-    /// World-axes damping wrench about `p_r` from the world velocity `(ṗ_r, ω_r)` of the end-effector and the
-    /// already-extracted `R_r` (inputs known finite): the hot-path kernel of eq. 35 (`inertial = false`) and
+    /// World-axes damping wrench about `p_r`, `[B_t Δṗ; R_r (tr Λ̂ − Λ̂) Δω_b]`, from the world velocity
+    /// `(ṗ_r, ω_r)` of the end-effector and the already-extracted `R_r` and `R_v` (inputs known finite): the
+    /// hot-path kernel of eq. 35 (`inertial = false`: `Δṗ = ṗ_r − R_v v_v`, `Δω_b = R_rᵀ ω_r − ω_v`) and
     /// eq. 36 (`inertial = true`, virtual velocity ignored).
+    #[allow(clippy::too_many_arguments)]
     pub(crate) fn wrench_unchecked(
         &self,
         r_r: &Matrix3<f64>,
         p_r: &Vector3<f64>,
         p_dot_r: &Vector3<f64>,
         omega_r: &Vector3<f64>,
+        r_v: &Matrix3<f64>,
         v: &MovingFrame,
         inertial: bool,
     ) -> Wrench {
-        let w_rb = r_r.transpose() * omega_r;
+        let w_rb = r_r.tr_mul(omega_r);
         let (dp, dw) = if inertial {
             (*p_dot_r, w_rb)
         } else {
             let (v_v, w_v) = v.body_velocity();
-            (p_dot_r - v.pose.rotation * v_v, w_rb - w_v)
+            (p_dot_r - r_v * v_v, w_rb - w_v)
         };
         let m_b = pair_sums(&self.lambda_o).component_mul(&dw);
         Wrench::new(self.b_t * dp, r_r * m_b, Point3::from(*p_r))

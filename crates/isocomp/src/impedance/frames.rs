@@ -9,7 +9,7 @@ use super::ImpedanceError;
 use nalgebra::{
     Isometry3, Matrix3, Matrix4, Point3, Rotation3, Translation3, UnitQuaternion, Vector3,
 };
-use screw_core::Twist;
+use screw_core::{Twist, Wrench};
 
 /// Tolerance of the rotation / pose checks of [`rotation_from_matrix`] and [`pose_from_matrix`].
 pub const RIGID_TOLERANCE: f64 = 1e-6;
@@ -71,17 +71,49 @@ impl MovingFrame {
 
     /// Whether pose and velocity are finite.
     pub fn is_finite(&self) -> bool {
-        pose_is_finite(&self.pose) && self.velocity.is_finite()
+        let (t, r, v) = (
+            &self.pose.translation.vector,
+            &self.pose.rotation.coords,
+            &self.velocity,
+        );
+        all_finite(&[
+            t.x,
+            t.y,
+            t.z,
+            r.x,
+            r.y,
+            r.z,
+            r.w,
+            v.linear.x,
+            v.linear.y,
+            v.linear.z,
+            v.angular.x,
+            v.angular.y,
+            v.angular.z,
+            v.point.x,
+            v.point.y,
+            v.point.z,
+        ])
     }
+}
+
+/// Whether every value is finite: `x · 0` is ±0 for finite `x` and NaN for ±∞ or NaN (IEEE; the compiler
+/// may not fold it), so one comparison decides for the whole slice, with no branch per value (the
+/// iterator `all(is_finite)` scans of a tick cost more than its wrench arithmetic, measured with callgrind).
+pub(crate) fn all_finite(values: &[f64]) -> bool {
+    values.iter().fold(0.0, |acc, &x| acc + x * 0.0) == 0.0
+}
+
+/// Whether every component and the reference point of a wrench are finite.
+pub(crate) fn wrench_is_finite(w: &Wrench) -> bool {
+    let (f, m, p) = (&w.linear, &w.angular, &w.point);
+    all_finite(&[f.x, f.y, f.z, m.x, m.y, m.z, p.x, p.y, p.z])
 }
 
 /// Whether every component of a pose is finite.
 pub(crate) fn pose_is_finite(h: &Isometry3<f64>) -> bool {
-    h.translation
-        .vector
-        .iter()
-        .chain(h.rotation.coords.iter())
-        .all(|x| x.is_finite())
+    let (t, r) = (&h.translation.vector, &h.rotation.coords);
+    all_finite(&[t.x, t.y, t.z, r.x, r.y, r.z, r.w])
 }
 
 /// `Err(NonFinite)` unless the pose is finite.

@@ -39,6 +39,7 @@ mod control;
 mod damping;
 mod error;
 mod frames;
+mod kinematics;
 mod linearization;
 
 pub use centre::{

@@ -1,0 +1,208 @@
+//! One forward-kinematics pass per control tick: the Jacobian `J` at `p_r` and the tip pose `(R_r, p_r)` as a
+//! matrix and a vector, with no quaternion on the way.
+//!
+//! The chain is evaluated in screw-core's canonical form (rebuilt here from the public joints and tip pose,
+//! with the same operations, so that the tip pose is bit-identical to `SerialChain::base_from_tip`):
+//!
+//! ```text
+//! base_from_tip = F_1 M_z(s_1) F_2 M_z(s_2) … F_n M_z(s_n) · tip',   s_i = q_i + offset_i
+//! F_i = Q_{i−1}ᵀ origin_i Q_i,  tip' = Q_nᵀ tip,  Q_i ẑ = axis_i  (Q_0 = I)
+//! after F_i: z_i = R e_3, o_i = p;  J column i = [z_i × (p_r − o_i); z_i] (revolute), [z_i; 0] (prismatic)
+//! ```
+
+use super::frames::all_finite;
+use nalgebra::{
+    Isometry3, Matrix3, Matrix6xX, Rotation3, Translation3, Unit, UnitQuaternion, Vector3,
+};
+use screw_core::{JointKind, ScrewError, SerialChain};
+
+/// A rigid transform as a rotation matrix and a translation (`H = [R p; 0 1]`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Frame {
+    /// `R`.
+    pub(crate) rotation: Matrix3<f64>,
+    /// `p`.
+    pub(crate) translation: Vector3<f64>,
+}
+
+impl Frame {
+    pub(crate) fn from_isometry(t: &Isometry3<f64>) -> Self {
+        Self {
+            rotation: t.rotation.to_rotation_matrix().into_inner(),
+            translation: t.translation.vector,
+        }
+    }
+
+    /// `self · other`, with the operations (and so the rounding) of screw-core's composition.
+    #[inline(always)]
+    fn then(&self, other: &Frame) -> Frame {
+        Frame {
+            rotation: self.rotation * other.rotation,
+            translation: self.translation + self.rotation * other.translation,
+        }
+    }
+
+    /// The pose as an `Isometry3` (the conversion screw-core applies to its tip frame).
+    pub(crate) fn to_isometry(self) -> Isometry3<f64> {
+        // A product of rotation matrices: orthonormal to rounding, so the closed-form conversion is accurate.
+        let r = Rotation3::from_matrix_unchecked(self.rotation);
+        Isometry3::from_parts(
+            Translation3::from(self.translation),
+            UnitQuaternion::from_rotation_matrix(&r),
+        )
+    }
+}
+
+/// The transform `F_i` before joint `i`'s motion about (along) its local `z`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Link {
+    frame: Frame,
+    prismatic: bool,
+    offset: f64,
+}
+
+/// A serial chain in canonical form (see the module docs).
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct Kinematics {
+    links: Vec<Link>,
+    tip: Frame,
+}
+
+/// `Q` with `Q ẑ = a` (screw-core's basis construction, Duff et al. 2017: exact `Q = I` for `a = ẑ`).
+fn rotation_z_to(a: &Unit<Vector3<f64>>) -> Matrix3<f64> {
+    let (x, y, z) = (a.x, a.y, a.z);
+    let sign = 1.0f64.copysign(z);
+    let k = -1.0 / (sign + z);
+    let b = x * y * k;
+    let b1 = Vector3::new(1.0 + sign * x * x * k, sign * b, -sign * x);
+    let b2 = Vector3::new(b, sign + y * y * k, -y);
+    Matrix3::from_columns(&[b1, b2, a.into_inner()])
+}
+
+impl Kinematics {
+    /// The canonical form of `chain`, or `None` if it has a joint kind this module does not evaluate (the
+    /// controller then falls back to `SerialChain::jacobian_into`).
+    pub(crate) fn new(chain: &SerialChain) -> Option<Self> {
+        let mut prev_q_t = Matrix3::identity();
+        let mut links = Vec::with_capacity(chain.dof());
+        for j in chain.joints() {
+            let prismatic = match j.kind {
+                JointKind::Revolute => false,
+                JointKind::Prismatic => true,
+                _ => return None,
+            };
+            let q = rotation_z_to(&j.axis);
+            let origin = Frame::from_isometry(&j.origin);
+            let frame = Frame {
+                rotation: prev_q_t * origin.rotation * q,
+                translation: prev_q_t * origin.translation,
+            };
+            links.push(Link {
+                frame,
+                prismatic,
+                offset: j.offset,
+            });
+            prev_q_t = q.transpose();
+        }
+        let tip = Frame::from_isometry(chain.tip());
+        Some(Self {
+            links,
+            tip: Frame {
+                rotation: prev_q_t * tip.rotation,
+                translation: prev_q_t * tip.translation,
+            },
+        })
+    }
+
+    /// `J` at the tip origin (world axes, linear-first) into `out`; returns the tip pose `(R_r, p_r)`.
+    ///
+    /// # Errors
+    /// The errors of `SerialChain::jacobian_into`, in its order: `q` length and finiteness, the columns of
+    /// `out`, an overflowing tip pose, an overflowing column.
+    pub(crate) fn jacobian_into(
+        &self,
+        q: &[f64],
+        out: &mut Matrix6xX<f64>,
+    ) -> Result<Frame, ScrewError> {
+        let n = self.links.len();
+        if q.len() != n {
+            return Err(ScrewError::DimensionMismatch {
+                what: "q",
+                expected: n,
+                found: q.len(),
+            });
+        }
+        if !all_finite(q) {
+            return Err(ScrewError::NonFinite { what: "q" });
+        }
+        if out.ncols() != n {
+            return Err(ScrewError::DimensionMismatch {
+                what: "jacobian columns",
+                expected: n,
+                found: out.ncols(),
+            });
+        }
+        let cols = out.as_mut_slice();
+        // Pass 1: each joint's origin o_i and axis z_i into its own column (the output is the scratch memory).
+        let mut t = Frame {
+            rotation: Matrix3::identity(),
+            translation: Vector3::zeros(),
+        };
+        for (i, (link, (&qi, col))) in self
+            .links
+            .iter()
+            .zip(q.iter().zip(cols.chunks_exact_mut(6)))
+            .enumerate()
+        {
+            // `I · F_1` is `F_1` exactly (up to the sign of zeros): skip the first product.
+            t = if i == 0 {
+                link.frame
+            } else {
+                t.then(&link.frame)
+            };
+            col[..3].copy_from_slice(t.translation.as_slice());
+            col[3..].copy_from_slice(t.rotation.column(2).as_slice());
+            let s = qi + link.offset;
+            if link.prismatic {
+                t.translation += t.rotation.column(2) * s;
+            } else {
+                // R · Rz(s): only the first two columns change.
+                let (sn, cs) = s.sin_cos();
+                let c0 = t.rotation.column(0).into_owned();
+                let c1 = t.rotation.column(1).into_owned();
+                t.rotation.set_column(0, &(c0 * cs + c1 * sn));
+                t.rotation.set_column(1, &(c1 * cs - c0 * sn));
+            }
+        }
+        let tip = t.then(&self.tip);
+        if !all_finite(tip.translation.as_slice()) {
+            return Err(ScrewError::NonFinite {
+                what: "forward kinematics (overflow)",
+            });
+        }
+        // Pass 2: finish the columns at p_r. `x · 0` is ±0 for finite x and NaN otherwise: summed, it checks
+        // the entries that can overflow (z × (p − o) for points near ±f64::MAX) without a branch per entry.
+        let p = tip.translation;
+        let mut probe = 0.0;
+        for (link, col) in self.links.iter().zip(cols.chunks_exact_mut(6)) {
+            let (o, z) = (
+                Vector3::new(col[0], col[1], col[2]),
+                Vector3::new(col[3], col[4], col[5]),
+            );
+            if link.prismatic {
+                col[..3].copy_from_slice(z.as_slice());
+                col[3..].fill(0.0);
+            } else {
+                let lin = z.cross(&(p - o));
+                probe += lin.x * 0.0 + lin.y * 0.0 + lin.z * 0.0;
+                col[..3].copy_from_slice(lin.as_slice());
+            }
+        }
+        if probe != 0.0 {
+            return Err(ScrewError::NonFinite {
+                what: "jacobian (overflow)",
+            });
+        }
+        Ok(tip)
+    }
+}
