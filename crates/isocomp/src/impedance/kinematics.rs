@@ -9,6 +9,11 @@
 //! F_i = Q_{i−1}ᵀ origin_i Q_i,  tip' = Q_nᵀ tip,  Q_i ẑ = axis_i  (Q_0 = I)
 //! after F_i: z_i = R e_3, o_i = p;  J column i = [z_i × (p_r − o_i); z_i] (revolute), [z_i; 0] (prismatic)
 //! ```
+//!
+//! DH links are sparse: `F_i = Tz(d) Tx(a) Rx(α)` has the rotation `[[c₀, 0, 0], [0, ·, ·], [0, ·, ·]]` (the
+//! identity when `α = 0`) and the translation `(a, 0, d)`, with exact zeros. `H · F_i` skips the products
+//! with those zeros: `x · 0 = ±0` and `y + ±0 = y` for `y ≠ 0`, so the result is the full product's bit for
+//! bit (at most the sign of a zero differs, which `==` and every later product and sum ignore).
 
 use super::frames::all_finite;
 use nalgebra::{
@@ -33,15 +38,6 @@ impl Frame {
         }
     }
 
-    /// `self · other`, with the operations (and so the rounding) of screw-core's composition.
-    #[inline(always)]
-    fn then(&self, other: &Frame) -> Frame {
-        Frame {
-            rotation: self.rotation * other.rotation,
-            translation: self.translation + self.rotation * other.translation,
-        }
-    }
-
     /// The pose as an `Isometry3` (the conversion screw-core applies to its tip frame).
     pub(crate) fn to_isometry(self) -> Isometry3<f64> {
         // A product of rotation matrices: orthonormal to rounding, so the closed-form conversion is accurate.
@@ -53,10 +49,96 @@ impl Frame {
     }
 }
 
+/// The rotation of a link transform `F`, by its exact zeros.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum LinkRotation {
+    /// `F = I`.
+    Identity,
+    /// `F = [[f₀₀, 0, 0], [0, f₁₁, f₁₂], [0, f₂₁, f₂₂]]` (a rotation about `x`, as in DH): `[f₀₀, f₁₁, f₂₁,
+    /// f₁₂, f₂₂]`.
+    AboutX([f64; 5]),
+    /// Any other rotation.
+    General(Matrix3<f64>),
+}
+
+/// The translation of a link transform `F`, by its exact zeros.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum LinkTranslation {
+    /// `(0, 0, 0)`.
+    Zero,
+    /// `(a, 0, d)` (DH: either may be zero too).
+    Xz(f64, f64),
+    /// Any other translation.
+    General(Vector3<f64>),
+}
+
+/// A link transform `F` in the form its product `H · F` is evaluated.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Sparse {
+    rotation: LinkRotation,
+    translation: LinkTranslation,
+    /// The dense `F`, used for the first link (`I · F_1 = F_1`).
+    dense: Frame,
+}
+
+impl Sparse {
+    fn new(f: Frame) -> Self {
+        let m = &f.rotation;
+        let rotation = if m == &Matrix3::identity() {
+            LinkRotation::Identity
+        } else if [m[(0, 1)], m[(0, 2)], m[(1, 0)], m[(2, 0)]] == [0.0; 4] {
+            LinkRotation::AboutX([m[(0, 0)], m[(1, 1)], m[(2, 1)], m[(1, 2)], m[(2, 2)]])
+        } else {
+            LinkRotation::General(f.rotation)
+        };
+        let t = &f.translation;
+        let translation = if t == &Vector3::zeros() {
+            LinkTranslation::Zero
+        } else if t.y == 0.0 {
+            LinkTranslation::Xz(t.x, t.z)
+        } else {
+            LinkTranslation::General(f.translation)
+        };
+        Self {
+            rotation,
+            translation,
+            dense: f,
+        }
+    }
+
+    /// `h · F`, rounded as the dense product `[R_h R_F, p_h + R_h p_F]` of screw-core (module docs).
+    #[inline(always)]
+    fn after(&self, h: &Frame) -> Frame {
+        let r = &h.rotation;
+        let (c0, c1, c2) = (r.column(0), r.column(1), r.column(2));
+        let translation = match self.translation {
+            LinkTranslation::Zero => h.translation,
+            // (R_i0 a + R_i1 · 0) + R_i2 d = R_i0 a + R_i2 d.
+            LinkTranslation::Xz(a, d) => h.translation + (c0 * a + c2 * d),
+            LinkTranslation::General(t) => h.translation + r * t,
+        };
+        let rotation = match self.rotation {
+            LinkRotation::Identity => *r,
+            LinkRotation::AboutX([f00, f11, f21, f12, f22]) => {
+                let mut m = Matrix3::zeros();
+                m.set_column(0, &(c0 * f00));
+                m.set_column(1, &(c1 * f11 + c2 * f21));
+                m.set_column(2, &(c1 * f12 + c2 * f22));
+                m
+            }
+            LinkRotation::General(f) => r * f,
+        };
+        Frame {
+            rotation,
+            translation,
+        }
+    }
+}
+
 /// The transform `F_i` before joint `i`'s motion about (along) its local `z`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 struct Link {
-    frame: Frame,
+    frame: Sparse,
     prismatic: bool,
     offset: f64,
 }
@@ -65,7 +147,7 @@ struct Link {
 #[derive(Debug, Clone, PartialEq)]
 pub(crate) struct Kinematics {
     links: Vec<Link>,
-    tip: Frame,
+    tip: Sparse,
 }
 
 /// `Q` with `Q ẑ = a` (screw-core's basis construction, Duff et al. 2017: exact `Q = I` for `a = ẑ`).
@@ -98,7 +180,7 @@ impl Kinematics {
                 translation: prev_q_t * origin.translation,
             };
             links.push(Link {
-                frame,
+                frame: Sparse::new(frame),
                 prismatic,
                 offset: j.offset,
             });
@@ -107,10 +189,10 @@ impl Kinematics {
         let tip = Frame::from_isometry(chain.tip());
         Some(Self {
             links,
-            tip: Frame {
+            tip: Sparse::new(Frame {
                 rotation: prev_q_t * tip.rotation,
                 translation: prev_q_t * tip.translation,
-            },
+            }),
         })
     }
 
@@ -156,9 +238,9 @@ impl Kinematics {
         {
             // `I · F_1` is `F_1` exactly (up to the sign of zeros): skip the first product.
             t = if i == 0 {
-                link.frame
+                link.frame.dense
             } else {
-                t.then(&link.frame)
+                link.frame.after(&t)
             };
             col[..3].copy_from_slice(t.translation.as_slice());
             col[3..].copy_from_slice(t.rotation.column(2).as_slice());
@@ -174,7 +256,7 @@ impl Kinematics {
                 t.rotation.set_column(1, &(c1 * cs - c0 * sn));
             }
         }
-        let tip = t.then(&self.tip);
+        let tip = self.tip.after(&t);
         if !all_finite(tip.translation.as_slice()) {
             return Err(ScrewError::NonFinite {
                 what: "forward kinematics (overflow)",
