@@ -49,6 +49,60 @@ impl Frame {
     }
 }
 
+/// A 3-vector in four lanes (the fourth is 0): lane-wise products and sums compile to packed SSE2 pairs
+/// without shuffles, and round exactly as the 3-vector operations they replace.
+type V4 = [f64; 4];
+
+#[inline(always)]
+fn mul(a: &V4, s: f64) -> V4 {
+    [a[0] * s, a[1] * s, a[2] * s, a[3] * s]
+}
+
+#[inline(always)]
+fn add(a: &V4, b: &V4) -> V4 {
+    [a[0] + b[0], a[1] + b[1], a[2] + b[2], a[3] + b[3]]
+}
+
+#[inline(always)]
+fn sub(a: &V4, b: &V4) -> V4 {
+    [a[0] - b[0], a[1] - b[1], a[2] - b[2], a[3] - b[3]]
+}
+
+fn v4(v: &Vector3<f64>) -> V4 {
+    [v.x, v.y, v.z, 0.0]
+}
+
+/// A frame during the pass: the rotation's columns and the translation, in four lanes.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Pose4 {
+    c: [V4; 3],
+    t: V4,
+}
+
+impl Pose4 {
+    fn from_frame(f: &Frame) -> Self {
+        let r = &f.rotation;
+        Self {
+            c: [
+                v4(&r.column(0).into_owned()),
+                v4(&r.column(1).into_owned()),
+                v4(&r.column(2).into_owned()),
+            ],
+            t: v4(&f.translation),
+        }
+    }
+
+    fn to_frame(self) -> Frame {
+        let [c0, c1, c2] = self.c;
+        Frame {
+            rotation: Matrix3::new(
+                c0[0], c1[0], c2[0], c0[1], c1[1], c2[1], c0[2], c1[2], c2[2],
+            ),
+            translation: Vector3::new(self.t[0], self.t[1], self.t[2]),
+        }
+    }
+}
+
 /// The rotation of a link transform `F`, by its exact zeros.
 #[derive(Debug, Clone, Copy, PartialEq)]
 enum LinkRotation {
@@ -57,8 +111,8 @@ enum LinkRotation {
     /// `F = [[f₀₀, 0, 0], [0, f₁₁, f₁₂], [0, f₂₁, f₂₂]]` (a rotation about `x`, as in DH): `[f₀₀, f₁₁, f₂₁,
     /// f₁₂, f₂₂]`.
     AboutX([f64; 5]),
-    /// Any other rotation.
-    General(Matrix3<f64>),
+    /// Any other rotation, by rows: `f[k][j] = F_kj`.
+    General([[f64; 3]; 3]),
 }
 
 /// The translation of a link transform `F`, by its exact zeros.
@@ -69,7 +123,7 @@ enum LinkTranslation {
     /// `(a, 0, d)` (DH: either may be zero too).
     Xz(f64, f64),
     /// Any other translation.
-    General(Vector3<f64>),
+    General([f64; 3]),
 }
 
 /// A link transform `F` in the form its product `H · F` is evaluated.
@@ -78,7 +132,7 @@ struct Sparse {
     rotation: LinkRotation,
     translation: LinkTranslation,
     /// The dense `F`, used for the first link (`I · F_1 = F_1`).
-    dense: Frame,
+    dense: Pose4,
 }
 
 impl Sparse {
@@ -89,7 +143,7 @@ impl Sparse {
         } else if [m[(0, 1)], m[(0, 2)], m[(1, 0)], m[(2, 0)]] == [0.0; 4] {
             LinkRotation::AboutX([m[(0, 0)], m[(1, 1)], m[(2, 1)], m[(1, 2)], m[(2, 2)]])
         } else {
-            LinkRotation::General(f.rotation)
+            LinkRotation::General([0, 1, 2].map(|k| [0, 1, 2].map(|j| m[(k, j)])))
         };
         let t = &f.translation;
         let translation = if t == &Vector3::zeros() {
@@ -97,41 +151,41 @@ impl Sparse {
         } else if t.y == 0.0 {
             LinkTranslation::Xz(t.x, t.z)
         } else {
-            LinkTranslation::General(f.translation)
+            LinkTranslation::General([t.x, t.y, t.z])
         };
         Self {
             rotation,
             translation,
-            dense: f,
+            dense: Pose4::from_frame(&f),
         }
     }
 
-    /// `h · F`, rounded as the dense product `[R_h R_F, p_h + R_h p_F]` of screw-core (module docs).
+    /// `h · F`, rounded as the dense product `[R_h R_F, p_h + R_h p_F]` of screw-core, whose entries are
+    /// `(R_i0 F_0j + R_i1 F_1j) + R_i2 F_2j` (module docs).
     #[inline(always)]
-    fn after(&self, h: &Frame) -> Frame {
-        let r = &h.rotation;
-        let (c0, c1, c2) = (r.column(0), r.column(1), r.column(2));
-        let translation = match self.translation {
-            LinkTranslation::Zero => h.translation,
+    fn after(&self, h: &Pose4) -> Pose4 {
+        let [c0, c1, c2] = &h.c;
+        let t = match self.translation {
+            LinkTranslation::Zero => h.t,
             // (R_i0 a + R_i1 · 0) + R_i2 d = R_i0 a + R_i2 d.
-            LinkTranslation::Xz(a, d) => h.translation + (c0 * a + c2 * d),
-            LinkTranslation::General(t) => h.translation + r * t,
-        };
-        let rotation = match self.rotation {
-            LinkRotation::Identity => *r,
-            LinkRotation::AboutX([f00, f11, f21, f12, f22]) => {
-                let mut m = Matrix3::zeros();
-                m.set_column(0, &(c0 * f00));
-                m.set_column(1, &(c1 * f11 + c2 * f21));
-                m.set_column(2, &(c1 * f12 + c2 * f22));
-                m
+            LinkTranslation::Xz(a, d) => add(&h.t, &add(&mul(c0, a), &mul(c2, d))),
+            LinkTranslation::General([x, y, z]) => {
+                add(&h.t, &add(&add(&mul(c0, x), &mul(c1, y)), &mul(c2, z)))
             }
-            LinkRotation::General(f) => r * f,
         };
-        Frame {
-            rotation,
-            translation,
-        }
+        let c = match self.rotation {
+            LinkRotation::Identity => h.c,
+            LinkRotation::AboutX([f00, f11, f21, f12, f22]) => [
+                mul(c0, f00),
+                add(&mul(c1, f11), &mul(c2, f21)),
+                add(&mul(c1, f12), &mul(c2, f22)),
+            ],
+            LinkRotation::General([f0, f1, f2]) => {
+                let col = |j: usize| add(&add(&mul(c0, f0[j]), &mul(c1, f1[j])), &mul(c2, f2[j]));
+                [col(0), col(1), col(2)]
+            }
+        };
+        Pose4 { c, t }
     }
 }
 
@@ -225,38 +279,55 @@ impl Kinematics {
             });
         }
         let cols = out.as_mut_slice();
+        // Pass 0: sin and cos of the revolute joint angles into their columns (scratch). A call clobbers every
+        // vector register, so calling sincos inside pass 1 spilled and reloaded the running frame per joint.
+        for (link, (&qi, col)) in self
+            .links
+            .iter()
+            .zip(q.iter().zip(cols.chunks_exact_mut(6)))
+        {
+            if !link.prismatic {
+                let (sn, cs) = (qi + link.offset).sin_cos();
+                col[0] = sn;
+                col[1] = cs;
+            }
+        }
         // Pass 1: each joint's origin o_i and axis z_i into its own column (the output is the scratch memory).
-        let mut t = Frame {
-            rotation: Matrix3::identity(),
-            translation: Vector3::zeros(),
-        };
+        // A chain has at least one joint; the identity is never used.
+        let mut t = self.links.first().map_or(
+            Pose4 {
+                c: [
+                    [1.0, 0.0, 0.0, 0.0],
+                    [0.0, 1.0, 0.0, 0.0],
+                    [0.0, 0.0, 1.0, 0.0],
+                ],
+                t: [0.0; 4],
+            },
+            |l| l.frame.dense,
+        );
         for (i, (link, (&qi, col))) in self
             .links
             .iter()
             .zip(q.iter().zip(cols.chunks_exact_mut(6)))
             .enumerate()
         {
-            // `I · F_1` is `F_1` exactly (up to the sign of zeros): skip the first product.
-            t = if i == 0 {
-                link.frame.dense
-            } else {
-                link.frame.after(&t)
-            };
-            col[..3].copy_from_slice(t.translation.as_slice());
-            col[3..].copy_from_slice(t.rotation.column(2).as_slice());
-            let s = qi + link.offset;
+            // `I · F_1` is `F_1` exactly (up to the sign of zeros): no product for the first link.
+            if i > 0 {
+                t = link.frame.after(&t);
+            }
+            let (sn, cs) = (col[0], col[1]);
+            col[..3].copy_from_slice(&t.t[..3]);
+            col[3..].copy_from_slice(&t.c[2][..3]);
             if link.prismatic {
-                t.translation += t.rotation.column(2) * s;
+                t.t = add(&t.t, &mul(&t.c[2], qi + link.offset));
             } else {
                 // R · Rz(s): only the first two columns change.
-                let (sn, cs) = s.sin_cos();
-                let c0 = t.rotation.column(0).into_owned();
-                let c1 = t.rotation.column(1).into_owned();
-                t.rotation.set_column(0, &(c0 * cs + c1 * sn));
-                t.rotation.set_column(1, &(c1 * cs - c0 * sn));
+                let [c0, c1, _] = t.c;
+                t.c[0] = add(&mul(&c0, cs), &mul(&c1, sn));
+                t.c[1] = sub(&mul(&c1, cs), &mul(&c0, sn));
             }
         }
-        let tip = self.tip.after(&t);
+        let tip = self.tip.after(&t).to_frame();
         if !all_finite(tip.translation.as_slice()) {
             return Err(ScrewError::NonFinite {
                 what: "forward kinematics (overflow)",
