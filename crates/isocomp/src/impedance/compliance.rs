@@ -271,6 +271,7 @@ impl SpatialCompliance {
 
     /// World-axes wrench `[K_t (p_r − p_v); −Σ λ_io e_ir × e_iv]` from the already-extracted `R_r`, `p_r`,
     /// `R_v`, `p_v` (inputs known finite): the hot-path kernel.
+    #[inline(always)]
     pub(crate) fn wrench_unchecked(
         &self,
         r_r: &Matrix3<f64>,

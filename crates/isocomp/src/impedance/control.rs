@@ -163,9 +163,10 @@ fn check_len(what: &'static str, expected: usize, found: usize) -> Result<(), Im
     }
 }
 
-/// `out[i] += s · J_iᵀ w` for every column (no allocation).
-fn add_jt(j: &Matrix6xX<f64>, w: &Vector6<f64>, s: f64, out: &mut [f64]) {
-    for (o, col) in out.iter_mut().zip(j.as_slice().chunks_exact(6)) {
+/// `out[i] += s · J_iᵀ w` for every column of `J` (column-major `6 × n`; no allocation).
+#[inline(always)]
+fn add_jt(j: &[f64], w: &Vector6<f64>, s: f64, out: &mut [f64]) {
+    for (o, col) in out.iter_mut().zip(j.chunks_exact(6)) {
         let dot = col[0] * w[0]
             + col[1] * w[1]
             + col[2] * w[2]
@@ -178,6 +179,7 @@ fn add_jt(j: &Matrix6xX<f64>, w: &Vector6<f64>, s: f64, out: &mut [f64]) {
 
 /// The sensed wrench in world axes about `p_r`: `[R_r f_s; R_r m_s]` with `m_s` moved to the end-effector
 /// origin first (eq. 40).
+#[inline(always)]
 fn world_wrench(r_r: &Matrix3<f64>, p_r: &Vector3<f64>, w: &Wrench) -> Wrench {
     let m = w.angular + w.point.coords.cross(&w.linear);
     Wrench::new(r_r * w.linear, r_r * m, Point3::from(*p_r))
@@ -270,6 +272,7 @@ impl ImpedanceController {
     }
 
     /// `J` at `p_r` into the workspace (one forward-kinematics pass); returns `(R_r, p_r)`.
+    #[inline(always)]
     fn jacobian(&self, q: &[f64], ws: &mut ControlWorkspace) -> Result<Frame, ImpedanceError> {
         match &self.kinematics {
             Some(k) => Ok(k.jacobian_into(q, &mut ws.jacobian)?),
@@ -308,7 +311,7 @@ impl ImpedanceController {
             &h_v.translation.vector,
         );
         out.fill(0.0);
-        add_jt(&ws.jacobian, &w.to_vector(), 1.0, out);
+        add_jt(ws.jacobian.as_slice(), &w.to_vector(), 1.0, out);
         check_torque(out)?;
         Ok(w)
     }
@@ -339,16 +342,17 @@ impl ImpedanceController {
         let tip = self.jacobian(q, ws)?;
         let (r_r, p_r) = (&tip.rotation, &tip.translation);
         let r_v = rotation_matrix(&virtual_frame.pose);
-        let velocity = Self::world_velocity(p_r, qdot, ws);
+        let velocity = Self::world_velocity(p_r, qdot, ws.jacobian.as_slice());
         out.fill(0.0);
         let w = self.damping_wrench(r_r, p_r, &r_v, &velocity, qdot, virtual_frame, 1.0, out);
-        add_jt(&ws.jacobian, &w.to_vector(), 1.0, out);
+        add_jt(ws.jacobian.as_slice(), &w.to_vector(), 1.0, out);
         check_torque(out)
     }
 
     /// Joint-velocity damping adds `joint_sign · B_j θ̇` to `out` directly; spatial damping returns its wrench
     /// (otherwise the zero wrench). `velocity` is `J θ̇` (world axes, at `p_r`).
     #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
     fn damping_wrench(
         &self,
         r_r: &Matrix3<f64>,
@@ -394,9 +398,10 @@ impl ImpedanceController {
     }
 
     /// `J θ̇` as a world-axes twist at `p_r`.
-    fn world_velocity(p_r: &Vector3<f64>, qdot: &[f64], ws: &ControlWorkspace) -> Twist {
+    #[inline(always)]
+    fn world_velocity(p_r: &Vector3<f64>, qdot: &[f64], j: &[f64]) -> Twist {
         let mut v = [0.0; 6];
-        for (col, &qd) in ws.jacobian.as_slice().chunks_exact(6).zip(qdot) {
+        for (col, &qd) in j.chunks_exact(6).zip(qdot) {
             for (vk, ck) in v.iter_mut().zip(col) {
                 *vk += ck * qd;
             }
@@ -428,7 +433,12 @@ impl ImpedanceController {
         let tip = self.jacobian(q, ws)?;
         let w = world_wrench(&tip.rotation, &tip.translation, sensed_wrench);
         out.fill(0.0);
-        add_jt(&ws.jacobian, &w.to_vector(), self.gamma - 1.0, out);
+        add_jt(
+            ws.jacobian.as_slice(),
+            &w.to_vector(),
+            self.gamma - 1.0,
+            out,
+        );
         check_torque(out)
     }
 
@@ -473,13 +483,36 @@ impl ImpedanceController {
             }
         }
         let tip = self.jacobian(input.q, ws)?;
+        let j = ws.jacobian.as_slice();
+        // Six joints (the common arm): with the lengths known at compile time the column loops unroll.
+        if let (Ok(j6), Ok(qdot6), Ok(out6)) = (
+            <&[f64; 36]>::try_from(j),
+            <&[f64; 6]>::try_from(input.qdot),
+            <&mut [f64; 6]>::try_from(&mut *out),
+        ) {
+            return self.assemble(&tip, input, j6, qdot6, out6);
+        }
+        self.assemble(&tip, input, j, input.qdot, out)
+    }
+
+    /// The rest of [`ImpedanceController::torque_into`] once `J` (column-major `6 × n`) and `(R_r, p_r)` are
+    /// known and the inputs checked (`qdot`, `out` and the compensation torques have `n` entries).
+    #[inline(always)]
+    fn assemble(
+        &self,
+        tip: &Frame,
+        input: &ControlInput<'_>,
+        j: &[f64],
+        qdot: &[f64],
+        out: &mut [f64],
+    ) -> Result<TickReport, ImpedanceError> {
         let (r_r, p_r) = (&tip.rotation, &tip.translation);
         let h_v = &input.virtual_frame.pose;
         let r_v = rotation_matrix(h_v);
         let w_comp = self
             .compliance
             .wrench_unchecked(r_r, p_r, &r_v, &h_v.translation.vector);
-        let velocity = Self::world_velocity(p_r, input.qdot, ws);
+        let velocity = Self::world_velocity(p_r, qdot, j);
         out.fill(0.0);
         for c in [input.gravity_compensation, input.friction_compensation]
             .into_iter()
@@ -495,7 +528,7 @@ impl ImpedanceController {
             p_r,
             &r_v,
             &velocity,
-            input.qdot,
+            qdot,
             &input.virtual_frame,
             -1.0,
             out,
@@ -503,7 +536,7 @@ impl ImpedanceController {
         let w_int = world_wrench(r_r, p_r, &input.sensed_wrench);
         let total =
             -(w_comp.to_vector() + w_damp.to_vector()) + w_int.to_vector() * (self.gamma - 1.0);
-        add_jt(&ws.jacobian, &total, 1.0, out);
+        add_jt(j, &total, 1.0, out);
         check_torque(out)?;
         Ok(TickReport {
             world_from_tool: tip.to_isometry(),

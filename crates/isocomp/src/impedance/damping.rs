@@ -157,6 +157,7 @@ impl SpatialDamping {
     /// hot-path kernel of eq. 35 (`inertial = false`: `Δṗ = ṗ_r − R_v v_v`, `Δω_b = R_rᵀ ω_r − ω_v`) and
     /// eq. 36 (`inertial = true`, virtual velocity ignored).
     #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
     pub(crate) fn wrench_unchecked(
         &self,
         r_r: &Matrix3<f64>,

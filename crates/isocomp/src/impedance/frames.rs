@@ -100,11 +100,13 @@ impl MovingFrame {
 /// Whether every value is finite: `x · 0` is ±0 for finite `x` and NaN for ±∞ or NaN (IEEE; the compiler
 /// may not fold it), so one comparison decides for the whole slice, with no branch per value (the
 /// iterator `all(is_finite)` scans of a tick cost more than its wrench arithmetic, measured with callgrind).
+#[inline(always)]
 pub(crate) fn all_finite(values: &[f64]) -> bool {
     values.iter().fold(0.0, |acc, &x| acc + x * 0.0) == 0.0
 }
 
 /// Whether every component and the reference point of a wrench are finite.
+#[inline(always)]
 pub(crate) fn wrench_is_finite(w: &Wrench) -> bool {
     let (f, m, p) = (&w.linear, &w.angular, &w.point);
     all_finite(&[f.x, f.y, f.z, m.x, m.y, m.z, p.x, p.y, p.z])
@@ -214,6 +216,7 @@ pub fn pose_from_matrix(
 }
 
 /// The 3×3 rotation matrix of a pose.
+#[inline(always)]
 pub(crate) fn rotation_matrix(h: &Isometry3<f64>) -> Matrix3<f64> {
     h.rotation.to_rotation_matrix().into_inner()
 }

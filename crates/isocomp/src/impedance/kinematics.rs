@@ -39,6 +39,7 @@ impl Frame {
     }
 
     /// The pose as an `Isometry3` (the conversion screw-core applies to its tip frame).
+    #[inline(always)]
     pub(crate) fn to_isometry(self) -> Isometry3<f64> {
         // A product of rotation matrices: orthonormal to rounding, so the closed-form conversion is accurate.
         let r = Rotation3::from_matrix_unchecked(self.rotation);
@@ -279,13 +280,23 @@ impl Kinematics {
             });
         }
         let cols = out.as_mut_slice();
+        // Six joints (the common arm): with the lengths known at compile time the passes unroll.
+        if let (Ok(links), Ok(q), Ok(cols)) = (
+            <&[Link; 6]>::try_from(self.links.as_slice()),
+            <&[f64; 6]>::try_from(q),
+            <&mut [f64; 36]>::try_from(&mut *cols),
+        ) {
+            return self.passes(links, q, cols);
+        }
+        self.passes(&self.links, q, cols)
+    }
+
+    /// The passes of [`Kinematics::jacobian_into`] (lengths already checked: `6 · links = 6 · q = cols`).
+    #[inline(always)]
+    fn passes(&self, links: &[Link], q: &[f64], cols: &mut [f64]) -> Result<Frame, ScrewError> {
         // Pass 0: sin and cos of the revolute joint angles into their columns (scratch). A call clobbers every
         // vector register, so calling sincos inside pass 1 spilled and reloaded the running frame per joint.
-        for (link, (&qi, col)) in self
-            .links
-            .iter()
-            .zip(q.iter().zip(cols.chunks_exact_mut(6)))
-        {
+        for (link, (&qi, col)) in links.iter().zip(q.iter().zip(cols.chunks_exact_mut(6))) {
             if !link.prismatic {
                 let (sn, cs) = (qi + link.offset).sin_cos();
                 col[0] = sn;
@@ -294,7 +305,7 @@ impl Kinematics {
         }
         // Pass 1: each joint's origin o_i and axis z_i into its own column (the output is the scratch memory).
         // A chain has at least one joint; the identity is never used.
-        let mut t = self.links.first().map_or(
+        let mut t = links.first().map_or(
             Pose4 {
                 c: [
                     [1.0, 0.0, 0.0, 0.0],
@@ -305,8 +316,7 @@ impl Kinematics {
             },
             |l| l.frame.dense,
         );
-        for (i, (link, (&qi, col))) in self
-            .links
+        for (i, (link, (&qi, col))) in links
             .iter()
             .zip(q.iter().zip(cols.chunks_exact_mut(6)))
             .enumerate()
@@ -337,7 +347,7 @@ impl Kinematics {
         // the entries that can overflow (z × (p − o) for points near ±f64::MAX) without a branch per entry.
         let p = tip.translation;
         let mut probe = 0.0;
-        for (link, col) in self.links.iter().zip(cols.chunks_exact_mut(6)) {
+        for (link, col) in links.iter().zip(cols.chunks_exact_mut(6)) {
             let (o, z) = (
                 Vector3::new(col[0], col[1], col[2]),
                 Vector3::new(col[3], col[4], col[5]),
