@@ -81,3 +81,29 @@ fn overflowing_chains_are_screw_core_errors() {
         }
     );
 }
+
+/// The finiteness checks add the values up and test the sum: finite inputs whose sum overflows (reference
+/// points near ±f64::MAX of a zero twist / wrench) must still be accepted, with the same torque.
+#[test]
+fn finite_inputs_with_an_overflowing_sum_are_accepted() {
+    use nalgebra::Vector3 as V;
+    use screw_core::Twist;
+    let d = [0.0, 0.0, 0.15, 0.4318, 0.0, 0.0];
+    let a = [0.0, 0.4318, 0.0203, 0.0, 0.0, 0.2];
+    let alpha = [90.0f64, 0.0, -90.0, 90.0, -90.0, 0.0].map(f64::to_radians);
+    let arm = SerialChain::from_dh(&d, &a, &alpha).unwrap();
+    let ctl = ImpedanceController::new(arm, compliance(), DampingLaw::None, 1.5).unwrap();
+    let q = [0.1, 0.3, -0.7, 0.5, 0.8, 1.1];
+    let far = Point3::new(f64::MAX, f64::MAX, f64::MAX);
+    let pose = Isometry3::translation(0.4, 0.1, 0.3);
+    let input = |point: Point3<f64>| ControlInput {
+        q: &q,
+        qdot: &[0.0; 6],
+        virtual_frame: MovingFrame::new(pose, Twist::new(V::zeros(), V::zeros(), point)),
+        sensed_wrench: Wrench::new(V::zeros(), V::zeros(), point),
+        gravity_compensation: None,
+        friction_compensation: None,
+    };
+    let near = ctl.torque(&input(Point3::origin())).unwrap();
+    assert_eq!(ctl.torque(&input(far)).unwrap(), near);
+}

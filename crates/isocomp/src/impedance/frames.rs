@@ -97,12 +97,13 @@ impl MovingFrame {
     }
 }
 
-/// Whether every value is finite: `x · 0` is ±0 for finite `x` and NaN for ±∞ or NaN (IEEE; the compiler
-/// may not fold it), so one comparison decides for the whole slice, with no branch per value (the
-/// iterator `all(is_finite)` scans of a tick cost more than its wrench arithmetic, measured with callgrind).
+/// Whether every value is finite. ±∞ and NaN propagate through `+`, so a finite sum proves every value
+/// finite with one addition per value and one test; a non-finite sum may also be an overflow of finite
+/// values, and then each value is tested (the iterator `all(is_finite)` scans of a tick cost more than its
+/// wrench arithmetic, measured with callgrind).
 #[inline(always)]
 pub(crate) fn all_finite(values: &[f64]) -> bool {
-    values.iter().fold(0.0, |acc, &x| acc + x * 0.0) == 0.0
+    values.iter().fold(0.0, |acc, &x| acc + x).is_finite() || values.iter().all(|x| x.is_finite())
 }
 
 /// Whether every component and the reference point of a wrench are finite.

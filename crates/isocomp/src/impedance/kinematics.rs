@@ -343,8 +343,8 @@ impl Kinematics {
                 what: "forward kinematics (overflow)",
             });
         }
-        // Pass 2: finish the columns at p_r. `x · 0` is ±0 for finite x and NaN otherwise: summed, it checks
-        // the entries that can overflow (z × (p − o) for points near ±f64::MAX) without a branch per entry.
+        // Pass 2: finish the columns at p_r. Only z × (p − o) can overflow (points near ±f64::MAX): a finite
+        // sum of those entries proves them finite without a test per entry (see `all_finite`).
         let p = tip.translation;
         let mut probe = 0.0;
         for (link, col) in links.iter().zip(cols.chunks_exact_mut(6)) {
@@ -357,11 +357,11 @@ impl Kinematics {
                 col[3..].fill(0.0);
             } else {
                 let lin = z.cross(&(p - o));
-                probe += lin.x * 0.0 + lin.y * 0.0 + lin.z * 0.0;
+                probe += lin.x + lin.y + lin.z;
                 col[..3].copy_from_slice(lin.as_slice());
             }
         }
-        if probe != 0.0 {
+        if !probe.is_finite() && !all_finite(cols) {
             return Err(ScrewError::NonFinite {
                 what: "jacobian (overflow)",
             });
