@@ -455,10 +455,31 @@ impl ImpedanceController {
         ws: &mut ControlWorkspace,
         out: &mut [f64],
     ) -> Result<TickReport, ImpedanceError> {
+        // Six joints (the common arm): with the lengths known at compile time the checks and the column loops
+        // unroll. Any other length takes the same code on slices (and reports a wrong length there).
+        if let (6, Ok(qdot6), Ok(out6)) = (
+            self.chain.dof(),
+            <&[f64; 6]>::try_from(input.qdot),
+            <&mut [f64; 6]>::try_from(&mut *out),
+        ) {
+            return self.tick(input, qdot6, ws, out6);
+        }
+        self.tick(input, input.qdot, ws, out)
+    }
+
+    /// [`ImpedanceController::torque_into`] with `qdot = input.qdot` (as an array when it has six entries).
+    #[inline(always)]
+    fn tick(
+        &self,
+        input: &ControlInput<'_>,
+        qdot: &[f64],
+        ws: &mut ControlWorkspace,
+        out: &mut [f64],
+    ) -> Result<TickReport, ImpedanceError> {
         let n = self.chain.dof();
         self.check_out(out)?;
-        check_len("qdot", n, input.qdot.len())?;
-        if !all_finite(input.qdot) {
+        check_len("qdot", n, qdot.len())?;
+        if !all_finite(qdot) {
             return Err(ImpedanceError::NonFinite { what: "qdot" });
         }
         if !input.virtual_frame.is_finite() {
@@ -484,15 +505,10 @@ impl ImpedanceController {
         }
         let tip = self.jacobian(input.q, ws)?;
         let j = ws.jacobian.as_slice();
-        // Six joints (the common arm): with the lengths known at compile time the column loops unroll.
-        if let (Ok(j6), Ok(qdot6), Ok(out6)) = (
-            <&[f64; 36]>::try_from(j),
-            <&[f64; 6]>::try_from(input.qdot),
-            <&mut [f64; 6]>::try_from(&mut *out),
-        ) {
-            return self.assemble(&tip, input, j6, qdot6, out6);
+        match <&[f64; 36]>::try_from(j) {
+            Ok(j6) => self.assemble(&tip, input, j6, qdot, out),
+            Err(_) => self.assemble(&tip, input, j, qdot, out),
         }
-        self.assemble(&tip, input, j, input.qdot, out)
     }
 
     /// The rest of [`ImpedanceController::torque_into`] once `J` (column-major `6 × n`) and `(R_r, p_r)` are
