@@ -14,7 +14,12 @@
 //!
 //! gives instructions per call as `(I(N) − I(0)) / N`. Kernels: `jacobian` (screw-core `jacobian_into`,
 //! `Matrix6xX`), `tick_joint`, `tick_spatial`, `tick_inertial`, `tick_none` (`torque_into` with the damping
-//! law named), `compliance` (`compliance_torque_into`), `body_wrench`.
+//! law named), `compliance` (`compliance_torque_into`), `body_wrench`. The same mode gives the CPU time per
+//! call on a shared machine (descheduled time excluded), e.g. best of 5 of
+//!
+//! ```text
+//! KINESTAT_COUNT=tick_spatial:2000000 /usr/bin/time -f %U target/release/deps/impedance-<hash>   # s / 2e6
+//! ```
 #![allow(missing_docs)]
 
 use criterion::Criterion;
