@@ -1,6 +1,5 @@
-//! The controller evaluates its own forward-kinematics pass (the canonical chain form rebuilt from the public
-//! joints, with the exact zeros of DH links skipped): its Jacobian and tip pose must equal screw-core's
-//! `jacobian` and `base_from_tip` exactly (`==`, i.e. bit for bit up to the sign of zeros), for DH chains
+//! The controller's one forward-kinematics pass (screw-core's `jacobian_and_pose_into`, the pose as a matrix):
+//! its Jacobian and tip pose must equal screw-core's `jacobian` and `base_from_tip` exactly, for DH chains
 //! (standard and modified, prismatic joints, offsets), URDF-like chains with arbitrary axes, and tool frames.
 
 use isocomp::impedance::{

@@ -783,6 +783,38 @@ impl SerialChain {
         point_in_tip: &Point3<f64>,
         out: &mut Matrix<f64, U6, C, S>,
     ) -> Result<Isometry3<f64>, ScrewError> {
+        let (rotation, translation) = self.jacobian_and_pose_into(q, point_in_tip, out)?;
+        // Finite (checked): the conversion of a product of rotation matrices, accurate to rounding.
+        Frame {
+            rotation,
+            translation,
+        }
+        .to_isometry("forward kinematics (overflow)")
+    }
+
+    /// [`SerialChain::jacobian_into`], returning `base_from_tip` as its rotation matrix `R` and translation `t`
+    /// (`x_base = R x_tip + t`): what a control loop multiplies with, without the quaternion of an `Isometry3`.
+    ///
+    /// # Errors
+    /// As [`SerialChain::jacobian_into`].
+    ///
+    /// ```
+    /// use nalgebra::{Matrix6xX, Point3};
+    /// use screw_core::SerialChain;
+    /// let arm = SerialChain::from_dh(&[0.0, 0.1], &[0.4, 0.3], &[0.5, 0.0]).unwrap();
+    /// let (q, mut j1, mut j2) = ([0.3, -0.8], Matrix6xX::zeros(2), Matrix6xX::zeros(2));
+    /// let (r, t) = arm.jacobian_and_pose_into(&q, &Point3::origin(), &mut j1).unwrap();
+    /// let tip = arm.jacobian_into(&q, &Point3::origin(), &mut j2).unwrap();
+    /// assert_eq!(j1, j2);
+    /// assert_eq!(t, tip.translation.vector);
+    /// assert!((r - tip.rotation.to_rotation_matrix().into_inner()).amax() < 1e-15);
+    /// ```
+    pub fn jacobian_and_pose_into<C: Dim, S: StorageMut<f64, U6, C>>(
+        &self,
+        q: &[f64],
+        point_in_tip: &Point3<f64>,
+        out: &mut Matrix<f64, U6, C, S>,
+    ) -> Result<(Matrix3<f64>, Vector3<f64>), ScrewError> {
         self.check_q(q)?;
         check_len("jacobian columns", self.dof(), out.ncols())?;
         check_finite(point_in_tip.coords.as_slice(), "point")?;
@@ -813,15 +845,18 @@ impl SerialChain {
             }
         }
         // Every o_i and z_i is finite when the tip pose is: an overflow in any joint frame propagates to it.
-        let tip = tip
-            .lane_frame(0)
-            .to_isometry("forward kinematics (overflow)")?;
+        let tip = tip.lane_frame(0);
+        if !tip.is_finite() {
+            return Err(ScrewError::NonFinite {
+                what: "forward kinematics (overflow)",
+            });
+        }
         if probe != 0.0 {
             return Err(ScrewError::NonFinite {
                 what: "jacobian (overflow)",
             });
         }
-        Ok(tip)
+        Ok((tip.rotation, tip.translation))
     }
 
     /// [`SerialChain::jacobian_into`] for [`Lanes::N`] postures at once (lane `l` of every `q[i]` is posture

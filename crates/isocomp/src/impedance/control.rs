@@ -17,8 +17,9 @@
 //! Erratum: eq. 35 as extracted reads `R_v R_rᵀ ė_iv`; the power of eq. 33–34 (and Claim 3) require
 //! `R_r R_vᵀ ė_iv`, which is what is implemented (it gives the body form `Δω = ω_r − ω_v` of eq. 26).
 
-use super::frames::{all_finite, check_finite, rotation_matrix, wrench_is_finite, MovingFrame};
-use super::kinematics::{Frame, Kinematics};
+use super::frames::{
+    all_finite, check_finite, rotation_matrix, wrench_is_finite, Frame, MovingFrame,
+};
 use super::{ImpedanceError, SpatialCompliance, SpatialDamping};
 use nalgebra::{
     DMatrix, DVector, Isometry3, Matrix3, Matrix6xX, Point3, SymmetricEigen, Vector3, Vector6,
@@ -131,9 +132,6 @@ pub struct TickReport {
 #[derive(Clone, PartialEq)]
 pub struct ImpedanceController {
     chain: SerialChain,
-    /// The chain in the form the tick evaluates (derived from `chain`; `None` for a joint kind it does not
-    /// know, then screw-core's `jacobian_into` is used).
-    kinematics: Option<Kinematics>,
     compliance: SpatialCompliance,
     damping: DampingLaw,
     gamma: f64,
@@ -233,7 +231,6 @@ impl ImpedanceController {
             }
         }
         Ok(Self {
-            kinematics: Kinematics::new(&chain),
             chain,
             compliance,
             damping,
@@ -271,18 +268,17 @@ impl ImpedanceController {
         ControlWorkspace::new(self.chain.dof())
     }
 
-    /// `J` at `p_r` into the workspace (one forward-kinematics pass); returns `(R_r, p_r)`.
+    /// `J` at `p_r` into the workspace (one forward-kinematics pass); returns `(R_r, p_r)` as a rotation matrix
+    /// and a translation (screw-core's pose, without the quaternion of an `Isometry3`).
     #[inline(always)]
     fn jacobian(&self, q: &[f64], ws: &mut ControlWorkspace) -> Result<Frame, ImpedanceError> {
-        match &self.kinematics {
-            Some(k) => Ok(k.jacobian_into(q, &mut ws.jacobian)?),
-            None => {
-                let h = self
-                    .chain
-                    .jacobian_into(q, &Point3::origin(), &mut ws.jacobian)?;
-                Ok(Frame::from_isometry(&h))
-            }
-        }
+        let (rotation, translation) =
+            self.chain
+                .jacobian_and_pose_into(q, &Point3::origin(), &mut ws.jacobian)?;
+        Ok(Frame {
+            rotation,
+            translation,
+        })
     }
 
     fn check_out(&self, out: &[f64]) -> Result<(), ImpedanceError> {

@@ -14,6 +14,28 @@ use screw_core::{Twist, Wrench};
 /// Tolerance of the rotation / pose checks of [`rotation_from_matrix`] and [`pose_from_matrix`].
 pub const RIGID_TOLERANCE: f64 = 1e-6;
 
+/// A rigid transform as a rotation matrix and a translation (`H = [R p; 0 1]`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Frame {
+    /// `R`.
+    pub(crate) rotation: Matrix3<f64>,
+    /// `p`.
+    pub(crate) translation: Vector3<f64>,
+}
+
+impl Frame {
+    /// The pose as an `Isometry3` (the conversion screw-core applies to its tip frame).
+    #[inline(always)]
+    pub(crate) fn to_isometry(self) -> Isometry3<f64> {
+        // A product of rotation matrices: orthonormal to rounding, so the closed-form conversion is accurate.
+        let r = Rotation3::from_matrix_unchecked(self.rotation);
+        Isometry3::from_parts(
+            Translation3::from(self.translation),
+            UnitQuaternion::from_rotation_matrix(&r),
+        )
+    }
+}
+
 /// A frame `H` and its body velocity: the virtual equilibrium frame `(H, Ḣ)_v` of the damping family, or the
 /// end-effector frame `(H, Ḣ)_r`.
 ///

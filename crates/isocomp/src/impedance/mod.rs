@@ -39,7 +39,6 @@ mod control;
 mod damping;
 mod error;
 mod frames;
-mod kinematics;
 mod linearization;
 
 pub use centre::{
