@@ -120,9 +120,10 @@ def _synthesize_fast(
     tool_point: Optional[_ArrayLike] = None,
     max_cond: float = 1e4,
 ) -> dict[str, Any]: ...
+@final
 class FastSynthesizer:
-    def __init__(
-        self,
+    def __new__(
+        cls,
         arm: SerialChain,
         kp: _ArrayLike,
         cd: float,
@@ -130,7 +131,7 @@ class FastSynthesizer:
         arrangement: str = "parallel",
         tool_point: Optional[_ArrayLike] = None,
         max_cond: float = 1e4,
-    ) -> None: ...
+    ) -> FastSynthesizer: ...
     def synthesize(self, q: _ArrayLike, outputs: Optional[list[str]] = None) -> dict[str, Any]: ...
     def synthesize_batch(self, qs: _ArrayLike, outputs: list[str] = ...) -> dict[str, Any]: ...
 
