@@ -513,22 +513,37 @@ fn sin_cos_reduced<L: Lanes>(x: L) -> (L, L) {
     let r = (-k).mul_add(L::splat(PIO2_3), r);
     let z = r * r;
     // fdlibm __kernel_sin (no tail): r + r³ (S1 + z (S2 + … + z S6)).
-    let sp = L::splat(1.589_690_995_211_550_102_21e-10)
-        .mul_add(z, L::splat(-2.505_076_025_340_686_341_95e-8))
-        .mul_add(z, L::splat(2.755_731_370_707_006_767_89e-6))
-        .mul_add(z, L::splat(-1.984_126_982_985_794_931_34e-4))
-        .mul_add(z, L::splat(8.333_333_333_322_489_461_24e-3));
+    // Estrin's scheme (pairs, then z²): a shorter dependency chain than Horner's, which a single posture's
+    // FK waits on.
+    let z2 = z * z;
+    let s23 = z.mul_add(
+        L::splat(-1.984_126_982_985_794_931_34e-4),
+        L::splat(8.333_333_333_322_489_461_24e-3),
+    );
+    let s45 = z.mul_add(
+        L::splat(-2.505_076_025_340_686_341_95e-8),
+        L::splat(2.755_731_370_707_006_767_89e-6),
+    );
+    let s6 = L::splat(1.589_690_995_211_550_102_21e-10);
+    let sp = z2.mul_add(z2.mul_add(s6, s45), s23);
     let s = (z * r).mul_add(z.mul_add(sp, L::splat(-1.666_666_666_666_663_243_48e-1)), r);
     // fdlibm __kernel_cos (no tail): w + ((1 − w) − z/2 + z · r_c), w = 1 − z/2.
-    let cp = L::splat(-1.135_964_755_778_819_482_65e-11)
-        .mul_add(z, L::splat(2.087_572_321_298_174_827_90e-9))
-        .mul_add(z, L::splat(-2.755_731_435_139_066_330_35e-7))
-        .mul_add(z, L::splat(2.480_158_728_947_672_941_78e-5))
-        .mul_add(z, L::splat(-1.388_888_888_887_410_957_49e-3))
-        .mul_add(z, L::splat(4.166_666_666_666_660_190_37e-2));
+    let c12 = z.mul_add(
+        L::splat(-1.388_888_888_887_410_957_49e-3),
+        L::splat(4.166_666_666_666_660_190_37e-2),
+    );
+    let c34 = z.mul_add(
+        L::splat(-2.755_731_435_139_066_330_35e-7),
+        L::splat(2.480_158_728_947_672_941_78e-5),
+    );
+    let c56 = z.mul_add(
+        L::splat(-1.135_964_755_778_819_482_65e-11),
+        L::splat(2.087_572_321_298_174_827_90e-9),
+    );
+    let cp = z2.mul_add(z2.mul_add(c56, c34), c12);
     let hz = L::splat(0.5) * z;
     let w = L::splat(1.0) - hz;
-    let c = w + (((L::splat(1.0) - w) - hz) + (z * z) * cp);
+    let c = w + (((L::splat(1.0) - w) - hz) + z2 * cp);
     // k mod 4 = k − 4 floor(k / 4), in floating point (exact for these integers).
     let quarter = k * L::splat(0.25);
     let mut fl = quarter.round_small();
