@@ -346,6 +346,15 @@ impl Canonical {
         mut at_joint: impl FnMut(usize, &LaneFrame<L>),
     ) -> LaneFrame<L> {
         let mut t: Option<LaneFrame<L>> = None;
+        // The sines and cosines first, while nothing else waits: they are independent of each other and of
+        // the frame products, so their latency overlaps (the first `PRE` joints; later ones inline).
+        const PRE: usize = 8;
+        let mut pre = [(L::splat(0.0), L::splat(1.0)); PRE];
+        for (p, ((_, kind, offset), &qi)) in pre.iter_mut().zip(self.links.iter().zip(q)) {
+            if *kind == JointKind::Revolute {
+                *p = (qi + L::splat(*offset)).sin_cos();
+            }
+        }
         for (i, ((link, kind, offset), &qi)) in self.links.iter().zip(q).enumerate() {
             let mut f = match &t {
                 Some(t) => t.then(link),
@@ -356,7 +365,10 @@ impl Canonical {
             match kind {
                 JointKind::Revolute => {
                     // R · Rz(s): only the first two columns change.
-                    let (sn, cs) = s.sin_cos();
+                    let (sn, cs) = match pre.get(i) {
+                        Some(&p) => p,
+                        None => s.sin_cos(),
+                    };
                     for row in f.rotation.iter_mut() {
                         let [c0, c1, _] = *row;
                         row[0] = c1.mul_add(sn, c0 * cs);
