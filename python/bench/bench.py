@@ -167,6 +167,13 @@ def main(argv: Optional[List[str]] = None) -> int:
     t_fast, fb = best(lambda: fast_batch(arm, Q, kp, cd, cr, outputs=["J", "Kp", "Kc", "kc"]), args.repeat)
     ok = fb["ok"]
     rows.append(("kinestat fast batch (Kp, Kc, kc, J)", t_fast / args.n * 1e9, f"{int(ok.sum())} accepted"))
+    # The same with the caller's arrays reused from call to call (a sweep's loop): no fresh memory to zero.
+    synth_b = ks.FastSynthesizer(arm, kp, cd, cr)
+    reuse = {name: np.empty((args.n, 6, 6)) for name in ("J", "Kp", "Kc", "kc")}
+    t_reuse, fr = best(lambda: synth_b.synthesize_batch(Q, outputs=tuple(reuse), out=reuse), args.repeat)
+    same = all(np.array_equal(fr.arrays[k][ok], fb[k][ok]) for k in reuse)
+    rows.append(("kinestat fast batch (Kp, Kc, kc, J) into reused arrays", t_reuse / args.n * 1e9,
+                 f"= fresh arrays: {same}"))
     t_fast_kc, fkc = best(lambda: fast_batch(arm, Q, kp, cd, cr, outputs=["kc"]), args.repeat)
     assert np.array_equal(fkc["kc"][ok], fb["kc"][ok])
     rows.append(("kinestat fast batch (kc only)", t_fast_kc / args.n * 1e9, "= full outputs"))
@@ -244,11 +251,13 @@ def main(argv: Optional[List[str]] = None) -> int:
     assert d_single <= 1e-12, f"single call and batch differ by {d_single:.1e}"
     synth = ks.FastSynthesizer(arm, kp, cd, cr)
 
+    only_kc = ("kc",)
+
     def loop_synth() -> List[Any]:
-        return [synth.synthesize(q)["kc"] for q, good in zip(Qs, oks) if good]
+        return [synth.synthesize(q, only_kc)["kc"] for q, good in zip(Qs, oks) if good]
 
     t1_obj, kco = best(loop_synth, args.repeat)
-    rows_single.append(("kinestat FastSynthesizer.synthesize (validated once)", t1_obj / n_ok * 1e9,
+    rows_single.append(("kinestat FastSynthesizer.synthesize (validated once, kc)", t1_obj / n_ok * 1e9,
                         f"= one-shot call: {np.array_equal(np.array(kco), np.array(kc1))}"))
     rows_single.append(("kinestat _synthesize_fast (validates every call)", t1_fast / n_ok * 1e9,
                         f"vs batch kc rel diff {d_single:.1e}"))

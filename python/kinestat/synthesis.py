@@ -408,18 +408,33 @@ class FastSynthesizer:
         self._inner = _native.FastSynthesizer(arm, kp, float(cd), float(cr), arrangement, tool_point,
                                               float(max_cond))
 
-    def synthesize(self, q: Any, outputs: Sequence[str] = FAST_OUTPUTS) -> Dict[str, Any]:
-        """One posture ``q (6,)``: the ``outputs`` among ``J, Cp, Kp, Kc, kc`` as ``(6, 6)`` arrays, and
-        ``"cond_frobenius"``. Each array costs a numpy allocation (about half a microsecond, more than the
-        synthesis itself): ask a control loop's call for what it uses, e.g. ``outputs=("kc",)``."""
+    def synthesize(self, q: Any, outputs: Optional[Sequence[str]] = None) -> Dict[str, Any]:
+        """One posture ``q (6,)``: the ``outputs`` among ``J, Cp, Kp, Kc, kc`` (all five by default) as
+        ``(6, 6)`` arrays, and ``"cond_frobenius"``. Each array costs a numpy allocation (about half a
+        microsecond, as much as the synthesis itself): ask a control loop's call for what it uses, e.g.
+        ``outputs=("kc",)``."""
+        if outputs is None:
+            return self._inner.synthesize(q)
         _check_outputs(outputs)
         return self._inner.synthesize(q, list(outputs))
 
-    def synthesize_batch(self, Q: Any, outputs: Sequence[str] = ("kc",)) -> FastBatchResult:
+    def synthesize_batch(self, Q: Any, outputs: Sequence[str] = ("kc",), *,
+                         out: Optional[Dict[str, np.ndarray]] = None) -> FastBatchResult:
         """Every row of ``Q (N, 6)``; only the arrays named in ``outputs`` are computed (see
-        :func:`synthesize_batch_fast`)."""
+        :func:`synthesize_batch_fast`). ``out`` may map output names to your own float64 C-contiguous
+        ``(N, 6, 6)`` arrays, written in place and returned (a sweep that reuses them skips allocating and
+        zeroing fresh memory, which for large ``N`` costs about as much as the synthesis).
+
+        >>> import numpy as np, kinestat as ks
+        >>> ex = ks.examples.puma_verotti2016()
+        >>> fast = ks.FastSynthesizer(ex.arm, ex.kp, ex.cd, ex.cr)
+        >>> buf = np.empty((2, 6, 6))
+        >>> res = fast.synthesize_batch(np.stack([ex.q, ex.q]), out={"kc": buf})
+        >>> res.kc is buf, round(float(buf[1, 3, 3]), 2)
+        (True, -163.36)
+        """
         _check_outputs(outputs)
-        d = self._inner.synthesize_batch(Q, list(outputs))
+        d = self._inner.synthesize_batch(Q, list(outputs), out)
         arrays = {name: d[name] for name in FAST_OUTPUTS if name in d}
         errors = [(int(i), str(msg)) for i, msg in d["errors"]]
         return FastBatchResult(arrays=arrays, ok=d["ok"], cond_frobenius=d["cond_frobenius"], errors=errors)

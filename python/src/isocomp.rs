@@ -8,8 +8,8 @@ use crate::convert::{
     vector_to_py,
 };
 use crate::errors::{
-    catch_panic, core_dimension_mismatch, core_non_finite, guard, internal, invalid_input, raise,
-    screw_error, ErrorClass, OrRaise,
+    catch_panic, core_dimension_mismatch, core_non_finite, dimension, guard, internal,
+    invalid_input, raise, screw_error, ErrorClass, OrRaise,
 };
 use crate::screw::PySerialChain;
 use isocomp::classify::{classify as classify_rs, Classification, ClassifyParams};
@@ -736,15 +736,17 @@ impl PyFastSynthesizer {
         fast_single(py, &self.inner, q, wanted)
     }
 
-    /// `N` postures (`Q (N, 6)`), rayon with the GIL released: see `_synthesize_fast_batch`.
-    #[pyo3(signature = (qs, outputs=vec!["kc".to_string()]))]
+    /// `N` postures (`Q (N, 6)`), rayon with the GIL released: see `_synthesize_fast_batch`. `out` may map
+    /// output names to the caller's float64 C-contiguous `(N, 6, 6)` arrays, written in place and returned.
+    #[pyo3(signature = (qs, outputs=vec!["kc".to_string()], out=None))]
     fn synthesize_batch<'py>(
         &self,
         py: Python<'py>,
         qs: &Bound<'py, PyAny>,
         outputs: Vec<String>,
+        out: Option<&Bound<'py, PyDict>>,
     ) -> PyResult<Bound<'py, PyDict>> {
-        fast_batch(py, &self.inner, qs, outputs)
+        fast_batch(py, &self.inner, qs, outputs, out)
     }
 
     fn __repr__(&self) -> String {
@@ -781,6 +783,29 @@ fn fast_single<'py>(
     }
     d.set_item("cond_frobenius", s.cond_frobenius)?;
     Ok(d)
+}
+
+/// `out[name]`, a caller's array for a batch output: float64, shape `(count, 6, 6)` (checked here; writeable and
+/// C-contiguous when it is borrowed).
+fn out_array<'py>(
+    a: &Bound<'py, PyAny>,
+    name: &str,
+    count: usize,
+) -> PyResult<Bound<'py, PyArray3<f64>>> {
+    let arr = a.cast::<PyArray3<f64>>().map_err(|_| {
+        invalid_input(
+            "out",
+            format!("out[{name:?}] must be a float64 numpy array of shape (N, 6, 6)"),
+        )
+    })?;
+    if arr.shape() != [count, 6, 6] {
+        return Err(dimension(
+            "out",
+            &[Some(count), Some(6), Some(6)],
+            arr.shape(),
+        ));
+    }
+    Ok(arr.clone())
 }
 
 /// The names of the fast path's matrices, in the order of `isocomp::fast::BatchOutputs`.
@@ -846,7 +871,7 @@ pub fn _synthesize_fast_batch<'py>(
 ) -> PyResult<Bound<'py, PyDict>> {
     let chain = &arm.get().chain;
     let fast = fast_synthesizer(chain, kp, cd, cr, arrangement, tool_point, max_cond)?;
-    fast_batch(py, &fast, qs, outputs)
+    fast_batch(py, &fast, qs, outputs, None)
 }
 
 /// `synthesize_batch_into` of a built synthesizer, as the dict of `_synthesize_fast_batch`.
@@ -855,27 +880,43 @@ fn fast_batch<'py>(
     fast: &isocomp::fast::Synthesizer6,
     qs: &Bound<'py, PyAny>,
     outputs: Vec<String>,
+    out: Option<&Bound<'py, PyDict>>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let (count, flat) = rows(qs, "Q", 6)?;
     let wanted = wanted_outputs(&outputs)?;
-    // The outputs are numpy's own arrays, written in place with the GIL released: numpy allocates large
-    // arrays on transparent huge pages where the kernel offers them, so first-touch page faults (which cost as
-    // much as the synthesis for fresh 29 MB outputs) are 512 times fewer than for a plain Rust Vec.
-    let arrays: Vec<Option<Bound<'py, PyArray3<f64>>>> = wanted
-        .iter()
-        .map(|&w| w.then(|| PyArray3::<f64>::zeros(py, [count, 6, 6], false)))
-        .collect();
-    let mut guards = arrays
-        .iter()
-        .map(|a| a.as_ref().map(|a| a.try_readwrite()).transpose())
-        .collect::<Result<Vec<_>, _>>()
-        .map_err(|e| internal(format!("batch output borrowed: {e}")))?;
+    // The outputs are numpy arrays written in place with the GIL released: the caller's (`out`, reused from
+    // call to call, so no fresh memory to fault in and zero: for 29 MB per output that costs about as much as
+    // the synthesis) or new ones.
+    let mut arrays: Vec<Option<Bound<'py, PyArray3<f64>>>> = Vec::with_capacity(5);
+    for (name, w) in FAST_OUTPUTS.iter().zip(wanted) {
+        let given = match out {
+            Some(d) if w => d.get_item(*name)?,
+            _ => None,
+        };
+        arrays.push(match given {
+            _ if !w => None,
+            Some(a) => Some(out_array(&a, name, count)?),
+            None => Some(PyArray3::<f64>::zeros(py, [count, 6, 6], false)),
+        });
+    }
+    let mut guards = Vec::with_capacity(5);
+    for (a, name) in arrays.iter().zip(FAST_OUTPUTS) {
+        guards.push(match a {
+            Some(a) => Some(a.try_readwrite().map_err(|e| {
+                invalid_input(
+                    "out",
+                    format!("out[{name:?}] is read-only or given twice: {e}"),
+                )
+            })?),
+            None => None,
+        });
+    }
     let mut slices: Vec<&mut [f64]> = Vec::with_capacity(5);
-    for g in guards.iter_mut() {
+    for (g, name) in guards.iter_mut().zip(FAST_OUTPUTS) {
         slices.push(match g {
             Some(g) => g
                 .as_slice_mut()
-                .map_err(|e| internal(format!("batch output not contiguous: {e}")))?,
+                .map_err(|_| invalid_input("out", format!("out[{name:?}] must be C-contiguous")))?,
             None => &mut [],
         });
     }

@@ -113,3 +113,35 @@ def test_fast_synthesizer_refusals_and_validation():
     arm7 = ks.SerialChain.from_dh(np.zeros(7), np.full(7, 0.1), np.full(7, 0.5))
     with pytest.raises(ks.DimensionError):
         ks.FastSynthesizer(arm7, np.full(7, 100.0), ex.cd, ex.cr)
+
+
+def test_fast_batch_writes_into_the_callers_arrays():
+    ex = ks.examples.puma_verotti2016()
+    fast = ks.FastSynthesizer(ex.arm, ex.kp, ex.cd, ex.cr)
+    rng = np.random.default_rng(5)
+    Q = ex.q + rng.uniform(-1.0, 1.0, (37, 6))
+    Q[3, 4] = 0.0  # refused: NaN rows in the caller's array too
+    fresh = fast.synthesize_batch(Q, outputs=("Kp", "kc"))
+    bufs = {"Kp": np.full((37, 6, 6), 7.0), "kc": np.empty((37, 6, 6))}
+    res = fast.synthesize_batch(Q, outputs=("Kp", "kc"), out=bufs)
+    assert res.Kp is bufs["Kp"] and res.kc is bufs["kc"]
+    for name in ("Kp", "kc"):
+        assert np.array_equal(bufs[name], getattr(fresh, name), equal_nan=True)
+    assert np.isnan(bufs["kc"][3]).all() and not res.ok[3]
+    # An output not in `out` is still allocated; an array for an output not asked for is left alone.
+    spare = np.zeros((37, 6, 6))
+    res = fast.synthesize_batch(Q, outputs=("kc", "J"), out={"kc": bufs["kc"], "Kc": spare})
+    assert res.J.shape == (37, 6, 6) and not spare.any()
+    with pytest.raises(ks.DimensionError):
+        fast.synthesize_batch(Q, out={"kc": np.empty((36, 6, 6))})
+    with pytest.raises(ks.InvalidInputError):
+        fast.synthesize_batch(Q, out={"kc": np.empty((37, 6, 6), dtype=np.float32)})
+    with pytest.raises(ks.InvalidInputError):
+        fast.synthesize_batch(Q, out={"kc": np.empty((37, 6, 12))[:, :, ::2]})
+    ro = np.empty((37, 6, 6))
+    ro.flags.writeable = False
+    with pytest.raises(ks.InvalidInputError):
+        fast.synthesize_batch(Q, out={"kc": ro})
+    same = np.empty((37, 6, 6))
+    with pytest.raises(ks.InvalidInputError):
+        fast.synthesize_batch(Q, outputs=("Kp", "kc"), out={"Kp": same, "kc": same})
