@@ -8,7 +8,7 @@
 //! ```
 //! where `z_i` is joint `i`'s axis and `o_i` its origin in base coordinates, so that `[δp_P; δθ] = J δq`.
 
-use crate::lanes::Lanes;
+use crate::lanes::{on_widest_target, F64x4, Lanes, TargetKernel};
 use crate::ScrewError;
 use nalgebra::{
     Dim, Isometry3, Matrix, Matrix3, Matrix6xX, Point3, Rotation3, StorageMut, Translation3, Unit,
@@ -287,12 +287,88 @@ impl<L: Lanes> LaneFrame<L> {
             )
         })
     }
+}
 
-    /// The frame of lane `i` as a rotation matrix and translation.
-    fn lane_frame(&self, i: usize) -> Frame {
+/// One posture's frame by columns, the layout of single-posture FK: `x`, `y`, `z` are the rotation's
+/// columns and `t` the origin, lanes 0–2 (lane 3 unused), so that a link or a joint motion is a handful of
+/// four-lane operations. Every entry is computed by exactly the operations [`LaneFrame::then`] applies to it
+/// (same products, same order), so both layouts give the same bits.
+#[derive(Debug, Clone, Copy)]
+struct ColumnFrame {
+    x: F64x4,
+    y: F64x4,
+    z: F64x4,
+    t: F64x4,
+}
+
+impl ColumnFrame {
+    #[inline(always)]
+    fn from_frame(f: &Frame) -> Self {
+        let col = |j: usize| F64x4::from_fn(|i| if i < 3 { f.rotation[(i, j)] } else { 0.0 });
+        Self {
+            x: col(0),
+            y: col(1),
+            z: col(2),
+            t: F64x4::from_fn(|i| if i < 3 { f.translation[i] } else { 0.0 }),
+        }
+    }
+
+    /// `self · link`, entry by entry [`LaneFrame::then`].
+    #[inline(always)]
+    fn then(&self, link: &Link) -> Self {
+        let f = &link.frame;
+        let (x, y, z) = (self.x, self.y, self.z);
+        let sp = |v: f64| F64x4::splat(v);
+        let t = z.mul_add(
+            sp(f.translation[2]),
+            y.mul_add(
+                sp(f.translation[1]),
+                x.mul_add(sp(f.translation[0]), self.t),
+            ),
+        );
+        match link.about_x {
+            Some((cos, sin)) => {
+                let (cos, sin) = (sp(cos), sp(sin));
+                Self {
+                    x,
+                    y: z.mul_add(sin, y * cos),
+                    z: z.mul_add(cos, -(y * sin)),
+                    t,
+                }
+            }
+            None => {
+                let col = |j: usize| {
+                    z.mul_add(
+                        sp(f.rotation[(2, j)]),
+                        y.mul_add(sp(f.rotation[(1, j)]), x * sp(f.rotation[(0, j)])),
+                    )
+                };
+                Self {
+                    x: col(0),
+                    y: col(1),
+                    z: col(2),
+                    t,
+                }
+            }
+        }
+    }
+
+    /// `R p + t`, entry by entry [`LaneFrame::transform_point`].
+    #[inline(always)]
+    fn transform_point(&self, p: &Point3<f64>) -> [f64; 3] {
+        let sp = |v: f64| F64x4::splat(v);
+        let v = self.z.mul_add(
+            sp(p.z),
+            self.y.mul_add(sp(p.y), self.x.mul_add(sp(p.x), self.t)),
+        );
+        [v.0[0], v.0[1], v.0[2]]
+    }
+
+    fn frame(&self) -> Frame {
+        let (x, y, z) = (self.x.0, self.y.0, self.z.0);
         Frame {
-            rotation: Matrix3::from_fn(|r, c| self.rotation[r][c].lane(i)),
-            translation: Vector3::from_fn(|r, _| self.translation[r].lane(i)),
+            rotation: Matrix3::new(x[0], y[0], z[0], x[1], y[1], z[1], x[2], y[2], z[2]),
+            translation: Vector3::new(self.t.0[0], self.t.0[1], self.t.0[2]),
         }
     }
 }
@@ -335,7 +411,7 @@ impl Canonical {
         }
     }
 
-    /// Forward kinematics on lanes, the one implementation behind every FK and Jacobian of this module:
+    /// Forward kinematics on lanes (one posture per lane: [`SerialChain::jacobian_lanes`]):
     /// `F_1 M_z(s_1) … F_n M_z(s_n) tip'` with `s_i = q_i + offset_i`, calling `at_joint(i, frame)` with the
     /// frame after `F_i` (its `z` column is joint `i`'s axis, its origin a point of the axis) before the motion.
     /// `q` must have one entry per joint (checked by the callers).
@@ -389,9 +465,123 @@ impl Canonical {
         }
     }
 
+    /// [`Canonical::walk`] for one posture, frames by columns ([`ColumnFrame`]): the same bits as any lane of
+    /// `walk` (checked by the property test `packed_jacobian_is_the_scalar_one_per_lane`), in 1,460
+    /// instructions instead of 1,876 for the PUMA's FK + J under [`on_widest_target`]. The sines and cosines
+    /// of the first eight joints are computed four joints per [`F64x4`], each lane the polynomial of
+    /// [`crate::lanes::sin_cos`].
+    #[inline(always)]
+    fn walk_columns(
+        &self,
+        q: &[f64],
+        mut at_joint: impl FnMut(usize, &ColumnFrame),
+    ) -> ColumnFrame {
+        const PRE: usize = 8;
+        let mut sines = [F64x4::splat(0.0); PRE / 4];
+        let mut cosines = [F64x4::splat(1.0); PRE / 4];
+        for (pack, (sn, cs)) in sines.iter_mut().zip(cosines.iter_mut()).enumerate() {
+            if 4 * pack >= self.links.len() {
+                break;
+            }
+            let s = F64x4::from_fn(
+                |l| match (self.links.get(4 * pack + l), q.get(4 * pack + l)) {
+                    (Some((_, JointKind::Revolute, offset)), Some(&qi)) => qi + offset,
+                    _ => 0.0,
+                },
+            );
+            (*sn, *cs) = s.sin_cos();
+        }
+        let mut t: Option<ColumnFrame> = None;
+        for (i, ((link, kind, offset), &qi)) in self.links.iter().zip(q).enumerate() {
+            let mut f = match &t {
+                Some(t) => t.then(link),
+                None => ColumnFrame::from_frame(&link.frame),
+            };
+            at_joint(i, &f);
+            let s = qi + offset;
+            match kind {
+                JointKind::Revolute => {
+                    let (sn, cs) = match (sines.get(i / 4), cosines.get(i / 4)) {
+                        (Some(sn), Some(cs)) => (sn.0[i % 4], cs.0[i % 4]),
+                        // The polynomial, as for the packs (`f64::sin_cos` differs in the last bit).
+                        _ => Lanes::sin_cos(s),
+                    };
+                    let (sn, cs) = (F64x4::splat(sn), F64x4::splat(cs));
+                    // R · Rz(s): only the first two columns change.
+                    let (x, y) = (f.x, f.y);
+                    f.x = y.mul_add(sn, x * cs);
+                    f.y = y.mul_add(cs, -(x * sn));
+                }
+                JointKind::Prismatic => f.t = f.z.mul_add(F64x4::splat(s), f.t),
+            }
+            t = Some(f);
+        }
+        match &t {
+            Some(t) => t.then(&self.tip),
+            None => ColumnFrame::from_frame(&self.tip.frame),
+        }
+    }
+
+    /// The body of [`SerialChain::jacobian_and_pose_into`], for checked inputs.
+    #[inline(always)]
+    fn jacobian_and_pose<C: Dim, S: StorageMut<f64, U6, C>>(
+        &self,
+        q: &[f64],
+        point: &Point3<f64>,
+        out: &mut Matrix<f64, U6, C, S>,
+    ) -> Result<(Matrix3<f64>, Vector3<f64>), ScrewError> {
+        // One pass of FK stores each joint's axis z_i and origin o_i in its own output column (the output is
+        // the scratch memory: nothing is allocated); once the tool point P is known the columns are finished
+        // in place.
+        let tip = self.walk_columns(q, |i, f| {
+            let mut col = out.column_mut(i);
+            for r in 0..3 {
+                col[r] = f.t.0[r];
+                col[r + 3] = f.z.0[r];
+            }
+        });
+        let p = tip.transform_point(point);
+        // `x · 0` is ±0 for finite x and NaN for ±∞ or NaN (IEEE: the compiler may not fold it): summed over
+        // the column entries that can overflow, this checks them in two instructions each (a full `is_finite`
+        // scan of the 6×n output cost a fifth of the function's instructions, measured with callgrind).
+        let mut probe = 0.0;
+        for (i, (_, kind, _)) in self.links.iter().enumerate() {
+            let mut col = out.column_mut(i);
+            let o = [col[0], col[1], col[2]];
+            let z = [col[3], col[4], col[5]];
+            let c = finish_column(*kind, o, z, &p);
+            // Finite poses can still give an overflowing z × (P − o) for points near ±f64::MAX.
+            probe += c[0] * 0.0 + c[1] * 0.0 + c[2] * 0.0;
+            for (dst, v) in col.iter_mut().zip(c) {
+                *dst = v;
+            }
+        }
+        // Every o_i and z_i is finite when the tip pose is: an overflow in any joint frame propagates to it.
+        let tip = tip.frame();
+        if !tip.is_finite() {
+            return Err(ScrewError::NonFinite {
+                what: "forward kinematics (overflow)",
+            });
+        }
+        if probe != 0.0 {
+            return Err(ScrewError::NonFinite {
+                what: "jacobian (overflow)",
+            });
+        }
+        Ok((tip.rotation, tip.translation))
+    }
+
     /// `base_from_tip` for a posture already checked against the chain.
     fn base_from_tip(&self, q: &[f64]) -> Frame {
-        self.walk(q, |_, _| {}).lane_frame(0)
+        struct Fk<'a>(&'a Canonical, &'a [f64]);
+        impl TargetKernel for Fk<'_> {
+            type Output = Frame;
+            #[inline(always)]
+            fn run(self) -> Frame {
+                self.0.walk_columns(self.1, |_, _| {}).frame()
+            }
+        }
+        on_widest_target(Fk(self, q))
     }
 }
 
@@ -830,45 +1020,25 @@ impl SerialChain {
         self.check_q(q)?;
         check_len("jacobian columns", self.dof(), out.ncols())?;
         check_finite(point_in_tip.coords.as_slice(), "point")?;
-        // One pass of FK stores each joint's axis z_i and origin o_i in its own output column (the output is
-        // the scratch memory: nothing is allocated); once the tool point P is known the columns are finished
-        // in place.
-        let tip = self.canonical.walk(q, |i, f| {
-            let mut col = out.column_mut(i);
-            for r in 0..3 {
-                col[r] = f.translation[r];
-                col[r + 3] = f.rotation[r][2];
-            }
-        });
-        let p = tip.transform_point(point_in_tip);
-        // `x · 0` is ±0 for finite x and NaN for ±∞ or NaN (IEEE: the compiler may not fold it): summed over
-        // the column entries that can overflow, this checks them in two instructions each (a full `is_finite`
-        // scan of the 6×n output cost a fifth of the function's instructions, measured with callgrind).
-        let mut probe = 0.0;
-        for (i, (_, kind, _)) in self.canonical.links.iter().enumerate() {
-            let mut col = out.column_mut(i);
-            let o = [col[0], col[1], col[2]];
-            let z = [col[3], col[4], col[5]];
-            let c = finish_column(*kind, o, z, &p);
-            // Finite poses can still give an overflowing z × (P − o) for points near ±f64::MAX.
-            probe += c[0] * 0.0 + c[1] * 0.0 + c[2] * 0.0;
-            for (dst, v) in col.iter_mut().zip(c) {
-                *dst = v;
+        struct Kernel<'a, C: Dim, S: StorageMut<f64, U6, C>> {
+            chain: &'a Canonical,
+            q: &'a [f64],
+            point: &'a Point3<f64>,
+            out: &'a mut Matrix<f64, U6, C, S>,
+        }
+        impl<C: Dim, S: StorageMut<f64, U6, C>> TargetKernel for Kernel<'_, C, S> {
+            type Output = Result<(Matrix3<f64>, Vector3<f64>), ScrewError>;
+            #[inline(always)]
+            fn run(self) -> Self::Output {
+                self.chain.jacobian_and_pose(self.q, self.point, self.out)
             }
         }
-        // Every o_i and z_i is finite when the tip pose is: an overflow in any joint frame propagates to it.
-        let tip = tip.lane_frame(0);
-        if !tip.is_finite() {
-            return Err(ScrewError::NonFinite {
-                what: "forward kinematics (overflow)",
-            });
-        }
-        if probe != 0.0 {
-            return Err(ScrewError::NonFinite {
-                what: "jacobian (overflow)",
-            });
-        }
-        Ok((tip.rotation, tip.translation))
+        on_widest_target(Kernel {
+            chain: &self.canonical,
+            q,
+            point: point_in_tip,
+            out,
+        })
     }
 
     /// [`SerialChain::jacobian_into`] for [`Lanes::N`] postures at once (lane `l` of every `q[i]` is posture

@@ -1,12 +1,15 @@
 //! SIMD lanes across postures: one arithmetic type for scalar and packed evaluation of the same kernel.
 //!
 //! A kernel written once over `L: Lanes` runs on
-//! * [`f64`] (one lane): the single-posture hot paths;
+//! * [`f64`] (one lane): scalar code, e.g. the single-posture kernels of `isocomp::fast`;
 //! * [`F64x4`] (four lanes, `a · b + c`): packs of four postures on any CPU (two SSE2 registers on baseline
 //!   x86-64, one AVX register where the compiler may use it);
 //! * [`F64x4Fma`] (four lanes, fused `a · b + c`): the same pack with one rounding per multiply-add, for code
 //!   compiled with the `fma` target feature, which [`with_widest_lanes`] arranges at run time (AVX2 + FMA
 //!   detected once; no `unsafe` here, the dispatch is `pulp`'s).
+//!
+//! [`on_widest_target`] compiles code whose arithmetic must not change (single-posture FK and synthesis, which
+//! are bit-identical to the portable packs) for AVX2 all the same: only the instructions change.
 //!
 //! ```text
 //! lane i of (a ⊙ b) = (lane i of a) ⊙ (lane i of b)        for ⊙ ∈ {+, −, ×, ÷}
@@ -436,6 +439,63 @@ impl<K: LaneKernel> pulp::NullaryFnOnce for Fused<K> {
     #[inline(always)]
     fn call(self) -> K::Output {
         self.0.run::<F64x4Fma>()
+    }
+}
+
+/// A computation whose arithmetic does not depend on the target: run by [`on_widest_target`].
+///
+/// ```
+/// use screw_core::lanes::{on_widest_target, F64x4, Lanes, TargetKernel};
+/// struct Sum(F64x4, F64x4);
+/// impl TargetKernel for Sum {
+///     type Output = [f64; 4];
+///     fn run(self) -> [f64; 4] { (self.0 + self.1).to_array() }
+/// }
+/// assert_eq!(on_widest_target(Sum(F64x4::splat(1.0), F64x4([0.0, 1.0, 2.0, 3.0]))), [1.0, 2.0, 3.0, 4.0]);
+/// ```
+pub trait TargetKernel {
+    /// What the kernel returns.
+    type Output;
+    /// The kernel. Mark it and every function it calls `#[inline(always)]`: only inlined code is compiled
+    /// with the target features of the dispatch.
+    fn run(self) -> Self::Output;
+}
+
+/// Run `kernel` compiled for AVX2 when the CPU has it (detected once, cached), for baseline x86-64 otherwise.
+/// The results are the same bits either way: Rust never fuses a multiply and an add on its own, and every
+/// other operation of [`F64x4`] and `f64` is correctly rounded, so only the instructions change (one 256-bit
+/// register per [`F64x4`] instead of two 128-bit ones). For single-posture code that must stay bit-identical
+/// to the portable packs.
+///
+/// ```
+/// use screw_core::lanes::{on_widest_target, TargetKernel};
+/// struct Third(f64);
+/// impl TargetKernel for Third {
+///     type Output = f64;
+///     fn run(self) -> f64 { self.0 / 3.0 * 3.0 - 1.0 }
+/// }
+/// assert_eq!(on_widest_target(Third(1.0)), 1.0f64 / 3.0 * 3.0 - 1.0);
+/// ```
+#[inline]
+pub fn on_widest_target<K: TargetKernel>(kernel: K) -> K::Output {
+    #[cfg(target_arch = "x86_64")]
+    if let Some(v3) = pulp::x86::V3::try_new() {
+        return v3.vectorize(Plain(kernel));
+    }
+    kernel.run()
+}
+
+/// `kernel.run()` as a `pulp` job (a struct, not a closure: see [`Fused`]).
+#[cfg(target_arch = "x86_64")]
+struct Plain<K>(K);
+
+#[cfg(target_arch = "x86_64")]
+impl<K: TargetKernel> pulp::NullaryFnOnce for Plain<K> {
+    type Output = K::Output;
+
+    #[inline(always)]
+    fn call(self) -> K::Output {
+        self.0.run()
     }
 }
 

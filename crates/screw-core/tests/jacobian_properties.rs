@@ -219,7 +219,8 @@ proptest! {
     /// (fused multiply-adds), and its tip frame is `base_from_tip`.
     #[test]
     fn packed_jacobian_is_the_scalar_one_per_lane(
-        (arm, q0, p) in chain_posture_point(7),
+        // Up to 10 joints: the single-posture walk precomputes the first eight joints' sines and cosines.
+        (arm, q0, p) in chain_posture_point(10),
         shifts in prop::collection::vec(-2.0..2.0f64, 3),
     ) {
         use screw_core::lanes::{F64x4, F64x4Fma, Lanes};

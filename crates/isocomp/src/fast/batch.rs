@@ -75,7 +75,7 @@ fn scalar_posture(
     status: &mut [Result<f64, IsotropyError>],
     i: usize,
 ) {
-    let r = synth.run(&q[6 * i..6 * i + 6], lean);
+    let r = synth.run_on_widest_target(&q[6 * i..6 * i + 6], lean);
     let m = |pick: fn(&Synthesis6) -> Matrix6<f64>| match &r {
         Ok(s) => pick(s),
         Err(_) => Matrix6::repeat(f64::NAN),

@@ -307,7 +307,22 @@ impl Synthesizer6 {
     /// screw kinds; serial: [`IsotropyError::Singular`] when `cond(C_c) > max_cc_cond`;
     /// [`IsotropyError::NonFinite`] when a finite input overflows.
     pub fn synthesize(&self, q: &[f64]) -> Result<Synthesis6, IsotropyError> {
-        self.run(q, false)
+        self.run_on_widest_target(q, false)
+    }
+
+    /// [`Synthesizer6::run`] compiled for AVX2 where the CPU has it: the same bits on every CPU (see
+    /// [`screw_core::lanes::on_widest_target`]), about 15% fewer instructions and 10% less time here.
+    #[inline]
+    fn run_on_widest_target(&self, q: &[f64], lean: bool) -> Result<Synthesis6, IsotropyError> {
+        struct Run<'a>(&'a Synthesizer6, &'a [f64], bool);
+        impl screw_core::lanes::TargetKernel for Run<'_> {
+            type Output = Result<Synthesis6, IsotropyError>;
+            #[inline(always)]
+            fn run(self) -> Self::Output {
+                self.0.run(self.1, self.2)
+            }
+        }
+        screw_core::lanes::on_widest_target(Run(self, q, lean))
     }
 
     /// [`Synthesizer6::synthesize`]; with `lean` (parallel arrangement only) `C_p`, `K_p` and `K_c` are not
