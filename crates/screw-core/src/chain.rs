@@ -472,7 +472,8 @@ impl Canonical {
     /// [`crate::lanes::sin_cos`].
     #[inline(always)]
     fn walk_columns(
-        &self,
+        links: &[(Link, JointKind, f64)],
+        tip: &Link,
         q: &[f64],
         mut at_joint: impl FnMut(usize, &ColumnFrame),
     ) -> ColumnFrame {
@@ -480,19 +481,17 @@ impl Canonical {
         let mut sines = [F64x4::splat(0.0); PRE / 4];
         let mut cosines = [F64x4::splat(1.0); PRE / 4];
         for (pack, (sn, cs)) in sines.iter_mut().zip(cosines.iter_mut()).enumerate() {
-            if 4 * pack >= self.links.len() {
+            if 4 * pack >= links.len() {
                 break;
             }
-            let s = F64x4::from_fn(
-                |l| match (self.links.get(4 * pack + l), q.get(4 * pack + l)) {
-                    (Some((_, JointKind::Revolute, offset)), Some(&qi)) => qi + offset,
-                    _ => 0.0,
-                },
-            );
+            let s = F64x4::from_fn(|l| match (links.get(4 * pack + l), q.get(4 * pack + l)) {
+                (Some((_, JointKind::Revolute, offset)), Some(&qi)) => qi + offset,
+                _ => 0.0,
+            });
             (*sn, *cs) = s.sin_cos();
         }
         let mut t: Option<ColumnFrame> = None;
-        for (i, ((link, kind, offset), &qi)) in self.links.iter().zip(q).enumerate() {
+        for (i, ((link, kind, offset), &qi)) in links.iter().zip(q).enumerate() {
             let mut f = match &t {
                 Some(t) => t.then(link),
                 None => ColumnFrame::from_frame(&link.frame),
@@ -517,8 +516,8 @@ impl Canonical {
             t = Some(f);
         }
         match &t {
-            Some(t) => t.then(&self.tip),
-            None => ColumnFrame::from_frame(&self.tip.frame),
+            Some(t) => t.then(&tip),
+            None => ColumnFrame::from_frame(&tip.frame),
         }
     }
 
@@ -530,10 +529,29 @@ impl Canonical {
         point: &Point3<f64>,
         out: &mut Matrix<f64, U6, C, S>,
     ) -> Result<(Matrix3<f64>, Vector3<f64>), ScrewError> {
+        // Six joints (the common arm) as arrays: the loops unroll and every index is a constant.
+        if let (Ok(links), Ok(q)) = (
+            <&[_; 6]>::try_from(&self.links[..]),
+            <&[f64; 6]>::try_from(q),
+        ) {
+            return Self::jacobian_and_pose_of(links, &self.tip, q, point, out);
+        }
+        Self::jacobian_and_pose_of(&self.links, &self.tip, q, point, out)
+    }
+
+    /// [`Canonical::jacobian_and_pose`] on the given links.
+    #[inline(always)]
+    fn jacobian_and_pose_of<C: Dim, S: StorageMut<f64, U6, C>>(
+        links: &[(Link, JointKind, f64)],
+        tip: &Link,
+        q: &[f64],
+        point: &Point3<f64>,
+        out: &mut Matrix<f64, U6, C, S>,
+    ) -> Result<(Matrix3<f64>, Vector3<f64>), ScrewError> {
         // One pass of FK stores each joint's axis z_i and origin o_i in its own output column (the output is
         // the scratch memory: nothing is allocated); once the tool point P is known the columns are finished
         // in place.
-        let tip = self.walk_columns(q, |i, f| {
+        let tip = Self::walk_columns(links, tip, q, |i, f| {
             let mut col = out.column_mut(i);
             for r in 0..3 {
                 col[r] = f.t.0[r];
@@ -545,7 +563,7 @@ impl Canonical {
         // the column entries that can overflow, this checks them in two instructions each (a full `is_finite`
         // scan of the 6×n output cost a fifth of the function's instructions, measured with callgrind).
         let mut probe = 0.0;
-        for (i, (_, kind, _)) in self.links.iter().enumerate() {
+        for (i, (_, kind, _)) in links.iter().enumerate() {
             let mut col = out.column_mut(i);
             let o = [col[0], col[1], col[2]];
             let z = [col[3], col[4], col[5]];
@@ -578,7 +596,7 @@ impl Canonical {
             type Output = Frame;
             #[inline(always)]
             fn run(self) -> Frame {
-                self.0.walk_columns(self.1, |_, _| {}).frame()
+                Canonical::walk_columns(&self.0.links, &self.0.tip, self.1, |_, _| {}).frame()
             }
         }
         on_widest_target(Fk(self, q))
