@@ -516,7 +516,7 @@ impl Canonical {
             t = Some(f);
         }
         match &t {
-            Some(t) => t.then(&tip),
+            Some(t) => t.then(tip),
             None => ColumnFrame::from_frame(&tip.frame),
         }
     }
