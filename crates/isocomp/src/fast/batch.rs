@@ -139,9 +139,13 @@ fn write_full_pack<L: Lanes>(chunk: &mut Option<&mut [f64]>, base: usize, m: &Ro
         .as_deref_mut()
         .and_then(|c| c.get_mut(36 * base..36 * (base + L::N)))
     {
-        for (e, v) in m.iter().flatten().enumerate() {
-            for l in 0..L::N {
-                slots[36 * l + e] = v.lane(l);
+        // Posture by posture, four consecutive entries at a time: a 4 × 4 transpose in registers and one
+        // vector store per four entries, instead of a lane extract and a scalar store per entry.
+        let flat: [&L; 36] = core::array::from_fn(|e| &m[e / 6][e % 6]);
+        for (l, slot) in slots.chunks_exact_mut(36).enumerate() {
+            for (dst, src) in slot.chunks_exact_mut(4).zip(flat.chunks_exact(4)) {
+                let v = [src[0].lane(l), src[1].lane(l), src[2].lane(l), src[3].lane(l)];
+                dst.copy_from_slice(&v);
             }
         }
     }
