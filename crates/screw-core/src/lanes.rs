@@ -421,23 +421,21 @@ pub trait LaneKernel {
 pub fn with_widest_lanes<K: LaneKernel>(kernel: K) -> K::Output {
     #[cfg(target_arch = "x86_64")]
     if let Some(v3) = pulp::x86::V3::try_new() {
-        return v3.vectorize(Fused(kernel));
+        return v3.vectorize(Plain(Fused(kernel)));
     }
     kernel.run::<F64x4>()
 }
 
-/// `kernel.run::<F64x4Fma>()` as a `pulp` job. A struct with an `#[inline(always)]` `call`, not a closure:
-/// a closure body is a function of its own that LLVM may keep out of line, compiled without the dispatch's
-/// target features (every fused multiply-add then becomes a libm call).
+/// `kernel.run::<F64x4Fma>()` as a [`TargetKernel`], for [`Plain`].
 #[cfg(target_arch = "x86_64")]
 struct Fused<K>(K);
 
 #[cfg(target_arch = "x86_64")]
-impl<K: LaneKernel> pulp::NullaryFnOnce for Fused<K> {
+impl<K: LaneKernel> TargetKernel for Fused<K> {
     type Output = K::Output;
 
     #[inline(always)]
-    fn call(self) -> K::Output {
+    fn run(self) -> K::Output {
         self.0.run::<F64x4Fma>()
     }
 }
@@ -485,7 +483,9 @@ pub fn on_widest_target<K: TargetKernel>(kernel: K) -> K::Output {
     kernel.run()
 }
 
-/// `kernel.run()` as a `pulp` job (a struct, not a closure: see [`Fused`]).
+/// `kernel.run()` as a `pulp` job. A struct with an `#[inline(always)]` `call`, not a closure: a closure body
+/// is a function of its own that LLVM may keep out of line, compiled without the dispatch's target features
+/// (every fused multiply-add of [`F64x4Fma`] then becomes a libm call).
 #[cfg(target_arch = "x86_64")]
 struct Plain<K>(K);
 

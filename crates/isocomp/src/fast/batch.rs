@@ -144,7 +144,12 @@ fn write_full_pack<L: Lanes>(chunk: &mut Option<&mut [f64]>, base: usize, m: &Ro
         let flat: [&L; 36] = core::array::from_fn(|e| &m[e / 6][e % 6]);
         for (l, slot) in slots.chunks_exact_mut(36).enumerate() {
             for (dst, src) in slot.chunks_exact_mut(4).zip(flat.chunks_exact(4)) {
-                let v = [src[0].lane(l), src[1].lane(l), src[2].lane(l), src[3].lane(l)];
+                let v = [
+                    src[0].lane(l),
+                    src[1].lane(l),
+                    src[2].lane(l),
+                    src[3].lane(l),
+                ];
                 dst.copy_from_slice(&v);
             }
         }
