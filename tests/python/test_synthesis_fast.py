@@ -115,6 +115,30 @@ def test_fast_synthesizer_refusals_and_validation():
         ks.FastSynthesizer(arm7, np.full(7, 100.0), ex.cd, ex.cr)
 
 
+@pytest.mark.parametrize("arrangement", ["parallel", "serial"])
+@pytest.mark.parametrize("n", [1, 3, 4, 41])
+def test_fast_batch_writes_every_entry_of_every_output(arrangement, n):
+    # The batch allocates its outputs with numpy.empty: every entry must be written, values for accepted
+    # postures and NaN for refused ones. A sentinel in the caller's arrays shows any entry left unwritten
+    # (partial packs of four, refusals in and out of a pack, every output).
+    ex = ks.examples.puma_verotti2016()
+    fast = ks.FastSynthesizer(ex.arm, ex.kp, ex.cd, ex.cr, arrangement=arrangement)
+    rng = np.random.default_rng(n)
+    Q = ex.q + rng.uniform(-1.0, 1.0, (n, 6))
+    Q[::3, 4] = 0.0  # wrist singular: refused
+    names = ("J", "Cp", "Kp", "Kc", "kc")
+    sentinel = 7.77e300
+    bufs = {name: np.full((n, 6, 6), sentinel) for name in names}
+    res = fast.synthesize_batch(Q, outputs=names, out=bufs)
+    fresh = fast.synthesize_batch(Q, outputs=names)
+    assert not res.ok[::3].any() and (n < 2 or res.ok[1])
+    for name in names:
+        assert not (bufs[name] == sentinel).any(), name
+        assert np.isnan(bufs[name][~res.ok]).all(), name
+        assert np.isfinite(bufs[name][res.ok]).all(), name
+        assert np.array_equal(bufs[name], getattr(fresh, name), equal_nan=True), name
+
+
 def test_fast_batch_writes_into_the_callers_arrays():
     ex = ks.examples.puma_verotti2016()
     fast = ks.FastSynthesizer(ex.arm, ex.kp, ex.cd, ex.cr)
