@@ -413,10 +413,8 @@ class FastSynthesizer:
         ``(6, 6)`` arrays, and ``"cond_frobenius"``. Each array costs a numpy allocation (about half a
         microsecond, as much as the synthesis itself): ask a control loop's call for what it uses, e.g.
         ``outputs=("kc",)``."""
-        if outputs is None:
-            return self._inner.synthesize(q)
-        _check_outputs(outputs)
-        return self._inner.synthesize(q, list(outputs))
+        # The names are checked by the native call (InvalidInputError), without a list built per call.
+        return self._inner.synthesize(q, outputs)
 
     def synthesize_batch(self, Q: Any, outputs: Sequence[str] = ("kc",), *,
                          out: Optional[Dict[str, np.ndarray]] = None) -> FastBatchResult:

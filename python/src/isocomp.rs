@@ -20,7 +20,7 @@ use isocomp::synthesis::{
 };
 use isocomp::IsotropyError;
 use nalgebra::{Point3, Vector3};
-use numpy::ndarray::{Array1, Array2, Array3};
+use numpy::ndarray::{Array1, Array2, Array3, ArrayView2, ShapeBuilder};
 use numpy::{PyArray1, PyArray2, PyArray3, PyArrayMethods, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
@@ -727,10 +727,10 @@ impl PyFastSynthesizer {
         &self,
         py: Python<'py>,
         q: &Bound<'py, PyAny>,
-        outputs: Option<Vec<String>>,
+        outputs: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyDict>> {
         let wanted = match outputs {
-            Some(o) => wanted_outputs(&o)?,
+            Some(o) => wanted_outputs_of(o)?,
             None => [true; 5],
         };
         fast_single(py, &self.inner, q, wanted)
@@ -768,6 +768,15 @@ fn fast_single<'py>(
     let s = catch_panic(|| fast.synthesize(&q))
         .map_err(internal)?
         .or_raise()?;
+    // The call is a few microseconds of Python objects around a sub-microsecond synthesis: interned keys
+    // (no new string per call) and numpy-owned arrays filled by one copy (no Rust-owned base object).
+    let keys = [
+        pyo3::intern!(py, "J"),
+        pyo3::intern!(py, "Cp"),
+        pyo3::intern!(py, "Kp"),
+        pyo3::intern!(py, "Kc"),
+        pyo3::intern!(py, "kc"),
+    ];
     let d = PyDict::new(py);
     let matrices = [
         &s.j,
@@ -776,12 +785,15 @@ fn fast_single<'py>(
         &s.k_c.matrix,
         &s.kc_joint,
     ];
-    for ((name, m), w) in FAST_OUTPUTS.iter().zip(matrices).zip(wanted) {
+    for ((key, m), w) in keys.iter().zip(matrices).zip(wanted) {
         if w {
-            d.set_item(*name, matrix_to_py(py, m))?;
+            // Column-major storage seen with Fortran strides, copied into a C-order numpy array.
+            let view = ArrayView2::from_shape((6, 6).f(), m.as_slice())
+                .map_err(|e| internal(e.to_string()))?;
+            d.set_item(key, PyArray2::from_array(py, &view))?;
         }
     }
-    d.set_item("cond_frobenius", s.cond_frobenius)?;
+    d.set_item(pyo3::intern!(py, "cond_frobenius"), s.cond_frobenius)?;
     Ok(d)
 }
 
@@ -821,6 +833,39 @@ fn empty_batch_output(py: Python<'_>, count: usize) -> PyResult<Bound<'_, PyArra
 
 /// The names of the fast path's matrices, in the order of `isocomp::fast::BatchOutputs`.
 const FAST_OUTPUTS: [&str; 5] = ["J", "Cp", "Kp", "Kc", "kc"];
+
+/// [`wanted_outputs`] of a Python sequence of names, read in place (no list or strings built per call: a
+/// control loop's call is otherwise dominated by them). `InvalidInputError` for a string, a non-iterable, or a
+/// name not in [`FAST_OUTPUTS`].
+fn wanted_outputs_of(outputs: &Bound<'_, PyAny>) -> PyResult<[bool; 5]> {
+    let bad = || {
+        invalid_input(
+            "outputs",
+            format!("outputs: expected a sequence of names from {FAST_OUTPUTS:?}"),
+        )
+    };
+    if outputs.cast::<pyo3::types::PyString>().is_ok() {
+        return Err(bad());
+    }
+    let mut wanted = [false; 5];
+    for item in outputs.try_iter().map_err(|_| bad())? {
+        let item = item?;
+        let name = item
+            .cast::<pyo3::types::PyString>()
+            .map_err(|_| bad())?
+            .to_cow()?;
+        match FAST_OUTPUTS.iter().position(|n| *n == name.as_ref()) {
+            Some(i) => wanted[i] = true,
+            None => {
+                return Err(invalid_input(
+                    "outputs",
+                    format!("output {name:?}: expected any of {FAST_OUTPUTS:?}"),
+                ))
+            }
+        }
+    }
+    Ok(wanted)
+}
 
 /// Which of [`FAST_OUTPUTS`] are named in `outputs` (`InvalidInputError` for any other name).
 fn wanted_outputs(outputs: &[String]) -> PyResult<[bool; 5]> {
