@@ -410,9 +410,9 @@ class FastSynthesizer:
 
     def synthesize(self, q: Any, outputs: Optional[Sequence[str]] = None) -> Dict[str, Any]:
         """One posture ``q (6,)``: the ``outputs`` among ``J, Cp, Kp, Kc, kc`` (all five by default) as
-        ``(6, 6)`` arrays, and ``"cond_frobenius"``. Each array costs a numpy allocation (about half a
-        microsecond, as much as the synthesis itself): ask a control loop's call for what it uses, e.g.
-        ``outputs=("kc",)``."""
+        ``(6, 6)`` arrays, and ``"cond_frobenius"``. Each array costs a numpy allocation (about 0.2 µs, a
+        quarter of the synthesis itself): ask a control loop's call for what it uses, e.g. ``outputs=("kc",)``
+        (about 2.5 µs a call, measured by ``python/bench/bench.py``)."""
         # The names are checked by the native call (InvalidInputError), without a list built per call.
         return self._inner.synthesize(q, outputs)
 
@@ -420,8 +420,8 @@ class FastSynthesizer:
                          out: Optional[Dict[str, np.ndarray]] = None) -> FastBatchResult:
         """Every row of ``Q (N, 6)``; only the arrays named in ``outputs`` are computed (see
         :func:`synthesize_batch_fast`). ``out`` may map output names to your own float64 C-contiguous
-        ``(N, 6, 6)`` arrays, written in place and returned (a sweep that reuses them skips allocating and
-        zeroing fresh memory, which for large ``N`` costs about as much as the synthesis).
+        ``(N, 6, 6)`` arrays, written in place and returned (a sweep that reuses them skips allocating fresh
+        memory, whose pages the system zeroes on first touch: for large ``N`` a few percent of the call).
 
         >>> import numpy as np, kinestat as ks
         >>> ex = ks.examples.puma_verotti2016()

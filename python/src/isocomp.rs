@@ -720,7 +720,7 @@ impl PyFastSynthesizer {
     }
 
     /// One posture: a dict of the `outputs` among `J, Cp, Kp, Kc, kc (6, 6)` (all by default; each array
-    /// costs a numpy allocation, the larger part of a call) and `cond_frobenius`
+    /// costs a numpy allocation, about 0.2 µs) and `cond_frobenius`
     /// (`‖J‖_F ‖J⁻¹‖_F ≥ cond₂(J)`).
     #[pyo3(signature = (q, outputs=None))]
     fn synthesize<'py>(
@@ -941,8 +941,7 @@ fn fast_batch<'py>(
     let (count, flat) = rows(qs, "Q", 6)?;
     let wanted = wanted_outputs(&outputs)?;
     // The outputs are numpy arrays written in place with the GIL released: the caller's (`out`, reused from
-    // call to call, so no fresh memory to fault in and zero: for 29 MB per output that costs about as much as
-    // the synthesis) or new ones.
+    // call to call, so no fresh pages to fault in) or new ones from `numpy.empty`.
     let mut arrays: Vec<Option<Bound<'py, PyArray3<f64>>>> = Vec::with_capacity(5);
     for (name, w) in FAST_OUTPUTS.iter().zip(wanted) {
         let given = match out {

@@ -103,6 +103,11 @@ def test_fast_synthesizer_refusals_and_validation():
         fast.synthesize_batch(ex.q[None, :], outputs=("K",))
     with pytest.raises(ks.InvalidInputError):
         fast.synthesize(ex.q, outputs="kc")
+    for bad in (5, ["kc", 3], ["kc", "K"], [b"kc"]):
+        with pytest.raises(ks.InvalidInputError):
+            fast.synthesize(ex.q, outputs=bad)
+    assert sorted(fast.synthesize(ex.q, outputs=iter(["Kp", "kc"]))) == ["Kp", "cond_frobenius", "kc"]
+    assert sorted(fast.synthesize(ex.q, outputs=[])) == ["cond_frobenius"]
     lean = fast.synthesize(ex.q, outputs=("kc",))
     assert sorted(lean) == ["cond_frobenius", "kc"]
     assert np.array_equal(lean["kc"], fast.synthesize(ex.q)["kc"])
