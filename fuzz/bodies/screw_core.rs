@@ -32,7 +32,10 @@ fn check_chain(arm: &SerialChain, b: &mut Bytes<'_>) {
         Err(e) => assert!(!e.to_string().is_empty()),
     }
     match arm.jacobian(&q, &point) {
-        Ok(j) => assert!(all_finite(j.iter()), "Ok Jacobian is not finite: {j}"),
+        Ok(j) => {
+            assert!(all_finite(j.iter()), "Ok Jacobian is not finite: {j}");
+            same_bits_as_the_pack(arm, &q, &point, &j);
+        }
         Err(e) => assert!(!e.to_string().is_empty()),
     }
     if let Ok(jb) = arm.body_jacobian(&q) {
@@ -40,6 +43,32 @@ fn check_chain(arm: &SerialChain, b: &mut Bytes<'_>) {
     }
     if let Ok(ts) = arm.base_from_joints(&q) {
         ts.iter().for_each(check_pose);
+    }
+}
+
+/// The two forward kinematics of screw-core, one posture by columns (`jacobian`) and postures in the lanes
+/// (`jacobian_lanes` on the portable `F64x4`), give the same bits, signs of zeros included.
+fn same_bits_as_the_pack(
+    arm: &SerialChain,
+    q: &[f64],
+    point: &Point3<f64>,
+    j: &screw_core::nalgebra::Matrix6xX<f64>,
+) {
+    use screw_core::lanes::{F64x4, Lanes};
+    let q4: Vec<F64x4> = q.iter().map(|&x| F64x4::splat(x)).collect();
+    let mut cols = vec![[F64x4::splat(0.0); 6]; arm.dof()];
+    arm.jacobian_lanes(&q4, point, &mut cols)
+        .expect("checked dimensions and a finite point");
+    for (c, col) in cols.iter().enumerate() {
+        for (r, v) in col.iter().enumerate() {
+            for l in 0..4 {
+                assert_eq!(
+                    v.lane(l).to_bits(),
+                    j[(r, c)].to_bits(),
+                    "entry ({r}, {c}), lane {l}"
+                );
+            }
+        }
     }
 }
 
