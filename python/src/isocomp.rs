@@ -854,15 +854,7 @@ fn wanted_outputs_of(outputs: &Bound<'_, PyAny>) -> PyResult<[bool; 5]> {
             .cast::<pyo3::types::PyString>()
             .map_err(|_| bad())?
             .to_cow()?;
-        match FAST_OUTPUTS.iter().position(|n| *n == name.as_ref()) {
-            Some(i) => wanted[i] = true,
-            None => {
-                return Err(invalid_input(
-                    "outputs",
-                    format!("output {name:?}: expected any of {FAST_OUTPUTS:?}"),
-                ))
-            }
-        }
+        wanted[output_index(&name)?] = true;
     }
     Ok(wanted)
 }
@@ -871,17 +863,19 @@ fn wanted_outputs_of(outputs: &Bound<'_, PyAny>) -> PyResult<[bool; 5]> {
 fn wanted_outputs(outputs: &[String]) -> PyResult<[bool; 5]> {
     let mut wanted = [false; 5];
     for o in outputs {
-        match FAST_OUTPUTS.iter().position(|n| n == o) {
-            Some(i) => wanted[i] = true,
-            None => {
-                return Err(invalid_input(
-                    "outputs",
-                    format!("output {o:?}: expected any of {FAST_OUTPUTS:?}"),
-                ))
-            }
-        }
+        wanted[output_index(o)?] = true;
     }
     Ok(wanted)
+}
+
+/// The position of `name` in [`FAST_OUTPUTS`] (`InvalidInputError` for any other name).
+fn output_index(name: &str) -> PyResult<usize> {
+    FAST_OUTPUTS.iter().position(|n| *n == name).ok_or_else(|| {
+        invalid_input(
+            "outputs",
+            format!("output {name:?}: expected any of {FAST_OUTPUTS:?}"),
+        )
+    })
 }
 
 /// Fast path, one posture (6-DoF arm, local isotropy): a dict of `J, Cp, Kp, Kc, kc (6, 6)` and
