@@ -214,9 +214,23 @@ pub fn isometry(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Isometry3<f64>> 
 
 /// An `(N, n)` float64 array as `N` row vectors packed row-major (`n` fixed), finite.
 pub fn rows(obj: &Bound<'_, PyAny>, what: &str, n: usize) -> PyResult<(usize, Vec<f64>)> {
+    with_rows(obj, what, n, |count, flat| (count, flat.to_vec()))
+}
+
+/// Run `f(count, rows)` on an `(count, n)` finite array's rows, row-major: the array's own memory when it is
+/// C-contiguous (no copy of a large batch), a row-major copy otherwise.
+pub fn with_rows<R>(
+    obj: &Bound<'_, PyAny>,
+    what: &str,
+    n: usize,
+    f: impl FnOnce(usize, &[f64]) -> R,
+) -> PyResult<R> {
     with_view(obj, what, &[None, Some(n)], true, |v| {
         let count = v.shape()[0];
-        (count, v.iter().copied().collect())
+        match v.as_slice() {
+            Some(flat) => f(count, flat),
+            None => f(count, &v.iter().copied().collect::<Vec<f64>>()),
+        }
     })
 }
 

@@ -5,7 +5,7 @@
 
 use crate::convert::{
     as_f64_array, dmatrix, matrix6, matrix_to_py, point3, rows, vector, vector3, vector6,
-    vector_to_py,
+    vector_to_py, with_rows,
 };
 use crate::errors::{
     catch_panic, core_dimension_mismatch, core_non_finite, dimension, guard, internal,
@@ -924,6 +924,9 @@ pub fn _synthesize_fast_batch<'py>(
     fast_batch(py, &fast, qs, outputs, None)
 }
 
+/// Postures per block of [`fast_batch_on`]: 64 rayon chunks (both cores busy), statuses in cache.
+const FAST_BATCH_BLOCK: usize = 16_384;
+
 /// `synthesize_batch_into` of a built synthesizer, as the dict of `_synthesize_fast_batch`.
 fn fast_batch<'py>(
     py: Python<'py>,
@@ -932,8 +935,22 @@ fn fast_batch<'py>(
     outputs: Vec<String>,
     out: Option<&Bound<'py, PyDict>>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let (count, flat) = rows(qs, "Q", 6)?;
     let wanted = wanted_outputs(&outputs)?;
+    // The postures are read in place when `Q` is C-contiguous (no copy of the batch).
+    with_rows(qs, "Q", 6, |count, flat| {
+        fast_batch_on(py, fast, count, flat, wanted, out)
+    })?
+}
+
+/// [`fast_batch`] on `count` checked postures (`flat`, row-major).
+fn fast_batch_on<'py>(
+    py: Python<'py>,
+    fast: &isocomp::fast::Synthesizer6,
+    count: usize,
+    flat: &[f64],
+    wanted: [bool; 5],
+    out: Option<&Bound<'py, PyDict>>,
+) -> PyResult<Bound<'py, PyDict>> {
     // The outputs are numpy arrays written in place with the GIL released: the caller's (`out`, reused from
     // call to call, so no fresh pages to fault in) or new ones from `numpy.empty`.
     let mut arrays: Vec<Option<Bound<'py, PyArray3<f64>>>> = Vec::with_capacity(5);
@@ -969,21 +986,45 @@ fn fast_batch<'py>(
             None => &mut [],
         });
     }
-    let mut status: Vec<Result<f64, IsotropyError>> = vec![Ok(0.0); count];
-    {
-        let [j, cp, kpc, kc, kcj]: [&mut [f64]; 5] = slices
-            .try_into()
-            .map_err(|_| internal("five batch outputs"))?;
+    // The batch runs in blocks of postures with one small status buffer: a status per posture for the whole
+    // batch (48 bytes each) would be fresh memory for the kernel to zero on every call (4.8 MB per 100,000
+    // postures, page faults inside the workers, measured with `perf`); a block's statuses stay in cache
+    // while they are turned into `ok`, `cond_frobenius` and `errors`.
+    let mut ok = Vec::with_capacity(count);
+    let mut cond = Vec::with_capacity(count);
+    let mut refused: Vec<(usize, IsotropyError)> = Vec::new();
+    let block = count.min(FAST_BATCH_BLOCK);
+    let mut status: Vec<Result<f64, IsotropyError>> = vec![Ok(0.0); block];
+    let mut rest: [&mut [f64]; 5] = slices
+        .try_into()
+        .map_err(|_| internal("five batch outputs"))?;
+    for (b, q) in flat.chunks(6 * FAST_BATCH_BLOCK).enumerate() {
+        let n = q.len() / 6;
+        let status = &mut status[..n];
+        // This block's 36 n entries of each wanted output (an unwanted one stays empty).
+        let [j, cp, kpc, kc, kcj] = rest.map(|o| {
+            let split = if o.is_empty() { 0 } else { 36 * n };
+            o.split_at_mut(split)
+        });
+        rest = [j.1, cp.1, kpc.1, kc.1, kcj.1];
         let out = isocomp::fast::BatchOutputs {
-            jacobian: j,
-            c_p: cp,
-            k_p: kpc,
-            k_c: kc,
-            kc_joint: kcj,
+            jacobian: j.0,
+            c_p: cp.0,
+            k_p: kpc.0,
+            k_c: kc.0,
+            kc_joint: kcj.0,
         };
-        py.detach(|| catch_panic(|| fast.synthesize_batch_into(&flat, out, &mut status)))
+        py.detach(|| catch_panic(|| fast.synthesize_batch_into(q, out, status)))
             .map_err(internal)?
             .or_raise()?;
+        let first = b * FAST_BATCH_BLOCK;
+        for (i, s) in status.iter_mut().enumerate() {
+            ok.push(s.is_ok());
+            cond.push(s.as_ref().copied().unwrap_or(f64::NAN));
+            if let Err(e) = std::mem::replace(s, Ok(0.0)) {
+                refused.push((first + i, e));
+            }
+        }
     }
     drop(guards);
     let d = PyDict::new(py);
@@ -992,16 +1033,9 @@ fn fast_batch<'py>(
             d.set_item(*name, a)?;
         }
     }
-    let ok: Vec<bool> = status.iter().map(|s| s.is_ok()).collect();
-    let cond: Vec<f64> = status
-        .iter()
-        .map(|s| s.as_ref().copied().unwrap_or(f64::NAN))
-        .collect();
     let errors = PyList::empty(py);
-    for (i, s) in status.iter().enumerate() {
-        if let Err(e) = s {
-            errors.append((i, e.to_string()))?;
-        }
+    for (i, e) in &refused {
+        errors.append((*i, e.to_string()))?;
     }
     d.set_item("ok", PyArray1::from_owned_array(py, Array1::from(ok)))?;
     d.set_item(

@@ -174,3 +174,33 @@ def test_fast_batch_writes_into_the_callers_arrays():
     same = np.empty((37, 6, 6))
     with pytest.raises(ks.InvalidInputError):
         fast.synthesize_batch(Q, outputs=("Kp", "kc"), out={"Kp": same, "kc": same})
+
+
+def test_fast_batch_spanning_blocks_is_the_batch_of_its_pieces():
+    # The binding runs a long batch in blocks of 16,384 postures (one small status buffer): refusals on
+    # either side of a block boundary keep their indices, and every output is what shorter batches give.
+    ex = ks.examples.puma_verotti2016()
+    fast = ks.FastSynthesizer(ex.arm, ex.kp, ex.cd, ex.cr)
+    rng = np.random.default_rng(3)
+    n, block = 2 * 16_384 + 7, 16_384
+    Q = ex.q + rng.uniform(-1.0, 1.0, (n, 6))
+    singular = [0, block - 1, block, 2 * block - 1, 2 * block, n - 1]
+    Q[singular, 4] = 0.0
+    names = ("J", "Kp", "Kc", "kc")
+    whole = fast.synthesize_batch(Q, outputs=names)
+    refused = [i for i, _ in whole.errors]
+    assert refused == np.flatnonzero(~whole.ok).tolist() and set(singular) <= set(refused)
+    assert np.isnan(whole.cond_frobenius[refused]).all() and np.isfinite(whole.cond_frobenius[whole.ok]).all()
+    pieces = []
+    for start in range(0, n, 5_000):
+        piece = fast.synthesize_batch(Q[start:start + 5_000], outputs=names)
+        pieces += [(start + i, e) for i, e in piece.errors]
+        assert np.array_equal(piece.ok, whole.ok[start:start + 5_000])
+        assert np.array_equal(piece.cond_frobenius, whole.cond_frobenius[start:start + 5_000], equal_nan=True)
+        for name in names:
+            assert np.array_equal(getattr(piece, name), getattr(whole, name)[start:start + 5_000],
+                                  equal_nan=True), name
+    assert pieces == whole.errors
+    # A Fortran-ordered Q is copied to rows first: the same results.
+    fortran = fast.synthesize_batch(np.asfortranarray(Q), outputs=("kc",))
+    assert np.array_equal(fortran.kc, whole.kc, equal_nan=True)
