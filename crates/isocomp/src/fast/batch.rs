@@ -327,10 +327,20 @@ impl LaneKernel for Chunk<'_, '_, '_> {
         let mut base = 0;
         while base < count {
             let lanes = L::N.min(count - base);
-            // A partial last pack repeats its last posture in the spare lanes (computed, never written).
             let mut qp = [L::splat(0.0); 6];
-            for (jj, x) in qp.iter_mut().enumerate() {
-                *x = L::from_fn(|l| q[6 * (base + l.min(lanes - 1)) + jj]);
+            if lanes == L::N {
+                // A full pack: its postures' coordinates are one contiguous block, gathered lane by lane in
+                // registers. (Built through a stack array, as the general case is, the pack is read back by
+                // a vector load from scalar stores, which the CPU cannot forward: 8 % of the batch's time.)
+                let block = &q[6 * base..6 * (base + L::N)];
+                for (jj, x) in qp.iter_mut().enumerate() {
+                    *x = L::from_fn(|l| block[6 * l + jj]);
+                }
+            } else {
+                // A partial last pack repeats its last posture in the spare lanes (computed, never written).
+                for (jj, x) in qp.iter_mut().enumerate() {
+                    *x = L::from_fn(|l| q[6 * (base + l.min(lanes - 1)) + jj]);
+                }
             }
             let computed = synth.pack::<L>(&config, &qp, want, &mut pack);
             let [oj, ocp, okp, okc, okcj] = &mut outputs;
