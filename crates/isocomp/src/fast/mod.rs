@@ -63,7 +63,7 @@ mod kernels;
 use batch::LaneChoice;
 
 use kernels::{
-    all_finite, diagonal_minus, frobenius2, inv6, jt_m_j, minus_diagonal, sum_outer, transpose,
+    all_finite, diagonal_minus, frobenius2, inv6, jt_m_j, minus_diagonal, sum_outer_one, transpose,
     Rows,
 };
 
@@ -353,7 +353,7 @@ impl Synthesizer6 {
         // C_p = J k_p⁻¹ Jᵀ = Σ_i (J_i / √k_i)(J_i / √k_i)ᵀ over the columns J_i: symmetric by construction.
         let c_p = match &self.kp {
             _ if lean => zero,
-            Kp6::Diagonal { sqrt_inv, .. } => sum_outer(&transpose(&j_rows), sqrt_inv),
+            Kp6::Diagonal { sqrt_inv, .. } => sum_outer_one(&transpose(&j_rows), sqrt_inv),
             Kp6::Full { inv, .. } => {
                 let c = j * inv * j.transpose();
                 rows_of(&((c + c.transpose()) * 0.5))
@@ -376,7 +376,7 @@ impl Synthesizer6 {
         // K_p = Xᵀ k_p X = Σ_i (√k_i X_i)ᵀ(√k_i X_i) over the rows X_i: symmetric by construction.
         let k_p = match &self.kp {
             _ if lean => zero,
-            Kp6::Diagonal { sqrt_k, .. } => sum_outer(&x, sqrt_k),
+            Kp6::Diagonal { sqrt_k, .. } => sum_outer_one(&x, sqrt_k),
             Kp6::Full { k, .. } => {
                 let x = from_rows(&x);
                 let m = x.tr_mul(&(k * x));
@@ -390,7 +390,7 @@ impl Synthesizer6 {
                     Some((d, sqrt_d)) => (
                         Matrix6::from_diagonal(&d.into()),
                         // Jᵀ diag(d) J = Σ_r (√d_r J^r)ᵀ(√d_r J^r) over the rows J^r.
-                        sum_outer(&j_rows, &sqrt_d),
+                        sum_outer_one(&j_rows, &sqrt_d),
                     ),
                     None => {
                         let kt = resolve_target(&self.target, point, &self.params)?
