@@ -145,6 +145,7 @@ impl Frame {
     }
 
     /// The pose, or `NonFinite` if the composition overflowed.
+    #[inline(always)]
     fn to_isometry(self, what: &'static str) -> Result<Isometry3<f64>, ScrewError> {
         if !self.is_finite() {
             return Err(ScrewError::NonFinite { what });
@@ -156,6 +157,27 @@ impl Frame {
             Translation3::from(self.translation),
             UnitQuaternion::from_rotation_matrix(&r),
         ))
+    }
+}
+
+/// The single-posture Jacobian and pose of checked inputs as one [`TargetKernel`], `finish` applied to the
+/// pose `(R, t)` inside it.
+struct JacobianKernel<'a, C: Dim, S: StorageMut<f64, U6, C>, T> {
+    chain: &'a Canonical,
+    q: &'a [f64],
+    point: &'a Point3<f64>,
+    out: &'a mut Matrix<f64, U6, C, S>,
+    finish: fn(Pose) -> Result<T, ScrewError>,
+}
+
+/// A pose as its rotation matrix and translation (`x_base = R x_tip + t`).
+type Pose = (Matrix3<f64>, Vector3<f64>);
+
+impl<C: Dim, S: StorageMut<f64, U6, C>, T> TargetKernel for JacobianKernel<'_, C, S, T> {
+    type Output = Result<T, ScrewError>;
+    #[inline(always)]
+    fn run(self) -> Self::Output {
+        (self.finish)(self.chain.jacobian_and_pose(self.q, self.point, self.out)?)
     }
 }
 
@@ -1003,13 +1025,25 @@ impl SerialChain {
         point_in_tip: &Point3<f64>,
         out: &mut Matrix<f64, U6, C, S>,
     ) -> Result<Isometry3<f64>, ScrewError> {
-        let (rotation, translation) = self.jacobian_and_pose_into(q, point_in_tip, out)?;
-        // Finite (checked): the conversion of a product of rotation matrices, accurate to rounding.
-        Frame {
-            rotation,
-            translation,
+        // The quaternion is formed inside the kernel: compiled for the same target, and the pose is not
+        // returned through memory only to be read back (measured: 10 % of the call).
+        #[inline(always)]
+        fn to_isometry((rotation, translation): Pose) -> Result<Isometry3<f64>, ScrewError> {
+            // Finite (checked): the conversion of a product of rotation matrices, accurate to rounding.
+            Frame {
+                rotation,
+                translation,
+            }
+            .to_isometry("forward kinematics (overflow)")
         }
-        .to_isometry("forward kinematics (overflow)")
+        self.check_jacobian_args(q, point_in_tip, out)?;
+        on_widest_target(JacobianKernel {
+            chain: &self.canonical,
+            q,
+            point: point_in_tip,
+            out,
+            finish: to_isometry,
+        })
     }
 
     /// [`SerialChain::jacobian_into`], returning `base_from_tip` as its rotation matrix `R` and translation `t`
@@ -1035,28 +1069,27 @@ impl SerialChain {
         point_in_tip: &Point3<f64>,
         out: &mut Matrix<f64, U6, C, S>,
     ) -> Result<(Matrix3<f64>, Vector3<f64>), ScrewError> {
-        self.check_q(q)?;
-        check_len("jacobian columns", self.dof(), out.ncols())?;
-        check_finite(point_in_tip.coords.as_slice(), "point")?;
-        struct Kernel<'a, C: Dim, S: StorageMut<f64, U6, C>> {
-            chain: &'a Canonical,
-            q: &'a [f64],
-            point: &'a Point3<f64>,
-            out: &'a mut Matrix<f64, U6, C, S>,
-        }
-        impl<C: Dim, S: StorageMut<f64, U6, C>> TargetKernel for Kernel<'_, C, S> {
-            type Output = Result<(Matrix3<f64>, Vector3<f64>), ScrewError>;
-            #[inline(always)]
-            fn run(self) -> Self::Output {
-                self.chain.jacobian_and_pose(self.q, self.point, self.out)
-            }
-        }
-        on_widest_target(Kernel {
+        self.check_jacobian_args(q, point_in_tip, out)?;
+        on_widest_target(JacobianKernel {
             chain: &self.canonical,
             q,
             point: point_in_tip,
             out,
+            finish: Ok,
         })
+    }
+
+    /// The checks of [`SerialChain::jacobian_and_pose_into`].
+    #[inline(always)]
+    fn check_jacobian_args<C: Dim, S: StorageMut<f64, U6, C>>(
+        &self,
+        q: &[f64],
+        point_in_tip: &Point3<f64>,
+        out: &Matrix<f64, U6, C, S>,
+    ) -> Result<(), ScrewError> {
+        self.check_q(q)?;
+        check_len("jacobian columns", self.dof(), out.ncols())?;
+        check_finite(point_in_tip.coords.as_slice(), "point")
     }
 
     /// [`SerialChain::jacobian_into`] for [`Lanes::N`] postures at once (lane `l` of every `q[i]` is posture
