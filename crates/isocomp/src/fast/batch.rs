@@ -6,8 +6,8 @@
 //! [`F64x4`], up to fused rounding on [`screw_core::lanes::F64x4Fma`]).
 
 use super::kernels::{
-    all_finite, all_true, diagonal_minus, frobenius2, inv6, jt_m_j, minus_diagonal, sum_outer,
-    transpose, Rows,
+    all_finite, all_true, diagonal_minus, diagonal_minus_into, frobenius2, inv6, inv6_into, jt_m_j,
+    subtract_diagonal, sum_outer_into, transpose_into, Rows,
 };
 use super::{put, FiniteBounds, Kp6, Synthesis6, Synthesizer6};
 use crate::synthesis::Arrangement;
@@ -105,6 +105,10 @@ fn write_lane<L: Lanes>(chunk: &mut Option<&mut [f64]>, i: usize, m: &Rows<L>, l
 /// What a pack computes for its lanes, and which lanes it accepts.
 #[derive(Clone, Copy)]
 struct Pack<L: Lanes> {
+    /// The Jacobian's columns as the FK walk writes them (`columns[i]` is column `i`).
+    columns: Rows<L>,
+    /// `J⁻¹`.
+    x: Rows<L>,
     j: Rows<L>,
     c_p: Rows<L>,
     k_p: Rows<L>,
@@ -119,6 +123,8 @@ impl<L: Lanes> Pack<L> {
     fn zeros() -> Self {
         let zero = [[L::splat(0.0); 6]; 6];
         Self {
+            columns: zero,
+            x: zero,
             j: zero,
             c_p: zero,
             k_p: zero,
@@ -222,22 +228,24 @@ impl Synthesizer6 {
         let lean = want.lean && !serial;
         let form_cp = !lean && (want.c_p || serial);
         let form_kp = !lean && want.k;
-        let mut columns = [[L::splat(0.0); 6]; 6];
+        // The FK walk writes the columns into the reused pack (a local would be zero-filled per pack).
         if self
             .arm
-            .jacobian_lanes(q, &self.target.tool_point, &mut columns)
+            .jacobian_lanes(q, &self.target.tool_point, &mut out.columns)
             .is_err()
         {
             return false;
         }
-        out.j = transpose(&columns);
+        let columns = &out.columns;
+        transpose_into(columns, &mut out.j);
         let j = &out.j;
         let q_finite = q.iter().fold(all_true::<L>(), |m, x| {
             L::and(m, x.abs().le(L::splat(f64::MAX)))
         });
-        let (x, pivots_ok) = inv6(j);
+        let pivots_ok = inv6_into(j, &mut out.x);
+        let x = &out.x;
         let fro2_j = frobenius2(j);
-        let fro2_x = frobenius2(&x);
+        let fro2_x = frobenius2(x);
         out.cond_frobenius = (fro2_j * fro2_x).sqrt();
         let cond_ok = cheap_accept(out.cond_frobenius, self.params.max_cond);
         // The matrices the scalar path forms and the pack does not (also in the lean case: see `run`).
@@ -254,16 +262,17 @@ impl Synthesizer6 {
             },
         );
         if form_cp {
-            out.c_p = sum_outer(&columns, c.sqrt_inv);
+            sum_outer_into(columns, c.sqrt_inv, &mut out.c_p);
         }
         if form_kp {
-            out.k_p = sum_outer(&x, c.sqrt_k);
+            sum_outer_into(x, c.sqrt_k, &mut out.k_p);
         }
         let cc_ok = match self.arrangement {
             Arrangement::Parallel => {
-                out.kc_joint = minus_diagonal(sum_outer(j, c.sqrt_d), c.k);
+                sum_outer_into(j, c.sqrt_d, &mut out.kc_joint);
+                subtract_diagonal(&mut out.kc_joint, c.k);
                 if form_kp {
-                    out.k_c = diagonal_minus(c.d, &out.k_p);
+                    diagonal_minus_into(c.d, &out.k_p, &mut out.k_c);
                 }
                 all_true::<L>()
             }

@@ -33,15 +33,35 @@ pub(super) fn transpose<L: Lanes>(m: &Rows<L>) -> Rows<L> {
     t
 }
 
+/// `t = mᵀ` in place of a pack's reused matrix: every entry written, no temporary (for a pack, moving a
+/// 1,152-byte temporary is a `memcpy` call).
+#[inline(always)]
+pub(super) fn transpose_into<L: Lanes>(m: &Rows<L>, t: &mut Rows<L>) {
+    for (r, row) in t.iter_mut().enumerate() {
+        for (c, x) in row.iter_mut().enumerate() {
+            *x = m[c][r];
+        }
+    }
+}
+
 /// The inverse of a 6×6 matrix by LU with partial pivoting (`P A = L U`), then `A⁻¹` from `L U X = P` by
 /// forward and back substitution on all six right-hand sides at once. The same algorithm as nalgebra's
 /// `lu().try_inverse()` (and LAPACK `getrf` + solve): the pivot of column `k` is the first row of largest
 /// `|a_rk|`, per lane. The mask is false in the lanes where a pivot is zero or not finite (their `X` is
 /// meaningless, never used).
 // Index loops over rows and columns say what the elimination does; iterator chains would hide it.
-#[allow(clippy::needless_range_loop)]
 #[inline(always)]
 pub(super) fn inv6<L: Lanes>(a: &Rows<L>) -> (Rows<L>, L::Mask) {
+    let mut x = [[L::splat(0.0); 6]; 6];
+    let ok = inv6_into(a, &mut x);
+    (x, ok)
+}
+
+/// [`inv6`] into the caller's matrix `x` (a pack's, reused: no temporary to move), every entry written;
+/// returns the mask.
+#[allow(clippy::needless_range_loop)]
+#[inline(always)]
+pub(super) fn inv6_into<L: Lanes>(a: &Rows<L>, x: &mut Rows<L>) -> L::Mask {
     let mut m = *a;
     let mut perm = [L::splat(0.0); 6];
     for (i, p) in perm.iter_mut().enumerate() {
@@ -90,7 +110,6 @@ pub(super) fn inv6<L: Lanes>(a: &Rows<L>) -> (Rows<L>, L::Mask) {
         }
     }
     // X = U⁻¹ L⁻¹ P: start from the rows of P (row i of P A is row perm[i] of A, so (P)_{i, perm[i]} = 1).
-    let mut x = [[L::splat(0.0); 6]; 6];
     for (row, p) in x.iter_mut().zip(perm.iter()) {
         for (c, xc) in row.iter_mut().enumerate() {
             *xc = L::select(p.eq_lanes(L::splat(c as f64)), L::splat(1.0), L::splat(0.0));
@@ -117,31 +136,12 @@ pub(super) fn inv6<L: Lanes>(a: &Rows<L>) -> (Rows<L>, L::Mask) {
             x[i][c] *= rdiag[i];
         }
     }
-    (x, ok)
+    ok
 }
 
-/// `Σ_i (s_i v_i)(s_i v_i)ᵀ` for the six vectors `v_i` (so `Vᵀ diag(s²) V` with `v_i` the rows of `V`): each
-/// term is formed from the scaled vector, so the sum is exactly symmetric and needs no symmetrisation.
-#[allow(clippy::needless_range_loop)]
-#[inline(always)]
-pub(super) fn sum_outer<L: Lanes>(v: &Rows<L>, s: &[f64; 6]) -> Rows<L> {
-    let mut out = [[L::splat(0.0); 6]; 6];
-    for (vi, &si) in v.iter().zip(s.iter()) {
-        let y = vi.map(|x| x * L::splat(si));
-        // The upper triangle only (21 of 36 products); mirrored below.
-        for a in 0..6 {
-            for b in a..6 {
-                out[a][b] = y[a].mul_add(y[b], out[a][b]);
-            }
-        }
-    }
-    mirror_upper(&mut out);
-    out
-}
-
-/// [`sum_outer`] for one posture: the first term is added to an explicit zero (the same bits as accumulating
+/// [`sum_outer_into`] for one posture, by value: the first term is added to an explicit zero (the same bits as accumulating
 /// from the zero matrix), so the result is not zero-filled first. Measured (callgrind, single synthesis):
-/// 5,000 -> 4,740 instructions. The packs keep [`sum_outer`]: this source there costs 300 instructions per
+/// 5,000 -> 4,740 instructions. The packs keep [`sum_outer_into`]: this source there costs 300 instructions per
 /// posture more (the pack kernel's register allocation is that sensitive).
 #[allow(clippy::needless_range_loop)]
 #[inline(always)]
@@ -159,6 +159,33 @@ pub(super) fn sum_outer_one(v: &Rows<f64>, s: &[f64; 6]) -> Rows<f64> {
     }
     mirror_upper(&mut out);
     out
+}
+
+/// `out = Σ_i (s_i v_i)(s_i v_i)ᵀ` for the six vectors `v_i` (so `Vᵀ diag(s²) V` with `v_i` the rows of `V`):
+/// each term is formed from the scaled vector, so the sum is exactly symmetric and needs no symmetrisation.
+/// Written into the caller's matrix (a pack's, reused): a temporary returned by value would be moved by a
+/// `memcpy` call for each pack.
+#[allow(clippy::needless_range_loop)]
+#[inline(always)]
+pub(super) fn sum_outer_into<L: Lanes>(v: &Rows<L>, s: &[f64; 6], out: &mut Rows<L>) {
+    *out = [[L::splat(0.0); 6]; 6];
+    for (vi, &si) in v.iter().zip(s.iter()) {
+        let y = vi.map(|x| x * L::splat(si));
+        for a in 0..6 {
+            for b in a..6 {
+                out[a][b] = y[a].mul_add(y[b], out[a][b]);
+            }
+        }
+    }
+    mirror_upper(out);
+}
+
+/// `m ← m − diag(d)`.
+#[inline(always)]
+pub(super) fn subtract_diagonal<L: Lanes>(m: &mut Rows<L>, d: &[f64; 6]) {
+    for (i, &di) in d.iter().enumerate() {
+        m[i][i] -= L::splat(di);
+    }
 }
 
 /// `Jᵀ M J` for a symmetric `M` (rows of `J` and `M`): `T = M J`, then the upper triangle of `Jᵀ T`, mirrored,
@@ -251,6 +278,17 @@ pub(super) fn diagonal_minus<L: Lanes>(d: &[f64; 6], m: &Rows<L>) -> Rows<L> {
     out
 }
 
+/// `out = diag(d) − m` into a pack's reused matrix, every entry written ([`diagonal_minus`] without a
+/// temporary).
+#[inline(always)]
+pub(super) fn diagonal_minus_into<L: Lanes>(d: &[f64; 6], m: &Rows<L>, out: &mut Rows<L>) {
+    for (r, row) in out.iter_mut().enumerate() {
+        for (c, x) in row.iter_mut().enumerate() {
+            *x = L::splat(if r == c { d[r] } else { 0.0 }) - m[r][c];
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -306,7 +344,17 @@ mod tests {
     #[test]
     fn symmetric_products_and_finiteness() {
         let j = sample(0.7);
-        let m = sum_outer::<f64>(&sample(1.1), &[1.0, 2.0, 0.5, 3.0, 1.5, 0.25]);
+        let (v, sc) = (sample(1.1), [1.0, 2.0, 0.5, 3.0, 1.5, 0.25]);
+        // Into a NaN-filled matrix: every entry is written, and the pack form is the one-posture form.
+        let mut m = [[f64::NAN; 6]; 6];
+        sum_outer_into::<f64>(&v, &sc, &mut m);
+        assert_eq!(m, sum_outer_one(&v, &sc));
+        for a in 0..6 {
+            for b in 0..6 {
+                let r: f64 = (0..6).map(|i| v[i][a] * sc[i] * sc[i] * v[i][b]).sum();
+                assert!((m[a][b] - r).abs() < 1e-12 * (1.0 + r.abs()));
+            }
+        }
         let p = jt_m_j::<f64>(&j, &m);
         for a in 0..6 {
             for b in 0..6 {
@@ -328,5 +376,14 @@ mod tests {
             2.0 * d[2] - m[2][2]
         );
         assert_eq!(transpose::<f64>(&j)[1][4], j[4][1]);
+        let mut t = [[f64::NAN; 6]; 6];
+        transpose_into::<f64>(&j, &mut t);
+        assert_eq!(t, transpose::<f64>(&j));
+        let mut dm = [[f64::NAN; 6]; 6];
+        diagonal_minus_into::<f64>(&d, &m, &mut dm);
+        assert_eq!(dm, diagonal_minus::<f64>(&d, &m));
+        let mut sd = m;
+        subtract_diagonal::<f64>(&mut sd, &d);
+        assert_eq!(sd, minus_diagonal::<f64>(m, &d));
     }
 }
