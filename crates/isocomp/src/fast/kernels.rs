@@ -69,74 +69,113 @@ pub(super) fn inv6_into<L: Lanes>(a: &Rows<L>, x: &mut Rows<L>) -> L::Mask {
     }
     let mut rdiag = [L::splat(0.0); 6];
     let mut ok = all_true::<L>();
-    for k in 0..6 {
-        let mut p = L::splat(k as f64);
-        let mut best = m[k][k].abs();
-        for r in k + 1..6 {
-            let v = m[r][k].abs();
-            let larger = v.gt(best);
-            best = L::select(larger, v, best);
-            p = L::select(larger, L::splat(r as f64), p);
-        }
-        // `best > 0` is false for NaN too; an infinite pivot would turn the inverse into NaN.
-        ok = L::and(
-            ok,
-            L::and(best.gt(L::splat(0.0)), best.le(L::splat(f64::MAX))),
-        );
-        for r in k + 1..6 {
-            let pick = p.eq_lanes(L::splat(r as f64));
-            // Rows no lane picks (most of them: pivots repeat across nearby postures) skip the blends.
-            if !L::any(pick) {
-                continue;
-            }
-            for c in 0..6 {
-                let (a, b) = (m[k][c], m[r][c]);
-                m[k][c] = L::select(pick, b, a);
-                m[r][c] = L::select(pick, a, b);
-            }
-            let (pk, pr) = (perm[k], perm[r]);
-            perm[k] = L::select(pick, pr, pk);
-            perm[r] = L::select(pick, pk, pr);
-        }
-        let inv_pivot = L::splat(1.0) / m[k][k];
-        rdiag[k] = inv_pivot;
-        let pivot_row = m[k];
-        for r in k + 1..6 {
-            let l = m[r][k] * inv_pivot;
-            m[r][k] = l;
-            for c in k + 1..6 {
-                m[r][c] = (-l).mul_add(pivot_row[c], m[r][c]);
-            }
-        }
-    }
+    // One elimination step per column, each with its column index a constant: every loop of the step then
+    // has constant bounds and unrolls (as one loop over `k` the triangular loops stayed loops: 11 % of the
+    // single call's instructions were loop counters and compares, callgrind).
+    lu_step::<L, 0>(&mut m, &mut perm, &mut rdiag, &mut ok);
+    lu_step::<L, 1>(&mut m, &mut perm, &mut rdiag, &mut ok);
+    lu_step::<L, 2>(&mut m, &mut perm, &mut rdiag, &mut ok);
+    lu_step::<L, 3>(&mut m, &mut perm, &mut rdiag, &mut ok);
+    lu_step::<L, 4>(&mut m, &mut perm, &mut rdiag, &mut ok);
+    lu_step::<L, 5>(&mut m, &mut perm, &mut rdiag, &mut ok);
     // X = U⁻¹ L⁻¹ P: start from the rows of P (row i of P A is row perm[i] of A, so (P)_{i, perm[i]} = 1).
     for (row, p) in x.iter_mut().zip(perm.iter()) {
         for (c, xc) in row.iter_mut().enumerate() {
             *xc = L::select(p.eq_lanes(L::splat(c as f64)), L::splat(1.0), L::splat(0.0));
         }
     }
-    for i in 1..6 {
-        for k in 0..i {
-            let l = -m[i][k];
-            let xk = x[k];
-            for c in 0..6 {
-                x[i][c] = l.mul_add(xk[c], x[i][c]);
-            }
-        }
+    forward_row::<L, 1>(&m, x);
+    forward_row::<L, 2>(&m, x);
+    forward_row::<L, 3>(&m, x);
+    forward_row::<L, 4>(&m, x);
+    forward_row::<L, 5>(&m, x);
+    backward_row::<L, 5>(&m, &rdiag, x);
+    backward_row::<L, 4>(&m, &rdiag, x);
+    backward_row::<L, 3>(&m, &rdiag, x);
+    backward_row::<L, 2>(&m, &rdiag, x);
+    backward_row::<L, 1>(&m, &rdiag, x);
+    backward_row::<L, 0>(&m, &rdiag, x);
+    ok
+}
+
+/// Step `K` of [`inv6_into`]'s elimination: the pivot of column `K` (first row of largest `|a_rK|`, per lane),
+/// the row swap, and the elimination below it.
+#[allow(clippy::needless_range_loop)]
+#[inline(always)]
+fn lu_step<L: Lanes, const K: usize>(
+    m: &mut Rows<L>,
+    perm: &mut [L; 6],
+    rdiag: &mut [L; 6],
+    ok: &mut L::Mask,
+) {
+    let mut p = L::splat(K as f64);
+    let mut best = m[K][K].abs();
+    for r in K + 1..6 {
+        let v = m[r][K].abs();
+        let larger = v.gt(best);
+        best = L::select(larger, v, best);
+        p = L::select(larger, L::splat(r as f64), p);
     }
-    for i in (0..6).rev() {
-        for k in i + 1..6 {
-            let u = -m[i][k];
-            let xk = x[k];
-            for c in 0..6 {
-                x[i][c] = u.mul_add(xk[c], x[i][c]);
-            }
+    // `best > 0` is false for NaN too; an infinite pivot would turn the inverse into NaN.
+    *ok = L::and(
+        *ok,
+        L::and(best.gt(L::splat(0.0)), best.le(L::splat(f64::MAX))),
+    );
+    for r in K + 1..6 {
+        let pick = p.eq_lanes(L::splat(r as f64));
+        // Rows no lane picks (most of them: pivots repeat across nearby postures) skip the blends.
+        if !L::any(pick) {
+            continue;
         }
         for c in 0..6 {
-            x[i][c] *= rdiag[i];
+            let (a, b) = (m[K][c], m[r][c]);
+            m[K][c] = L::select(pick, b, a);
+            m[r][c] = L::select(pick, a, b);
+        }
+        let (pk, pr) = (perm[K], perm[r]);
+        perm[K] = L::select(pick, pr, pk);
+        perm[r] = L::select(pick, pk, pr);
+    }
+    let inv_pivot = L::splat(1.0) / m[K][K];
+    rdiag[K] = inv_pivot;
+    let pivot_row = m[K];
+    for r in K + 1..6 {
+        let l = m[r][K] * inv_pivot;
+        m[r][K] = l;
+        for c in K + 1..6 {
+            m[r][c] = (-l).mul_add(pivot_row[c], m[r][c]);
         }
     }
-    ok
+}
+
+/// Row `I` of the forward substitution `L Y = P` (unit lower `L` below the diagonal of `m`), in place in `x`.
+#[allow(clippy::needless_range_loop)]
+#[inline(always)]
+fn forward_row<L: Lanes, const I: usize>(m: &Rows<L>, x: &mut Rows<L>) {
+    for k in 0..I {
+        let l = -m[I][k];
+        let xk = x[k];
+        for c in 0..6 {
+            x[I][c] = l.mul_add(xk[c], x[I][c]);
+        }
+    }
+}
+
+/// Row `I` of the back substitution `U X = Y` (upper `U` on and above the diagonal of `m`, `rdiag` the inverse
+/// pivots), in place in `x`; rows below `I` are already final.
+#[allow(clippy::needless_range_loop)]
+#[inline(always)]
+fn backward_row<L: Lanes, const I: usize>(m: &Rows<L>, rdiag: &[L; 6], x: &mut Rows<L>) {
+    for k in I + 1..6 {
+        let u = -m[I][k];
+        let xk = x[k];
+        for c in 0..6 {
+            x[I][c] = u.mul_add(xk[c], x[I][c]);
+        }
+    }
+    for c in 0..6 {
+        x[I][c] *= rdiag[I];
+    }
 }
 
 /// [`sum_outer_into`] for one posture, by value: the first term is added to an explicit zero (the same bits as accumulating
