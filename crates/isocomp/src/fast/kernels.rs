@@ -298,9 +298,7 @@ pub(super) fn all_finite<L: Lanes>(ms: &[&Rows<L>]) -> L::Mask {
 /// `m` with `d` subtracted from the diagonal.
 #[inline(always)]
 pub(super) fn minus_diagonal<L: Lanes>(mut m: Rows<L>, d: &[f64; 6]) -> Rows<L> {
-    for (i, &di) in d.iter().enumerate() {
-        m[i][i] -= L::splat(di);
-    }
+    subtract_diagonal(&mut m, d);
     m
 }
 
@@ -308,21 +306,16 @@ pub(super) fn minus_diagonal<L: Lanes>(mut m: Rows<L>, d: &[f64; 6]) -> Rows<L> 
 #[inline(always)]
 pub(super) fn diagonal_minus<L: Lanes>(d: &[f64; 6], m: &Rows<L>) -> Rows<L> {
     let mut out = *m;
-    for (r, row) in out.iter_mut().enumerate() {
-        for (c, x) in row.iter_mut().enumerate() {
-            // `0 − x`, not `−x`: the same bits as subtracting from the dense diagonal matrix (`0 − 0 = +0`).
-            *x = L::splat(if r == c { d[r] } else { 0.0 }) - *x;
-        }
-    }
+    diagonal_minus_into(d, m, &mut out);
     out
 }
 
-/// `out = diag(d) − m` into a pack's reused matrix, every entry written ([`diagonal_minus`] without a
-/// temporary).
+/// `out = diag(d) − m`, every entry written: in place in a pack's reused matrix, no temporary to move.
 #[inline(always)]
 pub(super) fn diagonal_minus_into<L: Lanes>(d: &[f64; 6], m: &Rows<L>, out: &mut Rows<L>) {
     for (r, row) in out.iter_mut().enumerate() {
         for (c, x) in row.iter_mut().enumerate() {
+            // `0 − x`, not `−x`: the same bits as subtracting from the dense diagonal matrix (`0 − 0 = +0`).
             *x = L::splat(if r == c { d[r] } else { 0.0 }) - m[r][c];
         }
     }
