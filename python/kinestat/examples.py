@@ -1,4 +1,11 @@
-"""Worked examples from the source papers, ready to use.
+"""Robots ready to use: the worked example of Verotti et al. 2016 (§11) and two 7-DoF research arms.
+
+Each example has ``arm`` (base to flange), ``kp`` (passive joint stiffnesses, N m/rad), ``q`` (a nominal
+posture away from singularity, rad), ``cd`` (m/N) and ``cr`` (rad/(N m)), the target local isotropic
+compliance. The numbers live in Rust (``isocomp::examples``), where their sources are documented: the PUMA
+from Verotti et al. 2016 Table 2; the Panda from Franka's modified DH table (flange at 0.107 m); the iiwa 14
+from KUKA's link offsets. The 7-DoF joint stiffnesses are illustrative harmonic-drive values, not
+identified on a real robot.
 
 >>> import numpy as np, kinestat as ks
 >>> ex = ks.examples.puma_verotti2016()
@@ -6,6 +13,8 @@
 (6, 0.002, 0.0017)
 >>> np.round(np.degrees(ex.q))
 array([  0.,  15., -40.,  30.,  44.,  66.])
+>>> ks.examples.panda().arm.dof
+7
 """
 
 from __future__ import annotations
@@ -14,30 +23,19 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ._native import SerialChain
+from ._native import SerialChain, _example
 
-__all__ = ["PumaExample", "puma_verotti2016", "PUMA_DH"]
-
-#: Seed 000 Table 2: rows ``(d [m], a [m], alpha [deg], k_p [N m/rad])`` of the PUMA-like arm.
-PUMA_DH = (
-    (0.0, 0.0, 90.0, 550.0),
-    (0.0, 0.4318, 0.0, 470.0),
-    (0.15, 0.0203, -90.0, 630.0),
-    (0.4318, 0.0, 90.0, 770.0),
-    (0.0, 0.0, -90.0, 660.0),
-    (0.0, 0.2, 0.0, 530.0),
-)
-
+__all__ = ["RobotExample", "PumaExample", "puma_verotti2016", "panda", "iiwa14", "by_name"]
 
 @dataclass(frozen=True)
-class PumaExample:
-    """The §11 example of Verotti et al. 2016 (seed 000).
+class RobotExample:
+    """A robot, its passive joint stiffness, a nominal posture and a target local isotropic compliance.
 
-    ``arm`` (standard DH, tool point = origin of frame 6), ``kp`` the passive joint stiffnesses (N m/rad),
-    ``q`` the posture ``q_e`` in radians (``q_deg`` in degrees), ``cd`` (m/N) and ``cr`` (rad/(N m)) the target
-    local isotropic compliance, parallel arrangement.
+    ``arm`` (base to flange), ``kp`` (N m/rad), ``q`` (rad; ``q_deg`` in degrees), ``cd`` (m/N), ``cr``
+    (rad/(N m)); ``kind`` and ``arrangement`` are the synthesis defaults.
     """
 
+    name: str
     arm: SerialChain
     kp: np.ndarray
     q: np.ndarray
@@ -48,8 +46,36 @@ class PumaExample:
     arrangement: str = "parallel"
 
 
-def puma_verotti2016() -> PumaExample:
-    """The PUMA arm, stiffnesses, posture and targets of seed 000 §11 (eq. 85–89).
+#: The PUMA example's type (kept as a name: the §11 example is a :class:`RobotExample`).
+PumaExample = RobotExample
+
+
+def by_name(name: str) -> RobotExample:
+    """The example called ``name``: ``"puma"``, ``"panda"`` or ``"iiwa14"``.
+
+    >>> import kinestat as ks
+    >>> ks.examples.by_name("iiwa14").arm.dof
+    7
+    >>> ks.examples.by_name("ur5")
+    Traceback (most recent call last):
+    ...
+    kinestat.errors.InvalidInputError: unknown example "ur5"; expected one of "puma", "panda", "iiwa14"
+    """
+    arm, kp, q, cd, cr = _example(name)
+    q = np.asarray(q, dtype=float)
+    return RobotExample(
+        name=name,
+        arm=arm,
+        kp=np.asarray(kp, dtype=float),
+        q=q,
+        cd=cd,
+        cr=cr,
+        q_deg=np.degrees(q),
+    )
+
+
+def puma_verotti2016() -> RobotExample:
+    """The PUMA arm, stiffnesses, posture and targets of Verotti et al. 2016 §11 (eq. 85–89).
 
     >>> import kinestat as ks
     >>> ex = ks.examples.puma_verotti2016()
@@ -57,14 +83,28 @@ def puma_verotti2016() -> PumaExample:
     >>> round(float(res.Kc[0, 0]), 2), round(float(res.kc[3, 3]), 2)   # eq. 88, 89
     (-22309.98, -163.36)
     """
-    dh = np.array(PUMA_DH)
-    arm = SerialChain.from_dh(dh[:, 0], dh[:, 1], np.radians(dh[:, 2]))
-    q_deg = np.array([0.0, 15.0, -40.0, 30.0, 44.0, 66.0])
-    return PumaExample(
-        arm=arm,
-        kp=dh[:, 3].copy(),
-        q=np.radians(q_deg),
-        cd=2.0e-3,
-        cr=1.7e-3,
-        q_deg=q_deg,
-    )
+    return by_name("puma")
+
+
+def panda() -> RobotExample:
+    """The Franka Emika Panda (base ``panda_link0`` to flange ``panda_link8``) at Franka's "ready" pose.
+
+    >>> import numpy as np, kinestat as ks
+    >>> ex = ks.examples.panda()
+    >>> ex.arm.dof, ex.cd, ex.cr
+    (7, 0.001, 0.02)
+    >>> np.round(ex.arm.fk(np.zeros(7))[:3, 3], 3) + 0.0    # flange at the zero posture
+    array([0.088, 0.   , 0.926])
+    """
+    return by_name("panda")
+
+
+def iiwa14() -> RobotExample:
+    """The KUKA LBR iiwa 14 R820 (base to flange) at a bent nominal posture.
+
+    >>> import kinestat as ks
+    >>> ex = ks.examples.iiwa14()
+    >>> ex.arm.dof, ex.kp.shape
+    (7, (7,))
+    """
+    return by_name("iiwa14")

@@ -9,6 +9,7 @@ use pyo3::prelude::*;
 pub mod convert;
 pub mod equilibrium;
 pub mod errors;
+pub mod examples;
 pub mod hybrid;
 pub mod impedance;
 pub mod isocomp;
@@ -23,5 +24,6 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     equilibrium::register(m)?;
     impedance::register(m)?;
     hybrid::register(m)?;
+    examples::register(m)?;
     Ok(())
 }

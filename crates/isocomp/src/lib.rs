@@ -6,6 +6,7 @@
 pub mod classify;
 pub mod equilibrium;
 mod error;
+pub mod examples;
 pub mod fast;
 pub mod impedance;
 pub mod mapping;

@@ -1,0 +1,22 @@
+//! The robots of `isocomp::examples` for `kinestat.examples`: one table of numbers, in Rust.
+use crate::errors::invalid_input;
+use crate::screw::PySerialChain;
+use pyo3::prelude::*;
+
+/// `(arm, kp, q, cd, cr)` of the example called `name` (`"puma"`, `"panda"`, `"iiwa14"`).
+#[pyfunction]
+pub fn _example(name: &str) -> PyResult<(PySerialChain, Vec<f64>, Vec<f64>, f64, f64)> {
+    let ex = isocomp::examples::by_name(name).ok_or_else(|| {
+        invalid_input(
+            "name",
+            format!("unknown example {name:?}; expected one of \"puma\", \"panda\", \"iiwa14\""),
+        )
+    })?;
+    Ok((PySerialChain { chain: ex.arm }, ex.kp, ex.q, ex.cd, ex.cr))
+}
+
+/// Register the examples' constructor.
+pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_function(wrap_pyfunction!(_example, m)?)?;
+    Ok(())
+}
