@@ -12,7 +12,8 @@ array([0., 2., 0.])
 0.5
 
 Subpackages: :mod:`kinestat.examples` (the papers' worked examples), :mod:`kinestat.impedance`,
-:mod:`kinestat.hybrid`, :mod:`kinestat.sim` (imported on first use), :mod:`kinestat.plot` (needs matplotlib).
+:mod:`kinestat.hybrid`, :mod:`kinestat.sim` (imported on first use), :mod:`kinestat.plot` (needs matplotlib), :mod:`kinestat.testing` (hypothesis strategies and assertions
+for property tests of your own arms).
 """
 
 from __future__ import annotations
@@ -30,7 +31,11 @@ from ._native import (
     reciprocal_product,
     screw_of_twist,
     screw_of_wrench,
+    se3_exp,
+    se3_log,
     skew,
+    so3_exp,
+    so3_log,
     stiffness_at,
     twist_at,
     twist_shift,
@@ -81,6 +86,10 @@ __all__ = [
     "adjoint",
     "adjoint_dual",
     "reciprocal_product",
+    "se3_exp",
+    "se3_log",
+    "so3_exp",
+    "so3_log",
     "synthesize",
     "synthesize_batch",
     "synthesize_batch_fast",
@@ -108,7 +117,7 @@ __all__ = [
 
 # Submodules imported on first attribute access: they may pull in optional dependencies (matplotlib, mujoco)
 # or be developed independently, and `import kinestat` must stay light and never fail because of them.
-_LAZY_SUBMODULES = ("impedance", "hybrid", "sim", "plot", "cli")
+_LAZY_SUBMODULES = ("impedance", "hybrid", "sim", "plot", "cli", "testing")
 
 
 def __getattr__(name: str) -> Any:

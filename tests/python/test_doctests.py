@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import doctest
 import importlib
+import pathlib
 
 import pytest
 
@@ -14,6 +15,7 @@ MODULES = [
     "kinestat.synthesis",
     "kinestat.cli",
     "kinestat.plot",
+    "kinestat.testing",
 ]
 
 
@@ -21,6 +23,8 @@ MODULES = [
 def test_docstring_examples(name):
     if name == "kinestat.plot":
         pytest.importorskip("matplotlib")
+    if name == "kinestat.testing":
+        pytest.importorskip("hypothesis")
     module = importlib.import_module(name)
     finder = doctest.DocTestFinder(exclude_empty=True)
     runner = doctest.DocTestRunner(optionflags=doctest.ELLIPSIS | doctest.NORMALIZE_WHITESPACE)
@@ -38,6 +42,7 @@ NATIVE_CLASSES = ["SerialChain", "Screw"]
 NATIVE_FUNCTIONS = [
     "screw_of_wrench", "screw_of_twist", "skew", "twist_shift", "wrench_shift", "twist_at", "wrench_at",
     "compliance_at", "stiffness_at", "adjoint", "adjoint_dual", "reciprocal_product",
+    "se3_exp", "se3_log", "so3_exp", "so3_log", "_example",
 ]
 
 
@@ -78,3 +83,28 @@ def test_native_functions_are_documented():
         if not name.startswith("__") and callable(getattr(native, name)) and not getattr(native, name).__doc__
     ]
     assert missing == []
+
+
+# The documentation site's pages (docs/site): their ``>>>`` examples are part of the tutorials, and run here.
+DOCS = pathlib.Path(__file__).resolve().parents[2] / "docs" / "site"
+PAGES = sorted(p.relative_to(DOCS).as_posix() for p in DOCS.rglob("*.md"))
+
+
+@pytest.mark.parametrize("page", PAGES)
+def test_documentation_site_examples(page):
+    text = (DOCS / page).read_text(encoding="utf-8")
+    if ">>>" not in text:
+        pytest.skip("no examples on this page")
+    if "kinestat.sim" in text:
+        pytest.importorskip("mujoco")
+    t = doctest.DocTestParser().get_doctest(text, {}, page, str(DOCS / page), 0)
+    runner = doctest.DocTestRunner(optionflags=doctest.ELLIPSIS | doctest.NORMALIZE_WHITESPACE)
+    runner.run(t)
+    result = runner.summarize(verbose=False)
+    assert result.attempted > 0
+    assert result.failed == 0, f"{result.failed} of {result.attempted} examples failed in {page}"
+
+
+def test_documentation_site_has_the_three_tutorials():
+    assert {"tutorials/isotropic_compliance.md", "tutorials/spatial_impedance.md",
+            "tutorials/hybrid_control.md"} <= set(PAGES)
