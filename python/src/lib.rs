@@ -4,6 +4,8 @@
 //! The public Python API is the pure-Python package `kinestat`, which re-exports these names. Shared pieces:
 //! [`convert`] (numpy ⇄ nalgebra, shape/dtype/finiteness checks) and [`errors`] (Rust error enums → the
 //! exception classes of `kinestat/errors.py`).
+// Binding code neither unwraps nor expects: every failure reaches Python as a typed exception.
+#![cfg_attr(not(test), deny(clippy::unwrap_used, clippy::expect_used))]
 use pyo3::prelude::*;
 
 pub mod convert;

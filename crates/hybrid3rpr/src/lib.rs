@@ -25,6 +25,9 @@
 //! let w2 = wrist.wrench(&pose.displaced_by(&d)).unwrap();
 //! assert!((w2 - w - k * d).norm() < 1e-6);
 //! ```
+// Library code neither unwraps nor expects: a failure is a typed error, and an invariant that cannot fail says
+// why in an `allow` with its reason. Tests may unwrap.
+#![cfg_attr(not(test), deny(clippy::unwrap_used, clippy::expect_used))]
 
 pub mod arm;
 pub mod contact;

@@ -35,6 +35,9 @@
 //! - `strategies` (feature `proptest-support`): proptest strategies for downstream property tests.
 //!
 //! Every fallible function returns [`ScrewError`]; no public function panics on user input.
+// Library code neither unwraps nor expects: a failure is a typed error, and an invariant that cannot fail says
+// why in an `allow` with its reason. Tests may unwrap.
+#![cfg_attr(not(test), deny(clippy::unwrap_used, clippy::expect_used))]
 #![cfg_attr(docsrs, feature(doc_cfg))]
 
 pub mod chain;

@@ -8,6 +8,10 @@
 //!     prop_assert!((back.to_vector() - t.to_vector()).norm() < 1e-9);
 //! });
 //! ```
+#![allow(
+    clippy::expect_used,
+    reason = "test support: a strategy that draws an invalid value is a bug in the strategy, and proptest reports the panic"
+)]
 
 use crate::{Compliance, DhOptions, Joint, JointKind, Line, SerialChain, Stiffness, Twist, Wrench};
 use nalgebra::{Isometry3, Matrix6, Point3, Unit, Vector3};
