@@ -24,6 +24,9 @@ PYTHON="${PYTHON:-python3}"
 
 step() { printf '\n==> %s\n' "$*"; }
 
+step "shipped text cites the papers, not internal labels"
+bash scripts/check_text.sh
+
 if [ "$RUST" = 1 ]; then
   step "cargo fmt --check"
   cargo fmt --all -- --check
@@ -35,6 +38,12 @@ if [ "$RUST" = 1 ]; then
   # A fixed proptest seed (set PROPTEST_RNG_SEED to another u64 to vary it): a red run is reproducible.
   # Developers exploring new inputs run `cargo test` directly, which draws random seeds.
   PROPTEST_RNG_SEED="${PROPTEST_RNG_SEED:-20261213}" cargo test --workspace --all-features
+
+  step "cargo doc (workspace, no dependencies, warnings denied)"
+  RUSTDOCFLAGS="-D warnings" cargo doc --workspace --no-deps --all-features
+
+  step "cargo package (the publishable crates, in dependency order, each built from its package)"
+  cargo package --workspace --exclude kinestat-python --locked
 
   # Supply chain (licenses, bans, sources; offline). cargo-deny takes ~8 min to build, so it is not installed
   # here: it runs where a developer has it (`cargo install cargo-deny --locked`).
@@ -59,12 +68,18 @@ rm -rf "$WHEEL_DIR"
 "$VENV/bin/python" -m pip wheel --no-deps --wheel-dir "$WHEEL_DIR" "$ROOT/python"
 WHEEL="$(ls "$WHEEL_DIR"/kinestat-*.whl)"
 
-step "install kinestat[test] into $VENV"
-"$VENV/bin/python" -m pip install --quiet "${WHEEL}[test]"
+step "install kinestat[test,docs] into $VENV"
+"$VENV/bin/python" -m pip install --quiet "${WHEEL}[test,docs]"
+
+step "twine check (the wheel's metadata renders and is complete)"
+"$VENV/bin/python" -m twine check --strict "$WHEEL"
 
 step "pytest tests/python"
 # Run from a directory that does not contain the source package, so the installed wheel is what is tested.
 cd "$ROOT/tests/python"
 KINESTAT_WHEEL="$WHEEL" "$VENV/bin/python" -m pytest -q -p no:cacheprovider "$ROOT/tests/python"
+
+step "documentation site (Sphinx, warnings as errors; its tutorials' examples ran above as doctests)"
+"$VENV/bin/python" -m sphinx -W --keep-going -q -b html "$ROOT/docs/site" "$ROOT/target/docs-site"
 
 step "all tests passed"
