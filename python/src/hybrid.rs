@@ -5,7 +5,7 @@
 //! wrenches `[f_x, f_y, m_O]`, all in the coordinates of the frame the points are given in (the ground).
 use crate::convert::{matrix3, matrix_to_py, rows, vector, vector3, vector_to_py};
 use crate::errors::{core_dimension_mismatch, core_non_finite, raise, ErrorClass};
-use hybrid3rpr::sim::{press_and_slide, run_closed_loop, ContactKind, LoopOptions};
+use hybrid3rpr::closed_loop::{press_and_slide, run_closed_loop, ContactKind, LoopOptions};
 use hybrid3rpr::{
     Arm3R, ContactModel, Elbow, HybridController, HybridError, OutsidePolicy, PlanarPose, Wrist3RPR,
 };
@@ -635,7 +635,7 @@ fn contact_kind(name: &str) -> PyResult<ContactKind> {
     }
 }
 
-/// The seed-002 scenario in closed loop (`hybrid3rpr::sim::press_and_slide`): press the workpiece to a target
+/// The seed-002 scenario in closed loop (`hybrid3rpr::closed_loop::press_and_slide`): press the workpiece to a target
 /// force while moving it to a target position, under `contact`, for `cycles` cycles with gain `gain`.
 ///
 /// Returns a dict of per-cycle arrays (`cycles + 1` rows, cycle 0 the initial state): `cycle` (n,),
@@ -662,10 +662,10 @@ pub fn hybrid_press_and_slide<'py>(
         .or_raise()?;
     let n = run.records.len();
     let (dt, dw) = (run.dim_t, run.dim_w);
-    let col = |f: &dyn Fn(&hybrid3rpr::sim::CycleRecord) -> f64| -> Vec<f64> {
+    let col = |f: &dyn Fn(&hybrid3rpr::closed_loop::CycleRecord) -> f64| -> Vec<f64> {
         run.records.iter().map(f).collect()
     };
-    let table = |width: usize, f: &dyn Fn(&hybrid3rpr::sim::CycleRecord, usize) -> f64| {
+    let table = |width: usize, f: &dyn Fn(&hybrid3rpr::closed_loop::CycleRecord, usize) -> f64| {
         PyArray2::from_owned_array(
             py,
             Array2::from_shape_fn((n, width), |(i, j)| f(&run.records[i], j)),

@@ -2,7 +2,7 @@
 //! full direct problem. `cargo bench -p hybrid3rpr --bench hybrid_step`
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use hybrid3rpr::sim::{press_and_slide, ContactKind};
+use hybrid3rpr::closed_loop::{press_and_slide, ContactKind};
 use hybrid3rpr::{ContactModel, HybridController, PlanarPose, Wrist3RPR};
 use nalgebra::Vector2;
 use std::hint::black_box;

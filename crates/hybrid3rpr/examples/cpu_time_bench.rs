@@ -2,7 +2,7 @@
 //! processes sharing the cores do not inflate it as they do criterion's wall-clock figures.
 //! `cargo run --release -p hybrid3rpr --example cpu_time_bench`
 
-use hybrid3rpr::sim::{press_and_slide, ContactKind};
+use hybrid3rpr::closed_loop::{press_and_slide, ContactKind};
 use hybrid3rpr::{ContactModel, HybridController, PlanarPose, Wrist3RPR};
 use nalgebra::Vector2;
 use std::hint::black_box;

@@ -6,7 +6,7 @@
 //! cargo run -p hybrid3rpr --example press_and_slide -- frictionless-point [cycles] [gain]
 //! ```
 
-use hybrid3rpr::sim::{press_and_slide, run_closed_loop, ContactKind, LoopOptions};
+use hybrid3rpr::closed_loop::{press_and_slide, run_closed_loop, ContactKind, LoopOptions};
 
 fn parse_kind(s: &str) -> Option<ContactKind> {
     match s {

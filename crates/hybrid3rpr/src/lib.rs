@@ -11,8 +11,8 @@
 //!   and normal, the anchored case, custom models; the split of any increment into its controllable part.
 //! - [`HybridController`]: the hybrid step `δD_G = −K⁻¹ δŵ_a + δD_E` (eq. 5.13, Table 2) and its unique
 //!   decomposition; [`Arm3R`]: the planar 3R arm with `δψ = J⁻¹ δD_G` (eq. 5.14).
-//! - [`sim`]: the closed loop in a quasi-static world (arm, wrist, workpiece, ground contact): sensor → step →
-//!   arm → equilibrium, per cycle; [`sim::press_and_slide`] is the seed's scenario for each contact model.
+//! - [`closed_loop`]: the closed loop in a quasi-static world (arm, wrist, workpiece, ground contact): sensor → step →
+//!   arm → equilibrium, per cycle; [`closed_loop::press_and_slide`] is the seed's scenario for each contact model.
 //!
 //! ```
 //! use hybrid3rpr::{PlanarPose, Wrist3RPR};
@@ -30,13 +30,13 @@
 #![cfg_attr(not(test), deny(clippy::unwrap_used, clippy::expect_used))]
 
 pub mod arm;
+pub mod closed_loop;
 pub mod contact;
 pub mod control;
 mod error;
 pub mod forward;
 mod linalg;
 pub mod pose;
-pub mod sim;
 pub mod wrist;
 
 pub use arm::{Arm3R, Elbow};

@@ -1,7 +1,9 @@
 //! The closed loop converges for every contact model (seed-002 scenario), the true reaction reaches the target,
 //! and loss of contact / bad options are errors.
 
-use hybrid3rpr::sim::{press_and_slide, run_closed_loop, ContactKind, LoopOptions, Targets};
+use hybrid3rpr::closed_loop::{
+    press_and_slide, run_closed_loop, ContactKind, LoopOptions, Targets,
+};
 use hybrid3rpr::HybridError;
 use nalgebra::Vector3;
 

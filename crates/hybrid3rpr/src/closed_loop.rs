@@ -24,7 +24,7 @@ use screw_core::planar::PlanarWrench;
 /// The contact between workpiece and ground in the simulated world.
 ///
 /// ```
-/// assert_eq!(hybrid3rpr::sim::ContactKind::FrictionlessPoint.dim_t(), 2);
+/// assert_eq!(hybrid3rpr::closed_loop::ContactKind::FrictionlessPoint.dim_t(), 2);
 /// ```
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum ContactKind {
@@ -43,7 +43,7 @@ impl ContactKind {
     /// `dim T` of the kind.
     ///
     /// ```
-    /// assert_eq!(hybrid3rpr::sim::ContactKind::Anchored.dim_t(), 0);
+    /// assert_eq!(hybrid3rpr::closed_loop::ContactKind::Anchored.dim_t(), 0);
     /// ```
     pub fn dim_t(&self) -> usize {
         match self {
@@ -56,7 +56,7 @@ impl ContactKind {
     /// All kinds, in Table 1 order then the anchored case.
     ///
     /// ```
-    /// assert_eq!(hybrid3rpr::sim::ContactKind::ALL.len(), 4);
+    /// assert_eq!(hybrid3rpr::closed_loop::ContactKind::ALL.len(), 4);
     /// ```
     pub const ALL: [ContactKind; 4] = [
         ContactKind::FrictionlessPoint,
@@ -71,7 +71,7 @@ impl ContactKind {
 /// quantities the chart keeps fixed (pin point, face angle, anchored pose) taken from the initial pose.
 ///
 /// ```
-/// use hybrid3rpr::sim::{ContactChart, ContactKind};
+/// use hybrid3rpr::closed_loop::{ContactChart, ContactKind};
 /// use hybrid3rpr::PlanarPose;
 /// use nalgebra::{Vector2, Vector3};
 /// let chart = ContactChart::new(ContactKind::FrictionlessPoint, Vector2::zeros(), 0.0,
@@ -97,7 +97,7 @@ impl ContactChart {
     /// [`HybridError::NonFinite`].
     ///
     /// ```
-    /// use hybrid3rpr::sim::{ContactChart, ContactKind};
+    /// use hybrid3rpr::closed_loop::{ContactChart, ContactKind};
     /// use hybrid3rpr::PlanarPose;
     /// use nalgebra::Vector2;
     /// let chart = ContactChart::new(ContactKind::FrictionlessPlanar, Vector2::zeros(), 0.0,
@@ -142,7 +142,7 @@ impl ContactChart {
     /// The contact kind.
     ///
     /// ```
-    /// use hybrid3rpr::sim::{ContactChart, ContactKind};
+    /// use hybrid3rpr::closed_loop::{ContactChart, ContactKind};
     /// let c = ContactChart::new(ContactKind::Anchored, Default::default(), 0.0, Default::default(),
     ///     &hybrid3rpr::PlanarPose::identity()).unwrap();
     /// assert_eq!(c.kind(), ContactKind::Anchored);
@@ -168,7 +168,7 @@ impl ContactChart {
     /// The workpiece pose at chart coordinates `q` (first `dim T` entries used).
     ///
     /// ```
-    /// use hybrid3rpr::sim::{ContactChart, ContactKind};
+    /// use hybrid3rpr::closed_loop::{ContactChart, ContactKind};
     /// use hybrid3rpr::PlanarPose;
     /// use nalgebra::{Vector2, Vector3};
     /// let init = PlanarPose::new(0.5, 0.08, 0.1);
@@ -189,7 +189,7 @@ impl ContactChart {
     /// ground and/or the angle, as the kind uses them; unused entries zero.
     ///
     /// ```
-    /// use hybrid3rpr::sim::{ContactChart, ContactKind};
+    /// use hybrid3rpr::closed_loop::{ContactChart, ContactKind};
     /// use hybrid3rpr::PlanarPose;
     /// use nalgebra::{Vector2, Vector3};
     /// let chart = ContactChart::new(ContactKind::FrictionlessPoint, Vector2::zeros(), 0.0,
@@ -213,7 +213,7 @@ impl ContactChart {
     /// `∂X/∂q_j` as twists, so `T(q)ᵀ ŵ_G` is the gradient of the spring energy on the manifold.
     ///
     /// ```
-    /// use hybrid3rpr::sim::{ContactChart, ContactKind};
+    /// use hybrid3rpr::closed_loop::{ContactChart, ContactKind};
     /// use hybrid3rpr::PlanarPose;
     /// use nalgebra::{Vector2, Vector3};
     /// let chart = ContactChart::new(ContactKind::FrictionlessPoint, Vector2::zeros(), 0.0,
@@ -242,7 +242,7 @@ impl ContactChart {
     /// The normal reaction `n̂ · f` of a ground-on-workpiece wrench (positive: the ground pushes).
     ///
     /// ```
-    /// use hybrid3rpr::sim::{ContactChart, ContactKind};
+    /// use hybrid3rpr::closed_loop::{ContactChart, ContactKind};
     /// let c = ContactChart::new(ContactKind::FrictionlessPoint, Default::default(), 0.0, Default::default(),
     ///     &hybrid3rpr::PlanarPose::identity()).unwrap();
     /// assert_eq!(c.normal_force(&nalgebra::Vector3::new(1.0, 5.0, 0.0)), 5.0);
@@ -255,7 +255,7 @@ impl ContactChart {
 /// The simulated world: arm, wrist, gripped workpiece and ground contact, in quasi-static equilibrium.
 ///
 /// ```
-/// use hybrid3rpr::sim::{press_and_slide, ContactKind};
+/// use hybrid3rpr::closed_loop::{press_and_slide, ContactKind};
 /// let s = press_and_slide(ContactKind::FrictionlessPoint).unwrap();
 /// // The initial equilibrium: no work along T, the ground pushes.
 /// assert!(s.world.equilibrium_residual().norm() < 1e-9);
@@ -281,7 +281,7 @@ impl World {
     /// would have to pull, and the wrist's errors (degenerate legs).
     ///
     /// ```
-    /// use hybrid3rpr::sim::{press_and_slide, ContactKind, World};
+    /// use hybrid3rpr::closed_loop::{press_and_slide, ContactKind, World};
     /// let s = press_and_slide(ContactKind::FrictionlessPlanar).unwrap();
     /// let w = World::new(s.world.arm().clone(), s.world.wrist().clone(), *s.world.chart(), *s.world.joints());
     /// assert!(w.is_ok());
@@ -314,7 +314,7 @@ impl World {
     /// The arm.
     ///
     /// ```
-    /// let s = hybrid3rpr::sim::press_and_slide(hybrid3rpr::sim::ContactKind::Anchored).unwrap();
+    /// let s = hybrid3rpr::closed_loop::press_and_slide(hybrid3rpr::closed_loop::ContactKind::Anchored).unwrap();
     /// assert!(s.world.arm().jacobian(s.world.joints()).determinant().abs() > 0.0);
     /// ```
     pub fn arm(&self) -> &Arm3R {
@@ -324,7 +324,7 @@ impl World {
     /// The wrist.
     ///
     /// ```
-    /// let s = hybrid3rpr::sim::press_and_slide(hybrid3rpr::sim::ContactKind::Anchored).unwrap();
+    /// let s = hybrid3rpr::closed_loop::press_and_slide(hybrid3rpr::closed_loop::ContactKind::Anchored).unwrap();
     /// assert_eq!(s.world.wrist(), &hybrid3rpr::Wrist3RPR::example());
     /// ```
     pub fn wrist(&self) -> &Wrist3RPR {
@@ -334,8 +334,8 @@ impl World {
     /// The contact chart.
     ///
     /// ```
-    /// let s = hybrid3rpr::sim::press_and_slide(hybrid3rpr::sim::ContactKind::Anchored).unwrap();
-    /// assert_eq!(s.world.chart().kind(), hybrid3rpr::sim::ContactKind::Anchored);
+    /// let s = hybrid3rpr::closed_loop::press_and_slide(hybrid3rpr::closed_loop::ContactKind::Anchored).unwrap();
+    /// assert_eq!(s.world.chart().kind(), hybrid3rpr::closed_loop::ContactKind::Anchored);
     /// ```
     pub fn chart(&self) -> &ContactChart {
         &self.chart
@@ -344,7 +344,7 @@ impl World {
     /// Current joint angles `ψ`.
     ///
     /// ```
-    /// let s = hybrid3rpr::sim::press_and_slide(hybrid3rpr::sim::ContactKind::Anchored).unwrap();
+    /// let s = hybrid3rpr::closed_loop::press_and_slide(hybrid3rpr::closed_loop::ContactKind::Anchored).unwrap();
     /// assert!(s.world.joints().iter().all(|v| v.is_finite()));
     /// ```
     pub fn joints(&self) -> &Vector3<f64> {
@@ -354,7 +354,7 @@ impl World {
     /// The workpiece pose in the ground frame (what the camera sees).
     ///
     /// ```
-    /// let s = hybrid3rpr::sim::press_and_slide(hybrid3rpr::sim::ContactKind::Anchored).unwrap();
+    /// let s = hybrid3rpr::closed_loop::press_and_slide(hybrid3rpr::closed_loop::ContactKind::Anchored).unwrap();
     /// assert!(s.world.workpiece_pose().y > 0.0);
     /// ```
     pub fn workpiece_pose(&self) -> PlanarPose {
@@ -364,7 +364,7 @@ impl World {
     /// The wrist-base pose in the ground frame.
     ///
     /// ```
-    /// let s = hybrid3rpr::sim::press_and_slide(hybrid3rpr::sim::ContactKind::Anchored).unwrap();
+    /// let s = hybrid3rpr::closed_loop::press_and_slide(hybrid3rpr::closed_loop::ContactKind::Anchored).unwrap();
     /// assert!(s.world.wrist_base_pose().y > s.world.workpiece_pose().y);
     /// ```
     pub fn wrist_base_pose(&self) -> PlanarPose {
@@ -377,7 +377,7 @@ impl World {
     /// [`HybridError::DegenerateLeg`].
     ///
     /// ```
-    /// let s = hybrid3rpr::sim::press_and_slide(hybrid3rpr::sim::ContactKind::Anchored).unwrap();
+    /// let s = hybrid3rpr::closed_loop::press_and_slide(hybrid3rpr::closed_loop::ContactKind::Anchored).unwrap();
     /// assert!(s.world.leg_lengths().unwrap().min() > 0.0);
     /// ```
     pub fn leg_lengths(&self) -> Result<Vector3<f64>, HybridError> {
@@ -390,7 +390,7 @@ impl World {
     /// The true reaction of the ground on the workpiece (= the spring wrench, ground coordinates about `O`).
     ///
     /// ```
-    /// let s = hybrid3rpr::sim::press_and_slide(hybrid3rpr::sim::ContactKind::FrictionlessPoint).unwrap();
+    /// let s = hybrid3rpr::closed_loop::press_and_slide(hybrid3rpr::closed_loop::ContactKind::FrictionlessPoint).unwrap();
     /// assert!(s.world.reaction()[1] > 0.0);
     /// ```
     pub fn reaction(&self) -> PlanarWrench {
@@ -402,7 +402,7 @@ impl World {
     /// simply the normal component of the reaction, which may have either sign).
     ///
     /// ```
-    /// let s = hybrid3rpr::sim::press_and_slide(hybrid3rpr::sim::ContactKind::FrictionlessPoint).unwrap();
+    /// let s = hybrid3rpr::closed_loop::press_and_slide(hybrid3rpr::closed_loop::ContactKind::FrictionlessPoint).unwrap();
     /// assert!(s.world.normal_force() > 0.0);
     /// ```
     pub fn normal_force(&self) -> f64 {
@@ -412,7 +412,7 @@ impl World {
     /// `T(q)ᵀ ŵ_G`: zero at equilibrium (length `dim T`, rest zero).
     ///
     /// ```
-    /// let s = hybrid3rpr::sim::press_and_slide(hybrid3rpr::sim::ContactKind::PointWithFriction).unwrap();
+    /// let s = hybrid3rpr::closed_loop::press_and_slide(hybrid3rpr::closed_loop::ContactKind::PointWithFriction).unwrap();
     /// assert!(s.world.equilibrium_residual().norm() < 1e-9);
     /// ```
     pub fn equilibrium_residual(&self) -> Vector3<f64> {
@@ -515,7 +515,7 @@ impl World {
     /// As [`World::new`]; the world is unchanged on error.
     ///
     /// ```
-    /// use hybrid3rpr::sim::{press_and_slide, ContactKind};
+    /// use hybrid3rpr::closed_loop::{press_and_slide, ContactKind};
     /// let mut s = press_and_slide(ContactKind::FrictionlessPoint).unwrap();
     /// let before = s.world.normal_force();
     /// // Lower the arm slightly: the wrist compresses, the workpiece presses harder.
@@ -547,7 +547,7 @@ impl World {
 /// chart coordinates `q*` (first `dim T` entries).
 ///
 /// ```
-/// let t = hybrid3rpr::sim::Targets { force: nalgebra::Vector3::new(20.0, 0.0, 0.0), position: nalgebra::Vector3::zeros() };
+/// let t = hybrid3rpr::closed_loop::Targets { force: nalgebra::Vector3::new(20.0, 0.0, 0.0), position: nalgebra::Vector3::zeros() };
 /// assert_eq!(t.force[0], 20.0);
 /// ```
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -561,7 +561,7 @@ pub struct Targets {
 /// Loop settings.
 ///
 /// ```
-/// let o = hybrid3rpr::sim::LoopOptions::default();
+/// let o = hybrid3rpr::closed_loop::LoopOptions::default();
 /// assert_eq!((o.cycles, o.gain), (25, 1.0));
 /// ```
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -584,9 +584,9 @@ impl Default for LoopOptions {
 /// One control cycle as measured (before the cycle's correction).
 ///
 /// ```
-/// let s = hybrid3rpr::sim::press_and_slide(hybrid3rpr::sim::ContactKind::FrictionlessPoint).unwrap();
+/// let s = hybrid3rpr::closed_loop::press_and_slide(hybrid3rpr::closed_loop::ContactKind::FrictionlessPoint).unwrap();
 /// let mut world = s.world;
-/// let run = hybrid3rpr::sim::run_closed_loop(&mut world, &s.targets, &Default::default()).unwrap();
+/// let run = hybrid3rpr::closed_loop::run_closed_loop(&mut world, &s.targets, &Default::default()).unwrap();
 /// assert_eq!(run.records[0].cycle, 0);
 /// ```
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -610,9 +610,9 @@ pub struct CycleRecord {
 /// A closed-loop run: one record per cycle.
 ///
 /// ```
-/// let s = hybrid3rpr::sim::press_and_slide(hybrid3rpr::sim::ContactKind::FrictionlessPoint).unwrap();
+/// let s = hybrid3rpr::closed_loop::press_and_slide(hybrid3rpr::closed_loop::ContactKind::FrictionlessPoint).unwrap();
 /// let mut world = s.world;
-/// let run = hybrid3rpr::sim::run_closed_loop(&mut world, &s.targets, &Default::default()).unwrap();
+/// let run = hybrid3rpr::closed_loop::run_closed_loop(&mut world, &s.targets, &Default::default()).unwrap();
 /// assert!(run.records.last().unwrap().force_error < 1e-6 * run.records[0].force_error);
 /// ```
 #[derive(Debug, Clone, PartialEq)]
@@ -630,9 +630,9 @@ impl Run {
     /// at zero counts as converged when it stays at most `ratio`), if any.
     ///
     /// ```
-    /// let s = hybrid3rpr::sim::press_and_slide(hybrid3rpr::sim::ContactKind::FrictionlessPoint).unwrap();
+    /// let s = hybrid3rpr::closed_loop::press_and_slide(hybrid3rpr::closed_loop::ContactKind::FrictionlessPoint).unwrap();
     /// let mut world = s.world;
-    /// let run = hybrid3rpr::sim::run_closed_loop(&mut world, &s.targets, &Default::default()).unwrap();
+    /// let run = hybrid3rpr::closed_loop::run_closed_loop(&mut world, &s.targets, &Default::default()).unwrap();
     /// assert!(run.cycles_to_reduce(1e-6).unwrap() <= 10);
     /// ```
     pub fn cycles_to_reduce(&self, ratio: f64) -> Option<usize> {
@@ -661,7 +661,7 @@ impl Run {
 /// the arm (singular Jacobian) or the world (equilibrium, contact lost); the world keeps its last valid state.
 ///
 /// ```
-/// use hybrid3rpr::sim::{press_and_slide, run_closed_loop, ContactKind, LoopOptions};
+/// use hybrid3rpr::closed_loop::{press_and_slide, run_closed_loop, ContactKind, LoopOptions};
 /// let s = press_and_slide(ContactKind::FrictionlessPlanar).unwrap();
 /// let mut world = s.world;
 /// let run = run_closed_loop(&mut world, &s.targets, &LoopOptions { cycles: 12, gain: 1.0 }).unwrap();
@@ -745,8 +745,8 @@ pub fn run_closed_loop(
 /// A ready-made world and its targets.
 ///
 /// ```
-/// let s = hybrid3rpr::sim::press_and_slide(hybrid3rpr::sim::ContactKind::PointWithFriction).unwrap();
-/// assert_eq!(s.world.chart().kind(), hybrid3rpr::sim::ContactKind::PointWithFriction);
+/// let s = hybrid3rpr::closed_loop::press_and_slide(hybrid3rpr::closed_loop::ContactKind::PointWithFriction).unwrap();
+/// assert_eq!(s.world.chart().kind(), hybrid3rpr::closed_loop::ContactKind::PointWithFriction);
 /// ```
 #[derive(Debug, Clone, PartialEq)]
 pub struct Scenario {
@@ -778,7 +778,7 @@ pub struct Scenario {
 /// Only if the built-in data were inconsistent (not expected): [`HybridError::Unreachable`], equilibrium errors.
 ///
 /// ```
-/// let s = hybrid3rpr::sim::press_and_slide(hybrid3rpr::sim::ContactKind::FrictionlessPoint).unwrap();
+/// let s = hybrid3rpr::closed_loop::press_and_slide(hybrid3rpr::closed_loop::ContactKind::FrictionlessPoint).unwrap();
 /// assert_eq!(s.targets.force[0], 20.0);
 /// ```
 pub fn press_and_slide(kind: ContactKind) -> Result<Scenario, HybridError> {
