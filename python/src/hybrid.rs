@@ -620,19 +620,9 @@ impl PyArm3R {
 }
 
 fn contact_kind(name: &str) -> PyResult<ContactKind> {
-    match name {
-        "frictionless-point" | "frictionless_point" => Ok(ContactKind::FrictionlessPoint),
-        "point-with-friction" | "point_with_friction" => Ok(ContactKind::PointWithFriction),
-        "frictionless-planar" | "frictionless_planar" => Ok(ContactKind::FrictionlessPlanar),
-        "anchored" => Ok(ContactKind::Anchored),
-        other => Err(crate::errors::invalid_input(
-            "contact",
-            format!(
-                "contact: expected 'frictionless-point', 'point-with-friction', 'frictionless-planar' or \
-                 'anchored', got {other:?}"
-            ),
-        )),
-    }
+    name.parse().map_err(|e: screw_core::names::UnknownName| {
+        crate::errors::invalid_input("contact", e.to_string())
+    })
 }
 
 /// The seed-002 scenario in closed loop (`hybrid3rpr::closed_loop::press_and_slide`): press the workpiece to a target

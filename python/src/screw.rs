@@ -25,22 +25,12 @@ use std::path::PathBuf;
 const CHAIN_STATE_VERSION: u32 = 1;
 
 fn kind_name(k: JointKind) -> &'static str {
-    match k {
-        JointKind::Revolute => "revolute",
-        // `JointKind` is non-exhaustive; prismatic is the only other kind today.
-        _ => "prismatic",
-    }
+    k.name()
 }
 
 fn parse_kind(s: &str) -> PyResult<JointKind> {
-    match s.to_ascii_lowercase().as_str() {
-        "r" | "revolute" | "continuous" => Ok(JointKind::Revolute),
-        "p" | "prismatic" => Ok(JointKind::Prismatic),
-        other => Err(invalid_input(
-            "joint_types",
-            format!("joint type {other:?}: expected 'revolute' ('R') or 'prismatic' ('P')"),
-        )),
-    }
+    s.parse()
+        .map_err(|e: screw_core::names::UnknownName| invalid_input("joint_types", e.to_string()))
 }
 
 fn point_or_origin(obj: Option<&Bound<'_, PyAny>>, what: &str) -> PyResult<Point3<f64>> {

@@ -64,6 +64,44 @@ impl ContactKind {
         ContactKind::FrictionlessPlanar,
         ContactKind::Anchored,
     ];
+
+    /// The name users write: `"frictionless-point"`, `"point-with-friction"`, `"frictionless-planar"`,
+    /// `"anchored"`.
+    ///
+    /// ```
+    /// use hybrid3rpr::closed_loop::ContactKind;
+    /// assert_eq!(ContactKind::PointWithFriction.name(), "point-with-friction");
+    /// assert_eq!("Frictionless_Point".parse(), Ok(ContactKind::FrictionlessPoint));
+    /// ```
+    pub fn name(self) -> &'static str {
+        match self {
+            ContactKind::FrictionlessPoint => "frictionless-point",
+            ContactKind::PointWithFriction => "point-with-friction",
+            ContactKind::FrictionlessPlanar => "frictionless-planar",
+            ContactKind::Anchored => "anchored",
+        }
+    }
+}
+
+impl std::fmt::Display for ContactKind {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl std::str::FromStr for ContactKind {
+    type Err = screw_core::names::UnknownName;
+
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        const NAMES: [&str; 4] = [
+            "frictionless-point",
+            "point-with-friction",
+            "frictionless-planar",
+            "anchored",
+        ];
+        let table = ContactKind::ALL.map(|k| (k.name(), k));
+        screw_core::names::parse_name("contact", s, &table, &NAMES)
+    }
 }
 
 /// The contact geometry: a ground line through `surface_point` with direction `tangent_angle` (normal, into the

@@ -13,6 +13,7 @@ pub mod examples;
 pub mod fast;
 pub mod impedance;
 pub mod mapping;
+mod names;
 pub mod synthesis;
 
 pub use error::IsotropyError;

@@ -30,6 +30,7 @@
 //!   kinematics, Jacobians at any tool point (allocation-free [`SerialChain::jacobian_into`]), body Jacobian.
 //! - [`lanes`]: SIMD lanes across postures ([`lanes::Lanes`], [`lanes::F64x4`]), a lane-wise `sin_cos`, and the
 //!   run-time choice of the widest lanes ([`lanes::with_widest_lanes`]).
+//! - [`names`]: the names of the public enums as users write them (`FromStr`, `Display`).
 //! - [`lie`]: the exponential and logarithm of SO(3), SE(3) and SE(2), linear-first twists.
 //! - [`planar`]: the planar twists, wrenches, lines and frame changes of seed 002.
 //! - `strategies` (feature `proptest-support`): proptest strategies for downstream property tests.
@@ -44,6 +45,7 @@ pub mod chain;
 mod error;
 pub mod lanes;
 pub mod lie;
+pub mod names;
 pub mod planar;
 pub mod screw;
 pub mod spatial;
