@@ -11,16 +11,54 @@
 //! ```
 //! Roots of `Q` are the eigenvalues of its 8×8 companion matrix (nalgebra's real Schur form); every real or
 //! nearly-real root is back-substituted, polished by Newton on the three leg equations, kept if it reproduces
-//! the leg lengths to [`FK_TOLERANCE`] (relative to the wrist size), and deduplicated. `φ₀` is chosen so that
-//! `t = ∞` (`φ = φ₀ + π`) is far from a root, which keeps the leading coefficient of `Q` away from zero.
+//! the leg lengths to [`FK_TOLERANCE`] (relative to the characteristic length), and deduplicated. `φ₀` is chosen
+//! so that `t = ∞` (`φ = φ₀ + π`) is far from a root, which keeps the leading coefficient of `Q` away from zero.
+//!
+//! Kinematics has no preferred unit. `P` has units length⁶, so the problem is solved in dimensionless form:
+//! every length is divided by the characteristic length `L_c = 2^⌊log₂ max(L, max l_i)⌋` (`L` the wrist scale,
+//! a power of two so the division is exact) and the modes are scaled back. A wrist written in micrometres,
+//! metres or kilometres therefore gives the same modes, scaled, over the whole floating-point range. At most 6
+//! regular modes are returned (the classical bound): should rounding split one root into two regular poses, the
+//! closest pair is merged.
 
 use crate::pose::wrap_angle;
 use crate::{HybridError, PlanarPose, Wrist3RPR, SINGULAR_COND};
 use nalgebra::{Complex, Matrix2, Matrix3, SMatrix, Vector2, Vector3};
 
-/// Leg-length tolerance of the direct kinematics: every returned mode satisfies
-/// `|l_i(pose) − l_i| ≤ FK_TOLERANCE · max(1, L)` with `L` the wrist scale ([`Wrist3RPR::scale`]).
+/// Leg-length tolerance of the direct kinematics, relative: every returned mode satisfies
+/// `|l_i(pose) − l_i| ≤ FK_TOLERANCE · max(L, max_j l_j)` with `L` the wrist scale ([`Wrist3RPR::scale`]).
+///
+/// ```
+/// use hybrid3rpr::{PlanarPose, Wrist3RPR, FK_TOLERANCE};
+/// let w = Wrist3RPR::example();
+/// let l = w.inverse_kinematics(&PlanarPose::new(0.01, -0.11, 0.1)).unwrap().lengths;
+/// for m in &w.forward_kinematics(&l).unwrap() {
+///     let back = w.inverse_kinematics(&m.pose).unwrap().lengths;
+///     assert!((back - l).amax() <= FK_TOLERANCE * w.scale().max(l.amax()));
+/// }
+/// ```
 pub const FK_TOLERANCE: f64 = 1e-9;
+
+/// The most *regular* assembly modes a 3-RPR wrist has: the direct problem has degree 6.
+///
+/// ```
+/// use hybrid3rpr::{PlanarPose, Wrist3RPR, MAX_REGULAR_MODES};
+/// let w = Wrist3RPR::example();
+/// let l = w.inverse_kinematics(&PlanarPose::new(0.0, -0.12, 0.0)).unwrap().lengths;
+/// let modes = w.forward_kinematics(&l).unwrap();
+/// assert!(modes.iter().filter(|m| !m.is_singular()).count() <= MAX_REGULAR_MODES);
+/// ```
+pub const MAX_REGULAR_MODES: usize = 6;
+
+/// `2^⌊log₂ m⌋` for a positive finite `m` (`2^−1022` for a subnormal `m`): dividing by it is exact.
+fn power_of_two_below(m: f64) -> f64 {
+    let exponent = (m.to_bits() >> 52) & 0x7ff;
+    if exponent == 0 {
+        f64::MIN_POSITIVE
+    } else {
+        f64::from_bits(exponent << 52)
+    }
+}
 
 /// The most assembly modes the direct problem can have (the classical bound is 6; 8 is the degree of the
 /// half-angle polynomial and leaves room for a mode counted twice at a singularity before deduplication).
@@ -146,15 +184,44 @@ impl AssemblyModes {
         })
     }
 
-    fn push_unique(&mut self, mode: AssemblyMode, scale: f64) {
+    /// Add `mode` unless it repeats one already found; `size` is the characteristic length of the problem.
+    fn push_unique(&mut self, mode: AssemblyMode, scale: f64, size: f64) {
         // Two roots of Q can polish to the same pose (a double root at a singularity, or a nearly-real pair).
         let dup = self
             .as_slice()
             .iter()
-            .any(|m| m.pose.distance(&mode.pose, scale) < 1e-7 * scale.max(1.0));
+            .any(|m| m.pose.distance(&mode.pose, scale) < 1e-7 * size);
         if !dup && self.len < MAX_MODES {
             self.modes[self.len] = mode;
             self.len += 1;
+        }
+    }
+
+    /// Enforce the bound of [`MAX_REGULAR_MODES`]: while more regular modes remain, the closest pair of regular
+    /// modes is one root split by rounding; keep the member with the smaller leg-length error.
+    fn merge_excess_regular(&mut self, scale: f64, leg_error: impl Fn(&PlanarPose) -> f64) {
+        while self.iter().filter(|m| !m.is_singular()).count() > MAX_REGULAR_MODES {
+            let mut closest = (f64::INFINITY, 0, 0);
+            for i in 0..self.len {
+                for j in (i + 1)..self.len {
+                    let (a, b) = (&self.modes[i], &self.modes[j]);
+                    if a.is_singular() || b.is_singular() {
+                        continue;
+                    }
+                    let d = a.pose.distance(&b.pose, scale);
+                    if d < closest.0 {
+                        closest = (d, i, j);
+                    }
+                }
+            }
+            let (_, i, j) = closest;
+            let drop = if leg_error(&self.modes[i].pose) <= leg_error(&self.modes[j].pose) {
+                j
+            } else {
+                i
+            };
+            self.modes.copy_within(drop + 1..self.len, drop);
+            self.len -= 1;
         }
     }
 }
@@ -284,7 +351,7 @@ impl Wrist3RPR {
         start: PlanarPose,
         max_iter: usize,
     ) -> Option<PlanarPose> {
-        let tol = FK_TOLERANCE * self.scale().max(1.0);
+        let tol = FK_TOLERANCE * self.scale().max(l.amax());
         let mut p = start;
         for _ in 0..max_iter {
             let (f, jac) = self.fk_equations(l, &p);
@@ -362,19 +429,25 @@ impl Wrist3RPR {
     /// assert!(modes.nearest(&truth, 0.1).unwrap().pose.distance(&truth, 0.1) < 1e-9);
     /// ```
     pub fn forward_kinematics(&self, l: &Vector3<f64>) -> Result<AssemblyModes, HybridError> {
-        if !l.iter().all(|v| v.is_finite()) {
-            return Err(HybridError::NonFinite {
-                what: "leg lengths",
-            });
+        check_leg_lengths(l)?;
+        let unit = self.fk_unit(l);
+        let mut modes = self.in_units_of(unit).fk_dimensionless(&(l / unit))?;
+        for m in &mut modes.modes[..modes.len] {
+            m.pose = PlanarPose::new(m.pose.x * unit, m.pose.y * unit, m.pose.phi);
+            m.pose.check_finite("assembly mode (overflow)")?;
         }
-        if let Some(&bad) = l.iter().find(|&&v| v <= 0.0) {
-            return Err(HybridError::InvalidParameter {
-                what: "leg length",
-                value: bad,
-            });
-        }
+        Ok(modes)
+    }
+
+    /// The characteristic length `L_c = 2^⌊log₂ max(L, max l_i)⌋` of the module docs.
+    fn fk_unit(&self, l: &Vector3<f64>) -> f64 {
+        power_of_two_below(self.scale().max(l.amax()))
+    }
+
+    /// [`Wrist3RPR::forward_kinematics`] for a wrist and legs already divided by their characteristic length.
+    fn fk_dimensionless(&self, l: &Vector3<f64>) -> Result<AssemblyModes, HybridError> {
         let poly = self.fk_trig_poly(l);
-        let size = self.scale() + l.amax();
+        let size = self.scale().max(l.amax());
         let pmax = poly.max_coefficient();
         // P has units length⁶; relative to the problem size a vanishing P means every φ solves it.
         if pmax <= 1e-13 * size.powi(6) {
@@ -444,10 +517,11 @@ impl Wrist3RPR {
             for start in self.fk_back_substitute(l, phi) {
                 if let Some(p) = start.and_then(|s| self.fk_newton(l, s, 60)) {
                     let cond = self.singularity(&p);
-                    modes.push_unique(AssemblyMode { pose: p, cond }, self.scale());
+                    modes.push_unique(AssemblyMode { pose: p, cond }, self.scale(), size);
                 }
             }
         }
+        modes.merge_excess_regular(self.scale(), |p| self.leg_length_error(l, p));
         modes.modes[..modes.len].sort_by(|a, b| a.pose.phi.total_cmp(&b.pose.phi));
         Ok(modes)
     }
@@ -518,23 +592,29 @@ impl Wrist3RPR {
         l: &Vector3<f64>,
         previous: &PlanarPose,
     ) -> Result<PlanarPose, HybridError> {
-        if !l.iter().all(|v| v.is_finite()) {
-            return Err(HybridError::NonFinite {
-                what: "leg lengths",
-            });
-        }
-        if let Some(&bad) = l.iter().find(|&&v| v <= 0.0) {
-            return Err(HybridError::InvalidParameter {
-                what: "leg length",
-                value: bad,
-            });
-        }
+        check_leg_lengths(l)?;
         previous.check_finite("previous pose")?;
+        // Solved in the dimensionless form of the module docs, like `forward_kinematics`.
+        let unit = self.fk_unit(l);
+        let w = self.in_units_of(unit);
+        let previous_unit = PlanarPose::new(previous.x / unit, previous.y / unit, previous.phi);
+        let pose = w.fk_near_dimensionless(&(l / unit), &previous_unit)?;
+        let pose = PlanarPose::new(pose.x * unit, pose.y * unit, pose.phi);
+        pose.check_finite("tracked pose (overflow)")
+    }
+
+    /// [`Wrist3RPR::forward_kinematics_near`] for a wrist, legs and pose already divided by the characteristic
+    /// length.
+    fn fk_near_dimensionless(
+        &self,
+        l: &Vector3<f64>,
+        previous: &PlanarPose,
+    ) -> Result<PlanarPose, HybridError> {
         let l_prev = self.inverse_kinematics(previous)?.lengths;
         let pose = match self.fk_continue(l, &l_prev, *previous, 0) {
             Some(p) => PlanarPose::new(p.x, p.y, previous.phi + wrap_angle(p.phi - previous.phi)),
             None => {
-                let modes = self.forward_kinematics(l)?;
+                let modes = self.fk_dimensionless(l)?;
                 let m = modes
                     .nearest(previous, self.scale())
                     .ok_or(HybridError::NoAssembly)?;
@@ -573,4 +653,20 @@ impl Wrist3RPR {
         let pose = self.forward_kinematics_near(l, previous)?;
         Ok((pose, self.wrench(&pose)?))
     }
+}
+
+/// Leg lengths must be finite and positive.
+fn check_leg_lengths(l: &Vector3<f64>) -> Result<(), HybridError> {
+    if !l.iter().all(|v| v.is_finite()) {
+        return Err(HybridError::NonFinite {
+            what: "leg lengths",
+        });
+    }
+    if let Some(&bad) = l.iter().find(|&&v| v <= 0.0) {
+        return Err(HybridError::InvalidParameter {
+            what: "leg length",
+            value: bad,
+        });
+    }
+    Ok(())
 }

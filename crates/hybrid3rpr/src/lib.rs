@@ -40,7 +40,7 @@ pub use arm::{Arm3R, Elbow};
 pub use contact::{ContactModel, SUBSPACE_TOL};
 pub use control::{Decomposition, HybridController, HybridStep, OutsidePolicy};
 pub use error::HybridError;
-pub use forward::{AssemblyMode, AssemblyModes, FK_TOLERANCE};
+pub use forward::{AssemblyMode, AssemblyModes, FK_TOLERANCE, MAX_REGULAR_MODES};
 pub use pose::PlanarPose;
 pub use wrist::{LegLines, Legs, Wrist3RPR};
 

@@ -200,7 +200,8 @@ impl Wrist3RPR {
         let scale = base_points
             .iter()
             .chain(platform_points.iter())
-            .map(|p| p.norm())
+            // `hypot` neither overflows nor underflows where |p|² would (wrists in any unit).
+            .map(|p| p.x.hypot(p.y))
             .fold(0.0_f64, f64::max)
             .max(f64::MIN_POSITIVE);
         Ok(Self {
@@ -297,6 +298,23 @@ impl Wrist3RPR {
     /// ```
     pub fn scale(&self) -> f64 {
         self.scale
+    }
+
+    /// The same wrist in units of the length `unit`: every length divided by `unit`, the spring constants
+    /// (force per length) multiplied by it. Exact when `unit` is a power of two, so the kinematics of the copy
+    /// is the kinematics of `self` with every length scaled, bit for bit.
+    pub(crate) fn in_units_of(&self, unit: f64) -> Self {
+        let inv = 1.0 / unit;
+        Self {
+            base: self.base.map(|p| p * inv),
+            platform: self.platform.map(|p| p * inv),
+            // Not used by the kinematics; saturate rather than overflow to keep the copy finite.
+            k: self
+                .k
+                .map(|k| (k * unit).clamp(f64::MIN_POSITIVE, f64::MAX)),
+            l0: self.l0 * inv,
+            scale: (self.scale * inv).max(f64::MIN_POSITIVE),
+        }
     }
 
     /// Inverse kinematics: the legs at platform pose `pose` (wrist-base frame).
