@@ -1,7 +1,13 @@
 #!/usr/bin/env bash
 # The long fuzz run: every cargo-fuzz target of fuzz/ for a bounded time, seeded, with the executions counted.
 #
-#   scripts/fuzz.sh [SECONDS_PER_TARGET [SEED [TARGET...]]]      defaults: 60 s, seed 1, all targets
+#   scripts/fuzz.sh [SECONDS_PER_TARGET [SEEDS [TARGET...]]]     defaults: 60 s, seed 1, all targets
+#
+# SEEDS is one seed or a comma-separated list (`1,424242,7`): every target runs once per seed, SECONDS_PER_TARGET
+# each, in one go, so a run explores from several starting points. Example: the 3-RPR direct kinematics for 5
+# minutes on each of three seeds (15 minutes in all):
+#
+#   scripts/fuzz.sh 300 1,424242,7 forward_kinematics
 #
 # Needs cargo-fuzz (`cargo install cargo-fuzz --locked`) and a C++ compiler; the stable toolchain is enough:
 # RUSTC_BOOTSTRAP=1 unlocks the -Z flags cargo-fuzz passes. Builds with optimisations and debug assertions,
@@ -17,7 +23,8 @@ set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$ROOT/fuzz"
 SECONDS_PER_TARGET="${1:-60}"
-SEED="${2:-1}"
+SEEDS="${2:-1}"
+IFS=',' read -r -a SEED_LIST <<<"$SEEDS"
 shift $(( $# > 2 ? 2 : $# ))
 TARGETS=("$@")
 if [ ${#TARGETS[@]} -eq 0 ]; then
@@ -32,6 +39,7 @@ cargo fuzz build "${FLAGS[@]}"
 total=0
 failed=()
 for t in "${TARGETS[@]}"; do
+  for SEED in "${SEED_LIST[@]}"; do
     mkdir -p "corpus/$t" "seeds/$t"
     log="$(mktemp)"
     echo "==> $t: ${SECONDS_PER_TARGET}s, seed $SEED"
@@ -45,16 +53,17 @@ for t in "${TARGETS[@]}"; do
     execs="${execs:-0}"
     total=$((total + execs))
     if [ $rc -ne 0 ]; then
-        failed+=("$t")
+        failed+=("$t (seed $SEED)")
         echo "    FAILED (exit $rc) after $execs executions; last lines:"
         tail -30 "$log" | sed 's/^/    /'
     else
         echo "    $execs executions, no crash ($(grep -o 'cov: [0-9]*' "$log" | tail -1))"
     fi
     rm -f "$log"
+  done
 done
 
-echo "==> total: $total executions across ${#TARGETS[@]} targets, ${#failed[@]} failing"
+echo "==> total: $total executions across ${#TARGETS[@]} targets x ${#SEED_LIST[@]} seeds, ${#failed[@]} failing"
 if [ ${#failed[@]} -ne 0 ]; then
     echo "failing targets: ${failed[*]} (inputs in fuzz/artifacts/)"
     exit 1

@@ -51,6 +51,8 @@ pub struct Joint {
     pub axis: Unit<Vector3<f64>>,
     /// Added to the joint coordinate before the motion is applied (`θ_i = q_i + offset_i`).
     pub offset: f64,
+    /// The position range of `q` ([`crate::JointLimits::UNBOUNDED`] unless given).
+    pub limits: crate::JointLimits,
 }
 
 impl Joint {
@@ -74,6 +76,7 @@ impl Joint {
             origin,
             axis,
             offset: 0.0,
+            limits: crate::JointLimits::UNBOUNDED,
         }
     }
 
@@ -752,7 +755,8 @@ impl SerialChain {
     ///
     /// # Errors
     /// [`ScrewError::EmptyChain`] for no joints; [`ScrewError::NonFinite`] for non-finite poses, axes or offsets;
-    /// [`ScrewError::ZeroDirection`] for a zero joint axis or a zero rotation quaternion.
+    /// [`ScrewError::ZeroDirection`] for a zero joint axis or a zero rotation quaternion;
+    /// [`ScrewError::InvalidLimits`] for an empty or NaN joint range.
     ///
     /// ```
     /// use nalgebra::{Isometry3, Vector3};
@@ -776,6 +780,7 @@ impl SerialChain {
             if !j.axis.iter().all(|x| x.is_finite()) {
                 return Err(ScrewError::NonFinite { what: "joint axis" });
             }
+            j.limits.check(&j.name)?;
             if (j.axis.norm() - 1.0).abs() > 4.0 * f64::EPSILON {
                 let (axis, _) = crate::screw::unit_and_norm(&j.axis.into_inner())
                     .ok_or(ScrewError::ZeroDirection { what: "joint axis" })?;
@@ -786,7 +791,7 @@ impl SerialChain {
         Ok(Self::from_checked_parts(joints, tip))
     }
 
-    /// Standard DH (seed 000 Table 2), all revolute: `A_i = Rz(θ_i) Tz(d_i) Tx(a_i) Rx(α_i)`, `θ_i = q_i`.
+    /// Standard DH (Verotti et al. 2016 Table 2), all revolute: `A_i = Rz(θ_i) Tz(d_i) Tx(a_i) Rx(α_i)`, `θ_i = q_i`.
     /// Lengths in metres, angles in radians. The tip frame is frame `n`.
     ///
     /// # Errors

@@ -74,6 +74,88 @@ pub enum ScrewError {
         /// Its type as written.
         kind: String,
     },
+    /// A numeric attribute of a URDF joint is malformed: a wrong number of values, a token that is not a
+    /// number, or NaN/inf. (`urdf-rs` alone would drop bad tokens silently: `xyz="1 x 2 3"` would read as
+    /// `[1, 2, 3]`.)
+    #[error("URDF joint `{joint}`: {attribute}=\"{value}\": {problem}")]
+    UrdfNumber {
+        /// The joint name.
+        joint: String,
+        /// The element and attribute, e.g. `origin xyz`, `axis xyz`, `limit lower`.
+        attribute: &'static str,
+        /// The attribute as written.
+        value: String,
+        /// What is wrong with it.
+        problem: NumberProblem,
+    },
+    /// A joint on the chain mimics another (`<mimic>`): its coordinate is not free, and the serial-chain model
+    /// has one free coordinate per joint, so the chain is refused rather than given an extra free joint.
+    #[error("URDF joint `{joint}` mimics `{mimics}`: mimic joints on the chain are not supported")]
+    MimicJoint {
+        /// The dependent joint.
+        joint: String,
+        /// The joint it follows.
+        mimics: String,
+    },
+    /// A joint range is NaN or empty (`lower > upper`, `lower = +∞` or `upper = −∞`).
+    #[error("joint `{joint}`: invalid limits [{lower}, {upper}]")]
+    InvalidLimits {
+        /// The joint name (`""` for a range not yet attached to a joint).
+        joint: String,
+        /// The lower bound given.
+        lower: f64,
+        /// The upper bound given.
+        upper: f64,
+    },
+    /// Postures cannot be sampled uniformly for a joint with an infinite bound.
+    #[error("joint `{joint}` is unbounded: give it a finite range (with_limits) before sampling")]
+    UnboundedJoint {
+        /// The joint name.
+        joint: String,
+    },
+}
+
+/// What is wrong with a numeric URDF attribute ([`ScrewError::UrdfNumber`]).
+///
+/// ```
+/// use screw_core::{NumberProblem, ScrewError, SerialChain};
+/// let xml = r#"<robot name="r"><link name="a"/><link name="b"/>
+///   <joint name="j" type="continuous"><parent link="a"/><child link="b"/><origin xyz="1 x 2 3"/></joint></robot>"#;
+/// let err = SerialChain::from_urdf_str(xml, "a", "b").unwrap_err();
+/// assert!(matches!(err, ScrewError::UrdfNumber { problem: NumberProblem::NotANumber { .. }, .. }));
+/// ```
+#[derive(Debug, Clone, PartialEq, Eq)]
+#[non_exhaustive]
+pub enum NumberProblem {
+    /// The attribute holds the wrong number of values.
+    Count {
+        /// How many values the attribute takes.
+        expected: usize,
+        /// How many were written.
+        found: usize,
+    },
+    /// A token does not parse as a number.
+    NotANumber {
+        /// The offending token.
+        token: String,
+    },
+    /// A value is NaN or infinite (or overflows `f64`, like `1e400`).
+    NonFinite {
+        /// The offending token.
+        token: String,
+    },
+}
+
+impl core::fmt::Display for NumberProblem {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            NumberProblem::Count { expected, found } => {
+                write!(f, "expected {expected} number(s), found {found}")
+            }
+            NumberProblem::NotANumber { token } => write!(f, "`{token}` is not a number"),
+            NumberProblem::NonFinite { token } => write!(f, "`{token}` is not finite"),
+        }
+    }
 }
 
 #[cfg(test)]
@@ -109,8 +191,26 @@ mod tests {
             SerialChain::from_urdf_str(&urdf("revolute"), "b", "a").unwrap_err(),
             SerialChain::from_urdf_str(two_parents, "a", "c").unwrap_err(),
             SerialChain::from_urdf_str(&urdf("floating"), "a", "b").unwrap_err(),
+            SerialChain::from_urdf_str(
+                &urdf("revolute").replace("</joint>", "<axis xyz=\"0 0\"/></joint>"),
+                "a",
+                "b",
+            )
+            .unwrap_err(),
+            SerialChain::from_urdf_str(
+                &urdf("revolute").replace("</joint>", "<mimic joint=\"k\"/></joint>"),
+                "a",
+                "b",
+            )
+            .unwrap_err(),
+            arm.with_limits(&[crate::JointLimits {
+                lower: 1.0,
+                upper: 0.0,
+            }])
+            .unwrap_err(),
+            arm.sample_within_limits(1, 0).unwrap_err(),
         ];
-        let mut seen = [false; 9];
+        let mut seen = [false; 13];
         for e in &errors {
             let i = match e {
                 ScrewError::DimensionMismatch { .. } => 0,
@@ -122,6 +222,10 @@ mod tests {
                 ScrewError::NoPath { .. } => 6,
                 ScrewError::NotATree { .. } => 7,
                 ScrewError::UnsupportedJoint { .. } => 8,
+                ScrewError::UrdfNumber { .. } => 9,
+                ScrewError::MimicJoint { .. } => 10,
+                ScrewError::InvalidLimits { .. } => 11,
+                ScrewError::UnboundedJoint { .. } => 12,
             };
             seen[i] = true;
             assert!(!e.to_string().is_empty());

@@ -30,7 +30,10 @@
 //!   kinematics, Jacobians at any tool point (allocation-free [`SerialChain::jacobian_into`]), body Jacobian.
 //! - [`lanes`]: SIMD lanes across postures ([`lanes::Lanes`], [`lanes::F64x4`]), a lane-wise `sin_cos`, and the
 //!   run-time choice of the widest lanes ([`lanes::with_widest_lanes`]).
-//! - [`planar`]: the planar twists, wrenches, lines and frame changes of seed 002.
+//! - [`planar`]: the planar twists, wrenches, lines and frame changes of the 3-RPR wrist (hybrid force/position
+//!   control course module, §5).
+//! - joint limits: [`JointLimits`], [`SerialChain::limits`], [`SerialChain::with_limits`] and
+//!   [`SerialChain::sample_within_limits`] (postures drawn inside the limits).
 //! - `strategies` (feature `proptest-support`): proptest strategies for downstream property tests.
 //!
 //! Every fallible function returns [`ScrewError`]; no public function panics on user input.
@@ -39,6 +42,7 @@
 pub mod chain;
 mod error;
 pub mod lanes;
+mod limits;
 pub mod planar;
 pub mod screw;
 pub mod spatial;
@@ -47,7 +51,8 @@ pub mod strategies;
 mod urdf;
 
 pub use chain::{DhOptions, Joint, JointKind, SerialChain};
-pub use error::ScrewError;
+pub use error::{NumberProblem, ScrewError};
+pub use limits::JointLimits;
 pub use screw::{reciprocal_product, Line, Screw};
 pub use spatial::{
     adjoint, adjoint_dual, skew, twist_shift, wrench_shift, Compliance, Stiffness, Twist, Wrench,

@@ -2,7 +2,7 @@
 //! invalid-input class of the public API.
 
 use screw_core::nalgebra::{Isometry3, Point3, Vector3};
-use screw_core::{Line, Screw, ScrewError, SerialChain, Twist, Wrench};
+use screw_core::{Line, NumberProblem, Screw, ScrewError, SerialChain, Twist, Wrench};
 
 /// Found by `dh_chain` (fuzz/bodies/screw_core.rs): finite but huge DH lengths made the forward kinematics
 /// overflow, and `base_from_tip` returned `Ok` with an infinite translation.
@@ -115,7 +115,7 @@ fn invalid_input_classes() {
     assert!(matches!(huge.screw(), Err(ScrewError::NonFinite { .. })));
 }
 
-/// URDF classes: malformed XML, NaN / inf / garbage attributes, missing links, loops, unsupported joints.
+/// URDF classes: malformed XML, NaN / inf / garbage attributes (a typed `UrdfNumber`), missing links, loops, unsupported joints.
 #[test]
 fn urdf_invalid_input_classes() {
     let doc = |joints: &str| {
@@ -140,27 +140,46 @@ fn urdf_invalid_input_classes() {
     let nan_origin = doc(&rev("j", "a", "b", r#"<origin xyz="NaN 0 0"/>"#));
     assert!(matches!(
         parse(&nan_origin, "a", "b"),
-        Err(ScrewError::NonFinite { .. })
+        Err(ScrewError::UrdfNumber {
+            attribute: "origin xyz",
+            problem: NumberProblem::NonFinite { .. },
+            ..
+        })
     ));
     let inf_rpy = doc(&rev("j", "a", "b", r#"<origin rpy="0 inf 0"/>"#));
     assert!(matches!(
         parse(&inf_rpy, "a", "b"),
-        Err(ScrewError::NonFinite { .. })
+        Err(ScrewError::UrdfNumber {
+            attribute: "origin rpy",
+            problem: NumberProblem::NonFinite { .. },
+            ..
+        })
     ));
     let overflow = doc(&rev("j", "a", "b", r#"<origin xyz="1e400 0 0"/>"#));
     assert!(matches!(
         parse(&overflow, "a", "b"),
-        Err(ScrewError::NonFinite { .. })
+        Err(ScrewError::UrdfNumber {
+            attribute: "origin xyz",
+            problem: NumberProblem::NonFinite { .. },
+            ..
+        })
     ));
     let garbage = doc(&rev("j", "a", "b", r#"<origin xyz="x y z"/>"#));
     assert!(matches!(
         parse(&garbage, "a", "b"),
-        Err(ScrewError::UrdfParse { .. })
+        Err(ScrewError::UrdfNumber {
+            problem: NumberProblem::NotANumber { .. },
+            ..
+        })
     ));
     let nan_axis = doc(&rev("j", "a", "b", r#"<axis xyz="0 nan 1"/>"#));
     assert!(matches!(
         parse(&nan_axis, "a", "b"),
-        Err(ScrewError::NonFinite { .. })
+        Err(ScrewError::UrdfNumber {
+            attribute: "axis xyz",
+            problem: NumberProblem::NonFinite { .. },
+            ..
+        })
     ));
     let zero_axis = doc(&rev("j", "a", "b", r#"<axis xyz="0 0 0"/>"#));
     assert!(matches!(

@@ -1,9 +1,9 @@
-//! URDF loading: the seed-000 PUMA fixture equals the DH chain; joint types, fixed joints and every malformed case.
+//! URDF loading: the PUMA fixture (Verotti et al. 2016 §11) equals the DH chain; joint types, fixed joints and every malformed case.
 mod common;
 use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
 use proptest::prelude::*;
 use screw_core::strategies::{point3, posture};
-use screw_core::{DhOptions, Joint, JointKind, ScrewError, SerialChain};
+use screw_core::{DhOptions, Joint, JointKind, NumberProblem, ScrewError, SerialChain};
 
 const PUMA_URDF: &str = include_str!("../../../tests/data/puma.urdf");
 const PUMA_PATH: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../tests/data/puma.urdf");
@@ -353,9 +353,9 @@ fn a_link_with_two_parents_or_a_loop_is_not_a_tree() {
 }
 
 #[test]
-fn non_finite_origin_or_axis_is_an_error() {
-    // urdf-rs parses "nan" and "inf" as floats (Rust's `f64::from_str` accepts them): the check is ours.
-    for xyz in ["nan 0 0", "0 inf 0", "0 0 -inf", "NaN 1 2"] {
+fn non_finite_origin_or_axis_is_a_typed_urdf_number_error() {
+    // Rust's `f64::from_str` accepts "nan" and "inf": the strict pre-pass refuses them, naming joint and attribute.
+    for xyz in ["nan 0 0", "0 inf 0", "0 0 -inf", "NaN 1 2", "1e400 0 0"] {
         let xml = robot(
             &["a", "b"],
             &joint(
@@ -366,41 +366,50 @@ fn non_finite_origin_or_axis_is_an_error() {
                 &format!("<origin xyz=\"{xyz}\"/>"),
             ),
         );
-        assert_eq!(
-            SerialChain::from_urdf_str(&xml, "a", "b"),
-            Err(ScrewError::NonFinite {
-                what: "URDF origin"
-            }),
-            "{xyz}"
-        );
+        match SerialChain::from_urdf_str(&xml, "a", "b") {
+            Err(ScrewError::UrdfNumber {
+                joint,
+                attribute,
+                value,
+                problem: NumberProblem::NonFinite { .. },
+            }) => assert_eq!(
+                (joint.as_str(), attribute, value.as_str()),
+                ("j", "origin xyz", xyz)
+            ),
+            other => panic!("{xyz}: {other:?}"),
+        }
     }
     let xml = robot(
         &["a", "b"],
         &joint("j", "revolute", "a", "b", "<origin rpy=\"0 nan 0\"/>"),
     );
-    assert_eq!(
+    assert!(matches!(
         SerialChain::from_urdf_str(&xml, "a", "b"),
-        Err(ScrewError::NonFinite {
-            what: "URDF origin"
+        Err(ScrewError::UrdfNumber {
+            attribute: "origin rpy",
+            problem: NumberProblem::NonFinite { .. },
+            ..
         })
-    );
+    ));
     let xml = robot(
         &["a", "b"],
         &joint("j", "revolute", "a", "b", "<axis xyz=\"0 nan 1\"/>"),
     );
-    assert_eq!(
+    assert!(matches!(
         SerialChain::from_urdf_str(&xml, "a", "b"),
-        Err(ScrewError::NonFinite { what: "URDF axis" })
-    );
-    // A NaN in a fixed joint's origin is caught as well (it is folded into the next origin).
+        Err(ScrewError::UrdfNumber {
+            attribute: "axis xyz",
+            problem: NumberProblem::NonFinite { .. },
+            ..
+        })
+    ));
+    // A NaN in a fixed joint's origin is caught as well (it would be folded into the next origin).
     let joints = joint("f", "fixed", "a", "b", "<origin xyz=\"nan 0 0\"/>")
         + &joint("j", "revolute", "b", "c", "");
-    assert_eq!(
+    assert!(matches!(
         SerialChain::from_urdf_str(&robot(&["a", "b", "c"], &joints), "a", "c"),
-        Err(ScrewError::NonFinite {
-            what: "URDF origin"
-        })
-    );
+        Err(ScrewError::UrdfNumber { joint, .. }) if joint == "f"
+    ));
 }
 
 #[test]
