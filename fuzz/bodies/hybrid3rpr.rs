@@ -73,9 +73,10 @@ pub fn forward_kinematics(data: &[u8]) {
     };
     match w.forward_kinematics(&l) {
         Ok(modes) => {
-            // At most 6 regular modes; the degree-8 polynomial in t = tan((φ − φ₀)/2) can leave near-duplicate
-            // *singular* modes (a double root split by rounding, cond > SINGULAR_COND, `is_singular()`), found by
-            // fuzzing on a badly scaled wrist: they are flagged, not merged.
+            // At most 6 regular modes (the direct problem is solved in dimensionless form and an excess regular
+            // pair is merged); the degree-8 polynomial in t = tan((φ − φ₀)/2) can still leave near-duplicate
+            // *singular* modes (a double root split by rounding, cond > SINGULAR_COND, `is_singular()`): they
+            // are flagged, not merged.
             let regular = modes.iter().filter(|m| !m.is_singular()).count();
             assert!(
                 regular <= 6,

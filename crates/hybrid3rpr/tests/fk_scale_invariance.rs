@@ -125,3 +125,28 @@ fn a_micrometre_wrist_is_the_metre_wrist_scaled() {
     assert!((tracked.y - pose.y * 1e-6).abs() < 1e-15);
     assert!((tracked.phi - pose.phi).abs() < 1e-9);
 }
+
+/// The measurement that showed the problem: 200 random wrists, each rewritten at `10^−8`, `10^−6`, `10^6`,
+/// `10^±100`. Before the dimensionless form 7 of 200 changed their number of modes at `10^−6`, all collapsed to
+/// one mode at `10^−8` and all were refused at `10^±100`; now every one keeps its modes.
+#[test]
+fn two_hundred_random_wrists_keep_their_modes_in_every_unit() {
+    use proptest::strategy::{Strategy, ValueTree};
+    use proptest::test_runner::{Config, RngAlgorithm, TestRng, TestRunner};
+    let mut runner = TestRunner::new_with_rng(
+        Config::default(),
+        TestRng::from_seed(RngAlgorithm::ChaCha, &[21; 32]),
+    );
+    let strategy = common::wrist_and_pose();
+    for _ in 0..200 {
+        let (w, pose) = strategy.new_tree(&mut runner).unwrap().current();
+        let l = w.inverse_kinematics(&pose).unwrap().lengths;
+        let modes = w.forward_kinematics(&l).unwrap();
+        assert!(!modes.is_empty());
+        for f in [1e-8, 1e-6, 1e6, 1e-100, 1e100] {
+            let modes_f = scaled(&w, f).forward_kinematics(&(l * f)).unwrap();
+            same_modes(&modes, &modes_f, f, w.scale())
+                .unwrap_or_else(|e| panic!("{w:?} {pose:?} at {f:e}: {e}"));
+        }
+    }
+}
