@@ -34,7 +34,9 @@ export RUSTC_BOOTSTRAP=1
 FLAGS=(-O -a -s none)
 
 echo "==> building ${#TARGETS[@]} fuzz targets"
-cargo fuzz build "${FLAGS[@]}"
+for t in "${TARGETS[@]}"; do
+    cargo fuzz build "${FLAGS[@]}" "$t"
+done
 
 total=0
 failed=()
