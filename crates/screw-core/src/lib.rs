@@ -32,7 +32,10 @@
 //!   run-time choice of the widest lanes ([`lanes::with_widest_lanes`]).
 //! - [`names`]: the names of the public enums as users write them (`FromStr`, `Display`).
 //! - [`lie`]: the exponential and logarithm of SO(3), SE(3) and SE(2), linear-first twists.
-//! - [`planar`]: the planar twists, wrenches, lines and frame changes of seed 002.
+//! - [`planar`]: the planar twists, wrenches, lines and frame changes of the 3-RPR wrist (hybrid force/position
+//!   control course module, §5).
+//! - joint limits: [`JointLimits`], [`SerialChain::limits`], [`SerialChain::with_limits`] and
+//!   [`SerialChain::sample_within_limits`] (postures drawn inside the limits).
 //! - `strategies` (feature `proptest-support`): proptest strategies for downstream property tests.
 //!
 //! Every fallible function returns [`ScrewError`]; no public function panics on user input.
@@ -46,6 +49,7 @@ mod error;
 pub mod lanes;
 pub mod lie;
 pub mod names;
+mod limits;
 pub mod planar;
 pub mod screw;
 pub mod spatial;
@@ -54,7 +58,8 @@ pub mod strategies;
 mod urdf;
 
 pub use chain::{DhOptions, Joint, JointKind, SerialChain};
-pub use error::ScrewError;
+pub use error::{NumberProblem, ScrewError};
+pub use limits::JointLimits;
 pub use screw::{reciprocal_product, Line, Screw};
 pub use spatial::{
     adjoint, adjoint_dual, skew, twist_shift, wrench_shift, Compliance, Stiffness, Twist, Wrench,
