@@ -1,4 +1,4 @@
-//! Forward kinematics and Jacobians of the seed-000 PUMA (6 revolute joints) and of a 7-joint general chain.
+//! Forward kinematics, Jacobians and the kinematic Hessian of the seed-000 PUMA (6 revolute joints) and of a 7-joint general chain.
 //!
 //! `cargo bench -p screw-core --bench kinematics`
 use criterion::{criterion_group, criterion_main, Criterion};
@@ -57,6 +57,14 @@ fn bench(c: &mut Criterion) {
         b.iter(|| {
             black_box(&arm)
                 .jacobian_into(black_box(&q), black_box(&p), &mut j6)
+                .map(|_| ())
+        })
+    });
+    let mut h = vec![Matrix6xX::zeros(6); 6];
+    c.bench_function("puma/jacobian_hessian_into incl. FK and J", |b| {
+        b.iter(|| {
+            black_box(&arm)
+                .jacobian_hessian_into(black_box(&q), black_box(&p), &mut j, &mut h)
                 .map(|_| ())
         })
     });

@@ -28,6 +28,8 @@
 //!   magnitude, with pure couples / translations and zero as values; [`reciprocal_product`].
 //! - [`chain`]: [`SerialChain`] from standard/modified DH or URDF ([`SerialChain::from_urdf_str`]); forward
 //!   kinematics, Jacobians at any tool point (allocation-free [`SerialChain::jacobian_into`]), body Jacobian.
+//! - [`hessian`]: the kinematic Hessian `∂J_i/∂q_j` ([`SerialChain::jacobian_hessian`], allocation-free
+//!   [`SerialChain::jacobian_hessian_into`], [`hessian_column`]).
 //! - [`lanes`]: SIMD lanes across postures ([`lanes::Lanes`], [`lanes::F64x4`]), a lane-wise `sin_cos`, and the
 //!   run-time choice of the widest lanes ([`lanes::with_widest_lanes`]).
 //! - [`planar`]: the planar twists, wrenches, lines and frame changes of seed 002.
@@ -38,6 +40,7 @@
 
 pub mod chain;
 mod error;
+pub mod hessian;
 pub mod lanes;
 pub mod planar;
 pub mod screw;
@@ -48,6 +51,7 @@ mod urdf;
 
 pub use chain::{DhOptions, Joint, JointKind, SerialChain};
 pub use error::ScrewError;
+pub use hessian::{hessian_column, hessian_from_jacobian_into};
 pub use screw::{reciprocal_product, Line, Screw};
 pub use spatial::{
     adjoint, adjoint_dual, skew, twist_shift, wrench_shift, Compliance, Stiffness, Twist, Wrench,

@@ -60,6 +60,8 @@ fn fk_and_jacobian_into_allocate_nothing() {
     let mut j4 = Matrix6xX::zeros(4);
     let t = Twist::new(Vector3::x(), Vector3::z(), Point3::origin());
     let w = Wrench::new(Vector3::y(), Vector3::x(), Point3::new(1.0, 0.0, 0.0));
+    let mut h_dyn = vec![Matrix6xX::zeros(6); 6];
+    let mut h4 = vec![Matrix6xX::zeros(4); 4];
 
     let region = Region::new(GLOBAL);
     for _ in 0..100 {
@@ -67,6 +69,15 @@ fn fk_and_jacobian_into_allocate_nothing() {
         black_box(arm.jacobian_into(black_box(&q), &p, &mut j_dyn).unwrap());
         black_box(arm.jacobian_into(black_box(&q), &p, &mut j_fixed).unwrap());
         black_box(arm4.jacobian_into(black_box(&q4), &p, &mut j4).unwrap());
+        // The kinematic Hessian, revolute and prismatic joints.
+        black_box(
+            arm.jacobian_hessian_into(black_box(&q), &p, &mut j_dyn, &mut h_dyn)
+                .unwrap(),
+        );
+        black_box(
+            arm4.jacobian_hessian_into(black_box(&q4), &p, &mut j4, &mut h4)
+                .unwrap(),
+        );
         // Error paths allocate nothing either (the error variants for posture input carry only &'static str).
         black_box(arm.base_from_tip(black_box(&q[..5])).unwrap_err());
         black_box(
