@@ -16,12 +16,13 @@
 //!   (the paper keeps the gain matrix constant, eq. 89).
 //!
 //! Newton iterations use the exact tangent `T(q) = k − G(q)`, `G = ∂(J(q)ᵀ w)/∂q` (the geometric stiffness
-//! of the load). With `a_i`, `b_i` the linear and angular halves of Jacobian column `i` at `P(q)`:
+//! of the load): `G_ij = w · ∂J_i/∂q_j`, the kinematic Hessian of [`screw_core::hessian`] contracted with the
+//! load. With `a_i`, `b_i` the linear and angular halves of Jacobian column `i` at `P(q)` (`b = 0` for a
+//! prismatic joint):
 //!
 //! ```text
-//! j < i, joint j revolute (z_j = b_j):  G_ij = f·(z_j × a_i) + m·(z_j × b_i)   (column i turns about axis j)
-//! j ≥ i, joint i revolute:              G_ij = f·(b_i × a_j)                    (P moves by a_j δq_j)
-//! otherwise (a prismatic joint moving only translations of the column):  G_ij = 0
+//! j < i:  G_ij = f·(b_j × a_i) + m·(b_j × b_i)   (column i turns about axis j)
+//! j ≥ i:  G_ij = f·(b_i × a_j)                    (P moves by a_j δq_j)
 //! ```
 //!
 //! `G` is not symmetric in general (a constant couple is not conservative in 3-D), so the tangent is solved by
@@ -48,7 +49,7 @@
 //! ```
 
 use nalgebra::{DMatrix, DVector, Isometry3, Matrix6xX, Point3, Vector3, Vector6};
-use screw_core::{JointKind, ScrewError, SerialChain, Twist, Wrench};
+use screw_core::{hessian_column, ScrewError, SerialChain, Twist, Wrench};
 use thiserror::Error;
 
 /// Everything that can go wrong in [`solve`], [`solve_into`] and [`linear_response`].
@@ -391,10 +392,10 @@ pub fn solve_into(
             }
             iterations += 1;
             // `residual_into` left J(q) in the workspace; build T = k − G(q) at the current q.
-            tangent_into(chain, k, &load, &ws.jacobian, &mut ws.tangent);
+            tangent_into(k, &load, &ws.jacobian, &mut ws.tangent);
             ws.step.copy_from(&ws.residual);
             if !lu_solve_in_place(&mut ws.tangent, &mut ws.step) {
-                tangent_into(chain, k, &load, &ws.jacobian, &mut ws.tangent);
+                tangent_into(k, &load, &ws.jacobian, &mut ws.tangent);
                 return Err(EquilibriumError::SingularTangent {
                     iteration: iterations,
                     cond: condition_number(&ws.tangent),
@@ -628,59 +629,33 @@ pub fn load_geometric_stiffness(
         });
     }
     let mut g = DMatrix::zeros(n, n);
-    geometric_stiffness_into(chain, load, jacobian, |i, j, v| g[(i, j)] = v);
+    geometric_stiffness_into(load, jacobian, |i, j, v| g[(i, j)] = v);
     Ok(g)
 }
 
 fn geometric_stiffness_into(
-    chain: &SerialChain,
     load: &Vector6<f64>,
     jacobian: &Matrix6xX<f64>,
     mut write: impl FnMut(usize, usize, f64),
 ) {
-    let f: Vector3<f64> = load.fixed_rows::<3>(0).into_owned();
-    let m: Vector3<f64> = load.fixed_rows::<3>(3).into_owned();
-    let joints = chain.joints();
-    // Callers check that `jacobian` has one column per joint; `min` keeps indexing in bounds regardless.
-    let n = joints.len().min(jacobian.ncols());
+    // G_ij = w · H[:, i, j], the kinematic Hessian contracted with the load (one formula: screw-core's).
+    let n = jacobian.ncols();
     for i in 0..n {
-        let a_i: Vector3<f64> = jacobian.fixed_view::<3, 1>(0, i).into_owned();
-        let b_i: Vector3<f64> = jacobian.fixed_view::<3, 1>(3, i).into_owned();
-        for (j, joint_j) in joints.iter().enumerate().take(n) {
-            let g = if j < i {
-                match joint_j.kind {
-                    JointKind::Revolute => {
-                        let z_j: Vector3<f64> = jacobian.fixed_view::<3, 1>(3, j).into_owned();
-                        f.dot(&z_j.cross(&a_i)) + m.dot(&z_j.cross(&b_i))
-                    }
-                    // A translation upstream moves the column's axis and the tool point together.
-                    _ => 0.0,
-                }
-            } else {
-                match joints[i].kind {
-                    JointKind::Revolute => {
-                        let a_j: Vector3<f64> = jacobian.fixed_view::<3, 1>(0, j).into_owned();
-                        f.dot(&b_i.cross(&a_j))
-                    }
-                    // A prismatic column [z_i; 0] does not depend on downstream joints.
-                    _ => 0.0,
-                }
-            };
-            write(i, j, g);
+        for j in 0..n {
+            write(i, j, load.dot(&hessian_column(jacobian, i, j)));
         }
     }
 }
 
 /// `T = k − G(q)` into `out`.
 fn tangent_into(
-    chain: &SerialChain,
     k: &DMatrix<f64>,
     load: &Vector6<f64>,
     jacobian: &Matrix6xX<f64>,
     out: &mut DMatrix<f64>,
 ) {
     out.copy_from(k);
-    geometric_stiffness_into(chain, load, jacobian, |i, j, v| out[(i, j)] -= v);
+    geometric_stiffness_into(load, jacobian, |i, j, v| out[(i, j)] -= v);
 }
 
 /// Solve `a x = b` in place (`b` becomes `x`, `a` is destroyed) by Gaussian elimination with partial

@@ -9,6 +9,7 @@ mod error;
 pub mod examples;
 pub mod fast;
 pub mod impedance;
+pub mod loaded;
 pub mod mapping;
 pub mod synthesis;
 
