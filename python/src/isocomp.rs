@@ -161,22 +161,22 @@ fn joint_stiffness(obj: &Bound<'_, PyAny>, n: usize) -> PyResult<JointStiffness>
 
 /// Everything the synthesis needs except the posture; the task wrench may be given at the tool point, which
 /// moves with the posture, so the target is built per posture by [`Request::target`].
-struct Request {
-    kp: JointStiffness,
+pub(crate) struct Request {
+    pub(crate) kp: JointStiffness,
     kind: IsotropyKind,
-    arrangement: Arrangement,
+    pub(crate) arrangement: Arrangement,
     c_d: f64,
     c_r: f64,
     /// `[f; m]` and, if given, the base-frame point it is referred to (else the tool point `P`).
     wrench: Option<(nalgebra::Vector6<f64>, Option<Point3<f64>>)>,
     twist_axis_offset: Vector3<f64>,
-    tool_point: Point3<f64>,
-    params: SynthesisParams,
+    pub(crate) tool_point: Point3<f64>,
+    pub(crate) params: SynthesisParams,
 }
 
 impl Request {
     #[allow(clippy::too_many_arguments)]
-    fn parse(
+    pub(crate) fn parse(
         arm: &SerialChain,
         kp: &Bound<'_, PyAny>,
         cd: f64,
@@ -235,7 +235,7 @@ impl Request {
     }
 
     /// The target at posture `q` (the task wrench defaults to being referred to the tool point there).
-    fn target(&self, arm: &SerialChain, q: &[f64]) -> Result<Target, IsotropyError> {
+    pub(crate) fn target(&self, arm: &SerialChain, q: &[f64]) -> Result<Target, IsotropyError> {
         let wrench = match &self.wrench {
             None => None,
             Some((v, Some(p))) => Some(Wrench::from_vector(v, *p)),

@@ -13,6 +13,7 @@ pub mod examples;
 pub mod hybrid;
 pub mod impedance;
 pub mod isocomp;
+pub mod loaded;
 pub mod screw;
 
 /// The native module: every area registers its own classes and functions.
@@ -22,6 +23,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     screw::register(m)?;
     isocomp::register(m)?;
     equilibrium::register(m)?;
+    loaded::register(m)?;
     impedance::register(m)?;
     hybrid::register(m)?;
     examples::register(m)?;

@@ -297,6 +297,39 @@ impl PySerialChain {
         Ok(matrix_to_py(py, &j))
     }
 
+    /// Kinematic Hessian `(6, n, n)`: `H[:, i, j] = ∂J[:, i]/∂q_j`, the derivative of the Jacobian at the tip
+    /// origin or at `tool_point` (tip coordinates), linear-first, base axes (revolute and prismatic joints).
+    ///
+    /// >>> import kinestat as ks
+    /// >>> arm = ks.SerialChain.from_dh([0.0], [1.0], [0.0])
+    /// >>> arm.hessian([0.0])[:, 0, 0]         # J = [-sin q, cos q, 0, 0, 0, 1], so dJ/dq = [-1, 0, ...]
+    /// array([-1.,  0.,  0.,  0.,  0.,  0.])
+    #[pyo3(signature = (q, tool_point=None))]
+    fn hessian<'py>(
+        &self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+        tool_point: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<Bound<'py, PyArray3<f64>>> {
+        guard(|| crate::loaded::hessian(py, &self.chain, q, tool_point))
+    }
+
+    /// :meth:`hessian` for every row of `qs` `(N, n)`: `(N, 6, n, n)`, in parallel, GIL released.
+    ///
+    /// >>> import numpy as np, kinestat as ks
+    /// >>> arm = ks.SerialChain.from_dh([0.0, 0.0], [1.0, 1.0], [0.0, 0.0])
+    /// >>> arm.hessian_batch(np.zeros((3, 2))).shape
+    /// (3, 6, 2, 2)
+    #[pyo3(signature = (qs, tool_point=None))]
+    fn hessian_batch<'py>(
+        &self,
+        py: Python<'py>,
+        qs: &Bound<'py, PyAny>,
+        tool_point: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<Bound<'py, numpy::PyArray4<f64>>> {
+        guard(|| crate::loaded::hessian_batch(py, &self.chain, qs, tool_point))
+    }
+
     /// Body Jacobian `(6, n)`: the tip twist at the tip origin in tip axes, linear-first.
     ///
     /// >>> import kinestat as ks

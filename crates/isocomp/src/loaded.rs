@@ -41,7 +41,7 @@ use crate::equilibrium::load_geometric_stiffness;
 use crate::mapping::{cartesian_compliance_general, JointStiffness};
 use crate::synthesis::{synthesize, Arrangement, SymSkew, Synthesis, SynthesisParams, Target};
 use crate::IsotropyError;
-use nalgebra::{DMatrix, DVector, Matrix6, Matrix6xX, Point3};
+use nalgebra::{DMatrix, DVector, Matrix6, Matrix6xX, Point3, Vector6};
 use rayon::prelude::*;
 use screw_core::{Compliance, ScrewError, SerialChain, Stiffness, Wrench};
 use thiserror::Error;
@@ -269,27 +269,28 @@ pub fn loaded_stiffness(
     Ok(l)
 }
 
-/// [`loaded_compliance`] for `N` postures at once, in parallel (rayon); `qs` row-major `N × n`. One `Result`
-/// per posture, so a buckled posture does not fail the batch.
+/// [`loaded_compliance`] for `N` postures at once, in parallel (rayon); `qs` row-major `N × n`. The load
+/// `[f; m]` is given at the tool point of each posture (the push of a tool wherever it is), as for a workspace
+/// study. One `Result` per posture, so a buckled posture does not fail the batch.
 ///
 /// # Errors
 /// The outer error is [`LoadedError::DimensionMismatch`] when `qs.len()` is not a multiple of `n`.
 ///
 /// ```
 /// use isocomp::loaded::{loaded_compliance_batch, LoadedParams};
-/// use nalgebra::{DMatrix, Point3, Vector3};
-/// use screw_core::{SerialChain, Wrench};
+/// use nalgebra::{DMatrix, Vector6};
+/// use screw_core::SerialChain;
 /// let arm = SerialChain::from_dh(&[0.0, 0.0], &[1.0, 1.0], &[0.0, 0.0]).unwrap();
 /// let k = DMatrix::from_diagonal_element(2, 2, 100.0);
-/// let w = Wrench::new(Vector3::new(0.0, -5.0, 0.0), Vector3::zeros(), Point3::new(2.0, 0.0, 0.0));
-/// let out = loaded_compliance_batch(&arm, &[0.1, 0.2, 0.3, 0.4], &k, &w, &LoadedParams::default()).unwrap();
+/// let push = Vector6::new(0.0, -5.0, 0.0, 0.0, 0.0, 0.0);
+/// let out = loaded_compliance_batch(&arm, &[0.1, 0.2, 0.3, 0.4], &k, &push, &LoadedParams::default()).unwrap();
 /// assert_eq!(out.len(), 2);
 /// ```
 pub fn loaded_compliance_batch(
     arm: &SerialChain,
     qs: &[f64],
     k: &DMatrix<f64>,
-    wrench: &Wrench,
+    load_at_tool: &Vector6<f64>,
     params: &LoadedParams,
 ) -> Result<Vec<Result<LoadedStiffness, LoadedError>>, LoadedError> {
     let n = arm.dof();
@@ -302,7 +303,10 @@ pub fn loaded_compliance_batch(
     }
     Ok(qs
         .par_chunks(n)
-        .map(|q| loaded_compliance(arm, q, k, wrench, params))
+        .map(|q| {
+            let p = arm.base_from_tip(q)? * params.tool_point;
+            loaded_compliance(arm, q, k, &Wrench::from_vector(load_at_tool, p), params)
+        })
         .collect())
 }
 

@@ -43,7 +43,7 @@ proptest! {
         }
         // The batch is the loop.
         let qs: Vec<f64> = q.iter().chain(q.iter()).copied().collect();
-        let batch = loaded_compliance_batch(&arm, &qs, &k, &w, &params).unwrap();
+        let batch = loaded_compliance_batch(&arm, &qs, &k, &w.to_vector(), &params).unwrap();
         prop_assert_eq!(batch.len(), 2);
         prop_assert_eq!(&batch[0], &loaded_compliance(&arm, &q, &k, &w, &params));
     }
