@@ -12,7 +12,7 @@ array([0., 2., 0.])
 0.5
 
 Subpackages: :mod:`kinestat.examples` (the papers' worked examples), :mod:`kinestat.impedance`,
-:mod:`kinestat.hybrid`, :mod:`kinestat.sim` (imported on first use), :mod:`kinestat.plot` (needs matplotlib).
+:mod:`kinestat.hybrid`, :mod:`kinestat.sim`, :mod:`kinestat.preload` (imported on first use), :mod:`kinestat.plot` (needs matplotlib).
 """
 
 from __future__ import annotations
@@ -49,6 +49,16 @@ from .synthesis import (
     synthesize_batch_fast,
     FastSynthesizer,
     FastBatchResult,
+)
+from .loaded import (
+    LoadedStiffness,
+    PreloadedSynthesisResult,
+    loaded,
+    loaded_compliance,
+    loaded_compliance_batch,
+    loaded_stiffness,
+    loaded_stiffness_batch,
+    synthesize_preloaded,
 )
 from .errors import (
     ConvergenceError,
@@ -92,6 +102,14 @@ __all__ = [
     "Classification",
     "KINDS",
     "ARRANGEMENTS",
+    "loaded",
+    "loaded_compliance",
+    "loaded_compliance_batch",
+    "loaded_stiffness",
+    "loaded_stiffness_batch",
+    "synthesize_preloaded",
+    "LoadedStiffness",
+    "PreloadedSynthesisResult",
     "examples",
     "errors",
     "KinestatError",
@@ -108,7 +126,7 @@ __all__ = [
 
 # Submodules imported on first attribute access: they may pull in optional dependencies (matplotlib, mujoco)
 # or be developed independently, and `import kinestat` must stay light and never fail because of them.
-_LAZY_SUBMODULES = ("impedance", "hybrid", "sim", "plot", "cli")
+_LAZY_SUBMODULES = ("impedance", "hybrid", "sim", "plot", "cli", "preload")
 
 
 def __getattr__(name: str) -> Any:

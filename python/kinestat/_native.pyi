@@ -38,6 +38,8 @@ class SerialChain:
     def joint_frames(self, q: _ArrayLike) -> _F64Array: ...
     def jacobian(self, q: _ArrayLike, point: Optional[_ArrayLike] = None) -> _F64Array: ...
     def body_jacobian(self, q: _ArrayLike) -> _F64Array: ...
+    def hessian(self, q: _ArrayLike, tool_point: Optional[_ArrayLike] = None) -> _F64Array: ...
+    def hessian_batch(self, qs: _ArrayLike, tool_point: Optional[_ArrayLike] = None) -> _F64Array: ...
     def with_tool(self, tip_from_tool: _ArrayLike) -> SerialChain: ...
     def __eq__(self, value: object, /) -> bool: ...
     def __reduce__(self) -> Tuple[Any, ...]: ...
@@ -80,6 +82,40 @@ def adjoint_dual(a_from_b: _ArrayLike) -> _F64Array: ...
 def reciprocal_product(t: _ArrayLike, w: _ArrayLike) -> float: ...
 
 # isocomp (wrapped by kinestat.synthesis)
+def _loaded_compliance(
+    arm: SerialChain,
+    q: _ArrayLike,
+    k: _ArrayLike,
+    wrench: _ArrayLike,
+    tool_point: Optional[_ArrayLike] = None,
+    wrench_point: Optional[_ArrayLike] = None,
+    max_cond: float = 1e12,
+) -> dict[str, Any]: ...
+def _loaded_compliance_batch(
+    arm: SerialChain,
+    qs: _ArrayLike,
+    k: _ArrayLike,
+    wrench: _ArrayLike,
+    tool_point: Optional[_ArrayLike] = None,
+    max_cond: float = 1e12,
+) -> Tuple[_F64Array, Optional[_F64Array]]: ...
+def _synthesize_preloaded(
+    arm: SerialChain,
+    q: _ArrayLike,
+    kp: _ArrayLike,
+    cd: float,
+    cr: float,
+    preload: _ArrayLike,
+    kind: str = "local",
+    arrangement: str = "parallel",
+    wrench: Optional[_ArrayLike] = None,
+    twist_axis_offset: Optional[_ArrayLike] = None,
+    wrench_point: Optional[_ArrayLike] = None,
+    tool_point: Optional[_ArrayLike] = None,
+    max_cond: float = 1e4,
+    project_offset: bool = False,
+    preload_point: Optional[_ArrayLike] = None,
+) -> dict[str, Any]: ...
 def _synthesize(
     arm: SerialChain,
     q: _ArrayLike,

@@ -22,7 +22,7 @@ _USAGE = """usage: kinestat <command> [options]
 
 commands:
   synth       control-stiffness synthesis for isotropic compliance (seed 000); default: the PUMA example
-  simulate    closed-loop simulations
+  simulate    closed-loop simulations (`simulate --preload 50`: isotropy about a preloaded posture)
   hybrid      3-RPR wrist: rigidity, hybrid force/position control (seed 002)
   impedance   spatial impedance control (seed 001)
 
@@ -46,6 +46,10 @@ def main(argv: Optional[List[str]] = None) -> int:
         from ._synth_cli import run_synth
 
         return run_synth(rest)
+    if command == "simulate" and any(a == "--preload" or a.startswith("--preload=") for a in rest):
+        from .preload import main as preload_main
+
+        return int(preload_main(rest))
     if command in _DISPATCH:
         module = importlib.import_module(f"kinestat.{_DISPATCH[command]}")
         return int(module.main(rest))

@@ -67,7 +67,8 @@ pub fn hessian_column<C: Dim, S: Storage<f64, U6, C>>(
 /// `hessian[j].column(i) = H[:, i, j]`. No heap allocation.
 ///
 /// # Errors
-/// [`ScrewError::DimensionMismatch`] if `hessian` has not `n` matrices of `n` columns each.
+/// [`ScrewError::DimensionMismatch`] if `hessian` has not `n` matrices of `n` columns each;
+/// [`ScrewError::NonFinite`] (`"hessian (overflow)"`) when finite entries overflow.
 ///
 /// ```
 /// use nalgebra::{Matrix6xX, Point3};
@@ -92,7 +93,14 @@ pub fn hessian_from_jacobian_into<C: Dim, S: Storage<f64, U6, C>>(
             h.set_column(i, &hessian_column(jacobian, i, j));
         }
     }
-    Ok(())
+    // Finite Jacobian entries near f64::MAX can overflow in the cross products.
+    if hessian.iter().all(|h| h.iter().all(|x| x.is_finite())) {
+        Ok(())
+    } else {
+        Err(ScrewError::NonFinite {
+            what: "hessian (overflow)",
+        })
+    }
 }
 
 fn check_len(what: &'static str, expected: usize, found: usize) -> Result<(), ScrewError> {

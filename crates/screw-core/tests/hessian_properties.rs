@@ -128,6 +128,19 @@ fn bad_buffers_and_postures_are_refused() {
         arm.jacobian_hessian(&q, &Point3::new(f64::INFINITY, 0.0, 0.0)),
         Err(ScrewError::NonFinite { what: "point" })
     );
+    // Finite Jacobian entries whose cross products overflow are refused, not returned as inf.
+    let mut big = Matrix6xX::zeros(1);
+    big.set_column(
+        0,
+        &nalgebra::Vector6::new(f64::MAX, -f64::MAX, f64::MAX, 1.0, 1.0, 1.0),
+    );
+    let mut hb = vec![Matrix6xX::zeros(1)];
+    assert_eq!(
+        screw_core::hessian_from_jacobian_into(&big, &mut hb),
+        Err(ScrewError::NonFinite {
+            what: "hessian (overflow)"
+        })
+    );
     // Out-of-range indices of the one-column formula are zero, not a panic.
     let jac = arm.jacobian(&q, &p).unwrap();
     assert_eq!(hessian_column(&jac, 6, 0).amax(), 0.0);
