@@ -713,7 +713,11 @@ fn check_finite_pose(t: Isometry3<f64>, what: &'static str) -> Result<Isometry3<
     }
 }
 
-fn check_len(what: &'static str, expected: usize, found: usize) -> Result<(), ScrewError> {
+pub(crate) fn check_len(
+    what: &'static str,
+    expected: usize,
+    found: usize,
+) -> Result<(), ScrewError> {
     if expected == found {
         Ok(())
     } else {

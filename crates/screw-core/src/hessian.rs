@@ -25,6 +25,7 @@
 //! assert!((h[0][(0, 0)] + 2.0).abs() < 1e-12);
 //! ```
 
+use crate::chain::check_len;
 use crate::{ScrewError, SerialChain};
 use nalgebra::{Dim, Isometry3, Matrix, Matrix6xX, Point3, Storage, Vector3, Vector6, U6};
 
@@ -99,18 +100,6 @@ pub fn hessian_from_jacobian_into<C: Dim, S: Storage<f64, U6, C>>(
     } else {
         Err(ScrewError::NonFinite {
             what: "hessian (overflow)",
-        })
-    }
-}
-
-fn check_len(what: &'static str, expected: usize, found: usize) -> Result<(), ScrewError> {
-    if expected == found {
-        Ok(())
-    } else {
-        Err(ScrewError::DimensionMismatch {
-            what,
-            expected,
-            found,
         })
     }
 }
