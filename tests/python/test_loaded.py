@@ -237,7 +237,7 @@ def test_preloaded_synthesis_refusals(puma):
     with pytest.raises(ks.DimensionError):
         ks.synthesize_preloaded(puma.arm, puma.q, puma.kp, puma.cd, puma.cr, preload=PUSH[:3])
     with pytest.raises(ks.NonFiniteError):
-        ks.synthesize_preloaded(puma.arm, puma.q, puma.kp, puma.cd, puma.cr, preload=PUSH * np.inf)
+        ks.synthesize_preloaded(puma.arm, puma.q, puma.kp, puma.cd, puma.cr, preload=[np.inf, 0, 0, 0, 0, 0])
     with pytest.raises(ks.InvalidInputError):
         ks.synthesize_preloaded(puma.arm, puma.q, -puma.kp, puma.cd, puma.cr, preload=PUSH)
 
@@ -255,12 +255,16 @@ def test_preload_study_degrades_linearly_for_the_unloaded_synthesis_only():
 
 
 def test_mujoco_confirms_the_load_aware_synthesis_at_50_newtons():
+    """In MuJoCo the load-aware control at 50 N is as isotropic as the paper's synthesis with no preload at all
+    (the time-domain model itself reads about 0.5° there, as in test_sim), the unloaded one is not."""
     pytest.importorskip("mujoco")
     r = preload.mujoco_check(50.0)
+    paper = preload.mujoco_check(0.0)["unloaded"]
     aware, unloaded = r["aware"], r["unloaded"]
     assert aware["settle_error"] < 1e-4
-    assert aware["angle_deg"] < 0.5 and aware["ratio_error"] < 0.01
-    assert unloaded["angle_deg"] > 5.0
+    assert abs(aware["angle_deg"] - paper["angle_deg"]) < 0.05
+    assert abs(aware["ratio_error"] - paper["ratio_error"]) < 1e-3
+    assert unloaded["angle_deg"] > 10.0 and unloaded["ratio_error"] > 0.5
 
 
 def test_cli_json_and_plot(tmp_path, capsys):
