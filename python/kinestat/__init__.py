@@ -12,8 +12,9 @@ array([0., 2., 0.])
 0.5
 
 Subpackages: :mod:`kinestat.examples` (the papers' worked examples), :mod:`kinestat.impedance`,
-:mod:`kinestat.hybrid`, :mod:`kinestat.sim` (imported on first use), :mod:`kinestat.plot` (needs matplotlib), :mod:`kinestat.testing` (hypothesis strategies and assertions
-for property tests of your own arms).
+:mod:`kinestat.hybrid`, :mod:`kinestat.sim`, :mod:`kinestat.preload` (imported on first use), :mod:`kinestat.plot`
+(needs matplotlib), :mod:`kinestat.testing` (hypothesis strategies and assertions for property tests of your own
+arms).
 """
 
 from __future__ import annotations
@@ -54,6 +55,16 @@ from .synthesis import (
     synthesize_batch_fast,
     FastSynthesizer,
     FastBatchResult,
+)
+from .loaded import (
+    LoadedStiffness,
+    PreloadedSynthesisResult,
+    loaded,
+    loaded_compliance,
+    loaded_compliance_batch,
+    loaded_stiffness,
+    loaded_stiffness_batch,
+    synthesize_preloaded,
 )
 from .errors import (
     ConvergenceError,
@@ -101,6 +112,14 @@ __all__ = [
     "Classification",
     "KINDS",
     "ARRANGEMENTS",
+    "loaded",
+    "loaded_compliance",
+    "loaded_compliance_batch",
+    "loaded_stiffness",
+    "loaded_stiffness_batch",
+    "synthesize_preloaded",
+    "LoadedStiffness",
+    "PreloadedSynthesisResult",
     "examples",
     "errors",
     "KinestatError",
@@ -117,7 +136,7 @@ __all__ = [
 
 # Submodules imported on first attribute access: they may pull in optional dependencies (matplotlib, mujoco)
 # or be developed independently, and `import kinestat` must stay light and never fail because of them.
-_LAZY_SUBMODULES = ("impedance", "hybrid", "sim", "plot", "cli", "testing")
+_LAZY_SUBMODULES = ("impedance", "hybrid", "sim", "plot", "cli", "preload", "testing")
 
 
 def __getattr__(name: str) -> Any:

@@ -139,7 +139,7 @@ class Run:
 def press_and_slide(contact: str = "frictionless-point", cycles: int = 25, gain: float = 1.0) -> Run:
     """Run the seed's scenario in closed loop: press the workpiece to a target force while moving it.
 
-    The world (Rust ``hybrid3rpr::sim::press_and_slide``): a 3R arm (base ``(0, 0.6)``, links 0.45, 0.40,
+    The world (Rust ``hybrid3rpr::closed_loop::press_and_slide``): a 3R arm (base ``(0, 0.6)``, links 0.45, 0.40,
     0.10 m) carries :meth:`Wrist3RPR.example`; the gripped workpiece touches the ground line ``y = 0`` 0.08 m
     below the platform. Targets: normal force 20 N and, by contact, slide +5 cm / rotate +0.1 rad (see the Rust
     docs for the table). Each cycle: leg lengths → forward kinematics → wrench and ``K``; camera → ``q``;

@@ -16,6 +16,7 @@ pub mod hybrid;
 pub mod impedance;
 pub mod isocomp;
 pub mod lie;
+pub mod loaded;
 pub mod screw;
 
 /// The native module: every area registers its own classes and functions.
@@ -25,6 +26,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     screw::register(m)?;
     isocomp::register(m)?;
     equilibrium::register(m)?;
+    loaded::register(m)?;
     impedance::register(m)?;
     hybrid::register(m)?;
     examples::register(m)?;

@@ -12,6 +12,7 @@ mod error;
 pub mod examples;
 pub mod fast;
 pub mod impedance;
+pub mod loaded;
 pub mod mapping;
 mod names;
 pub mod synthesis;

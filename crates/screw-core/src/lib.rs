@@ -28,6 +28,8 @@
 //!   magnitude, with pure couples / translations and zero as values; [`reciprocal_product`].
 //! - [`chain`]: [`SerialChain`] from standard/modified DH or URDF ([`SerialChain::from_urdf_str`]); forward
 //!   kinematics, Jacobians at any tool point (allocation-free [`SerialChain::jacobian_into`]), body Jacobian.
+//! - [`hessian`]: the kinematic Hessian `∂J_i/∂q_j` ([`SerialChain::jacobian_hessian`], allocation-free
+//!   [`SerialChain::jacobian_hessian_into`], [`hessian_column`]).
 //! - [`lanes`]: SIMD lanes across postures ([`lanes::Lanes`], [`lanes::F64x4`]), a lane-wise `sin_cos`, and the
 //!   run-time choice of the widest lanes ([`lanes::with_widest_lanes`]).
 //! - [`names`]: the names of the public enums as users write them (`FromStr`, `Display`).
@@ -46,10 +48,11 @@
 
 pub mod chain;
 mod error;
+pub mod hessian;
 pub mod lanes;
 pub mod lie;
-pub mod names;
 mod limits;
+pub mod names;
 pub mod planar;
 pub mod screw;
 pub mod spatial;
@@ -59,6 +62,7 @@ mod urdf;
 
 pub use chain::{DhOptions, Joint, JointKind, SerialChain};
 pub use error::{NumberProblem, ScrewError};
+pub use hessian::{hessian_column, hessian_from_jacobian_into};
 pub use limits::JointLimits;
 pub use screw::{reciprocal_product, Line, Screw};
 pub use spatial::{
