@@ -34,20 +34,51 @@ pub const SPECIAL: [f64; 24] = [
     1e8,
 ];
 
+/// The prefix of a stream of raw `f64` bit patterns ([`encode_bits`]).
+pub const BITS_MAGIC: [u8; 8] = *b"f64bits\0";
+
 /// Reads bytes, integers and floats from fuzz data.
 pub struct Bytes<'a> {
     data: &'a [u8],
     pos: usize,
+    /// A stream of 8-byte words ([`encode_bits`]): every read, of a float or of a byte, takes one word, so
+    /// that each float is exactly one of the bit patterns whatever the order of the reads.
+    words: bool,
 }
 
 impl<'a> Bytes<'a> {
-    /// A reader at the start of `data`.
+    /// A reader at the start of `data` (a word stream when `data` starts with [`BITS_MAGIC`]).
     pub fn new(data: &'a [u8]) -> Self {
-        Self { data, pos: 0 }
+        match data.strip_prefix(&BITS_MAGIC) {
+            Some(rest) => Self {
+                data: rest,
+                pos: 0,
+                words: true,
+            },
+            None => Self {
+                data,
+                pos: 0,
+                words: false,
+            },
+        }
     }
 
-    /// The next byte, 0 past the end.
+    /// The next word of a word stream, 0 past the end.
+    fn word(&mut self) -> u64 {
+        let w = self
+            .data
+            .get(self.pos..self.pos + 8)
+            .and_then(|b| b.try_into().ok())
+            .map_or(0, u64::from_le_bytes);
+        self.pos += 8;
+        w
+    }
+
+    /// The next byte, 0 past the end (the low byte of the next word in a word stream).
     pub fn byte(&mut self) -> u8 {
+        if self.words {
+            return self.word() as u8;
+        }
         let b = self.data.get(self.pos).copied().unwrap_or(0);
         self.pos += 1;
         b
@@ -78,8 +109,12 @@ impl<'a> Bytes<'a> {
     }
 
     /// A float: tag `% 4` = 0 raw bit pattern, 1 special value, 2 moderate value `m · 10^e` with
-    /// `m ∈ [-32.768, 32.767]`, `e ∈ -6..=6`, 3 a value in `[-1, 1)`.
+    /// `m ∈ [-32.768, 32.767]`, `e ∈ -6..=6`, 3 a value in `[-1, 1)`. In a word stream, the next word's bit
+    /// pattern.
     pub fn f64(&mut self) -> f64 {
+        if self.words {
+            return f64::from_bits(self.word());
+        }
         match self.byte() % 4 {
             0 => f64::from_bits(self.uint::<8>()),
             1 => SPECIAL[self.index(SPECIAL.len())],
@@ -107,12 +142,13 @@ impl<'a> Bytes<'a> {
     }
 }
 
-/// Encode raw `f64` bit patterns so that [`Bytes::f64`] returns exactly `f64::from_bits(b)` for each `b`:
-/// the proptest suites use it to feed arbitrary bit patterns (`any::<u64>()`).
+/// Encode raw `f64` bit patterns as a word stream: each read of [`Bytes`] takes the next pattern, so every
+/// [`Bytes::f64`] returns exactly `f64::from_bits(b)` of its `b` (and a byte read, its low byte). The proptest
+/// suites use it to feed arbitrary bit patterns (`any::<u64>()`).
 pub fn encode_bits(bits: &[u64]) -> Vec<u8> {
-    let mut out = Vec::with_capacity(bits.len() * 9);
+    let mut out = Vec::with_capacity(8 + bits.len() * 8);
+    out.extend_from_slice(&BITS_MAGIC);
     for b in bits {
-        out.push(0);
         out.extend_from_slice(&b.to_le_bytes());
     }
     out

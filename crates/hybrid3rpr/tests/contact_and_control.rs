@@ -88,8 +88,13 @@ proptest! {
         let contact = models(Vector2::new(px, 0.0), angle).swap_remove(contact_ix).1;
         let ctl = match HybridController::new(&k_ground, &contact) {
             Ok(c) => c,
-            // A decomposition that is not unique is reported, not computed: nothing more to check here.
-            Err(HybridError::Singular { .. }) => return Ok(()),
+            // A decomposition that is not unique is reported, not computed: a rejected case (counted, so that a
+            // generator that only produced these would fail the test), and only above the documented threshold.
+            Err(HybridError::Singular { cond, .. }) => {
+                prop_assert!(!(cond <= hybrid3rpr::SINGULAR_COND), "refused below the threshold: cond {cond:e}");
+                prop_assume!(false);
+                unreachable!()
+            }
             Err(e) => return Err(TestCaseError::fail(format!("{e}"))),
         };
         let (nt, nw) = (contact.dim_t(), contact.dim_w());
@@ -128,7 +133,16 @@ proptest! {
     ) {
         let k = w.rigidity(&rel).unwrap();
         let contact = models(Vector2::new(0.02, -0.2), 0.3).swap_remove(contact_ix).1;
-        let Ok(ctl) = HybridController::new(&k, &contact) else { return Ok(()); };
+        let ctl = match HybridController::new(&k, &contact) {
+            Ok(c) => c,
+            // As above: only a genuine singular decomposition is a rejected case; any other error fails.
+            Err(HybridError::Singular { cond, .. }) => {
+                prop_assert!(!(cond <= hybrid3rpr::SINGULAR_COND), "refused below the threshold: cond {cond:e}");
+                prop_assume!(false);
+                unreachable!()
+            }
+            Err(e) => return Err(TestCaseError::fail(format!("{e}"))),
+        };
         // δD_G → (ε, μ) → δD_G.
         // Round-off of the round trip grows with the conditioning of K (each K⁻¹ application) times that of
         // A = [T | −K⁻¹W] (the coordinates can be much larger than δD_G): ~ε cond(K) cond(A), both ≤ SINGULAR_COND.

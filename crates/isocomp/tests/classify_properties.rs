@@ -3,7 +3,7 @@
 //! verdicts under a change of reference point.
 
 use isocomp::classify::{classify, local_form, ClassifyParams};
-use isocomp::synthesis::IsotropyKind;
+use isocomp::synthesis::{resolve_target, IsotropyKind, SynthesisParams, Target};
 use nalgebra::{Matrix6, Point3, Vector3, Vector6};
 use proptest::prelude::*;
 use screw_core::strategies::{compliance, point3, unit_vector3, vector3, wrench};
@@ -76,10 +76,42 @@ proptest! {
         prop_assert!((v.twist_pitch.unwrap() - cd / (cr * lambda)).abs() <= 1e-9 * (cd / (cr * lambda)).abs());
     }
 
-    /// screw-B ⇒ screw-A ⇒ screw and local ⇒ E(3), for any compliance and wrench.
+    /// screw-B ⇒ screw-A ⇒ screw and local ⇒ E(3), for any compliance and wrench. The draws are a random
+    /// compliance and wrench (where no verdict holds in general) and, so that each premise is exercised, the
+    /// compliance of a synthesis target of each kind (Verotti et al. 2016 eq. 20, 39–49) with a wrench of its
+    /// class, where that kind's verdict must hold.
     #[test]
-    fn verdict_hierarchy(c in compliance(), w in wrench()) {
+    fn verdict_hierarchy(
+        case in 0usize..5,
+        c in compliance(),
+        w in wrench(),
+        at in point3(),
+        u in unit_vector3(),
+        lambda in prop_oneof![0.01..0.5f64, -0.5..-0.01f64],
+        p in vector3(0.3),
+        r in vector3(0.3),
+        cd in 1e-4..1e-2f64,
+        cr in 1e-4..1e-2f64,
+    ) {
+        let perp = |v: Vector3<f64>| v - u * u.dot(&v);
+        let (p, r) = (perp(p), perp(r));
+        // A wrench of pitch λ along u with its axis through `at + p`, referred to `at`.
+        let class = |p: Vector3<f64>| Wrench::new(u, u * lambda + p.cross(&u), at);
+        let resolved = |t: Target| resolve_target(&t, at, &SynthesisParams::default()).unwrap().compliance;
+        let (c, w, kind) = match case {
+            0 => (c, w, None),
+            1 => (local(cd, cr, at), w.at(at), Some(IsotropyKind::Local)),
+            2 => (resolved(Target::screw(cd, cr, class(p), r)), class(p), Some(IsotropyKind::Screw)),
+            3 => (resolved(Target::screw_a(cd, cr, class(p))), class(p), Some(IsotropyKind::ScrewA)),
+            _ => {
+                let b = class(Vector3::zeros());
+                (resolved(Target::screw_b(cd, cr, b)), b, Some(IsotropyKind::ScrewB))
+            }
+        };
         let v = classify(&c, &w, &ClassifyParams::default()).unwrap();
+        if let Some(kind) = kind {
+            prop_assert!(v.holds(kind), "{kind:?} target, class wrench: {v:?}");
+        }
         prop_assert!(!v.screw_b || v.screw_a);
         prop_assert!(!v.screw_a || v.screw);
         prop_assert!(!v.local || v.e3);

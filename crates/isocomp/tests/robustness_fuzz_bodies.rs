@@ -11,15 +11,20 @@ mod bytes;
 
 use proptest::prelude::*;
 
-/// Seeded, so that CI is deterministic; `KINESTAT_PROPTEST_SEED=<u64>` explores other inputs.
+/// Seeded in CI, so that a red run is reproducible: `KINESTAT_PROPTEST_SEED=<u64>`, else `PROPTEST_RNG_SEED`
+/// (which `scripts/test.sh` sets), else a fixed seed when `CI` is set; elsewhere a fresh random seed, so that
+/// local runs explore new inputs.
 fn config() -> ProptestConfig {
-    let seed = std::env::var("KINESTAT_PROPTEST_SEED")
-        .ok()
-        .and_then(|s| s.parse().ok())
-        .unwrap_or(0x6b69_6e65_7374_6174);
+    let env = |name: &str| std::env::var(name).ok().and_then(|s| s.parse::<u64>().ok());
+    let seed = env("KINESTAT_PROPTEST_SEED")
+        .or_else(|| env("PROPTEST_RNG_SEED"))
+        .or_else(|| std::env::var_os("CI").map(|_| 0x6b69_6e65_7374_6174));
     ProptestConfig {
         cases: 128,
-        rng_seed: proptest::test_runner::RngSeed::Fixed(seed),
+        rng_seed: seed.map_or(
+            proptest::test_runner::RngSeed::Random,
+            proptest::test_runner::RngSeed::Fixed,
+        ),
         ..ProptestConfig::default()
     }
 }
@@ -79,4 +84,21 @@ fn fuzz_seeds_and_past_crashes() {
         + run_seeds("impedance", body::impedance)
         + run_seeds("fast_synthesis", body::fast_synthesis);
     assert!(n >= 3, "expected the committed crash inputs, found {n}");
+}
+
+/// The bit-pattern suites feed what they claim: whatever the order of byte and float reads, each float read is
+/// exactly one of the encoded bit patterns.
+#[test]
+fn bit_patterns_are_read_as_floats() {
+    let values = [f64::NAN, -0.0, 5e-324, f64::MAX, 1.5];
+    let mut words = vec![3u64];
+    words.extend(values.iter().map(|v| v.to_bits()));
+    let data = bytes::encode_bits(&words);
+    let mut b = bytes::Bytes::new(&data);
+    assert_eq!(b.byte(), 3);
+    for v in values {
+        assert_eq!(b.f64().to_bits(), v.to_bits());
+    }
+    assert!(b.is_empty());
+    assert_eq!(b.f64(), 0.0);
 }

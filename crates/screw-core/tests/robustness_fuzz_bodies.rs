@@ -10,15 +10,20 @@ mod bytes;
 
 use proptest::prelude::*;
 
-/// Seeded, so that CI is deterministic; `KINESTAT_PROPTEST_SEED=<u64>` explores other inputs.
+/// Seeded in CI, so that a red run is reproducible: `KINESTAT_PROPTEST_SEED=<u64>`, else `PROPTEST_RNG_SEED`
+/// (which `scripts/test.sh` sets), else a fixed seed when `CI` is set; elsewhere a fresh random seed, so that
+/// local runs explore new inputs.
 fn config() -> ProptestConfig {
-    let seed = std::env::var("KINESTAT_PROPTEST_SEED")
-        .ok()
-        .and_then(|s| s.parse().ok())
-        .unwrap_or(0x6b69_6e65_7374_6174);
+    let env = |name: &str| std::env::var(name).ok().and_then(|s| s.parse::<u64>().ok());
+    let seed = env("KINESTAT_PROPTEST_SEED")
+        .or_else(|| env("PROPTEST_RNG_SEED"))
+        .or_else(|| std::env::var_os("CI").map(|_| 0x6b69_6e65_7374_6174));
     ProptestConfig {
         cases: 256,
-        rng_seed: proptest::test_runner::RngSeed::Fixed(seed),
+        rng_seed: seed.map_or(
+            proptest::test_runner::RngSeed::Random,
+            proptest::test_runner::RngSeed::Fixed,
+        ),
         ..ProptestConfig::default()
     }
 }

@@ -1,14 +1,19 @@
 //! Shared proptest configuration of this crate's integration tests.
 use proptest::test_runner::{Config, RngSeed};
 
-/// `cases` cases from a fixed seed, so that CI runs are reproducible. `KINESTAT_PROPTEST_SEED=<u64>` explores
-/// other inputs and `PROPTEST_CASES=<n>` overrides the count (e.g. a long soak run). Failures are printed, not
-/// persisted (integration tests have no `lib.rs` next to them for proptest's regression files).
+/// `cases` cases. Seeded in CI, so that a red run is reproducible: `KINESTAT_PROPTEST_SEED=<u64>`, else
+/// `PROPTEST_RNG_SEED` (which `scripts/test.sh` sets), else a fixed seed when `CI` is set; elsewhere a fresh
+/// random seed, so that local runs explore new inputs. `PROPTEST_CASES=<n>` overrides the count (e.g. a long
+/// soak run). Failures are printed, not persisted (integration tests have no `lib.rs` next to them for
+/// proptest's regression files).
 pub fn config(cases: u32) -> Config {
     let env = |name: &str| std::env::var(name).ok().and_then(|s| s.parse::<u64>().ok());
+    let seed = env("KINESTAT_PROPTEST_SEED")
+        .or_else(|| env("PROPTEST_RNG_SEED"))
+        .or_else(|| std::env::var_os("CI").map(|_| 0x7363_7265_7763_6f72));
     Config {
         cases: env("PROPTEST_CASES").map_or(cases, |n| n as u32),
-        rng_seed: RngSeed::Fixed(env("KINESTAT_PROPTEST_SEED").unwrap_or(0x7363_7265_7763_6f72)),
+        rng_seed: seed.map_or(RngSeed::Random, RngSeed::Fixed),
         failure_persistence: None,
         ..Config::default()
     }
