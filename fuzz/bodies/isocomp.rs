@@ -34,15 +34,12 @@ pub fn puma() -> SerialChain {
 /// The seed 000 §11 passive joint stiffnesses.
 pub const PUMA_KP: [f64; 6] = [550.0, 470.0, 630.0, 770.0, 660.0, 530.0];
 
-fn check_synthesis(s: &Synthesis) {
-    let mats: [(&str, &[f64]); 7] = [
+fn check_synthesis(s: &Synthesis, classify: &ClassifyParams) {
+    let mats: [(&str, &[f64]); 4] = [
         ("j", s.j.as_slice()),
         ("K_p", s.k_p.matrix.as_slice()),
         ("K_c", s.k_c.matrix.as_slice()),
-        ("K", s.k.matrix.as_slice()),
-        ("C", s.c.matrix.as_slice()),
         ("k_c", s.kc_joint.as_slice()),
-        ("total", s.total_joint.as_slice()),
     ];
     for (what, m) in mats {
         assert!(all_finite(m), "Ok synthesis has a non-finite {what}: {m:?}");
@@ -50,13 +47,29 @@ fn check_synthesis(s: &Synthesis) {
     assert!(all_finite(s.c_p.matrix.iter()));
     assert!(all_finite(s.target.stiffness.matrix.iter()));
     assert!(all_finite(s.target.compliance.matrix.iter()));
+    assert!(!s.cond.is_nan());
     if let Some(c) = &s.c_c {
         assert!(all_finite(c.matrix.iter()), "C_c");
     }
-    if let Some(c) = &s.cc_joint {
-        assert!(all_finite(c.iter()), "c_c joint");
+    // The realisation and the report are computed on demand: a typed error or finite values.
+    if let Ok(r) = s.realise() {
+        for (what, m) in [
+            ("K", r.k.matrix.as_slice()),
+            ("C", r.c.matrix.as_slice()),
+            ("total", r.total_joint.as_slice()),
+        ] {
+            assert!(
+                all_finite(m),
+                "Ok realisation has a non-finite {what}: {m:?}"
+            );
+        }
+        if let Some(c) = &r.cc_joint {
+            assert!(all_finite(c.iter()), "c_c joint");
+        }
     }
-    let r = &s.report;
+    let Ok(r) = s.report(classify) else {
+        return;
+    };
     // `+inf` only when the caller set `max_cond = inf` (never refuse) for a rank-deficient J: documented.
     assert!(
         !r.jacobian_cond.is_nan() && r.jacobian_cond >= 1.0 - 1e-9,
@@ -102,8 +115,10 @@ fn target(b: &mut Bytes<'_>) -> Target {
     }
 }
 
-fn params(b: &mut Bytes<'_>) -> SynthesisParams {
+/// The synthesis thresholds and the report's classification tolerances.
+fn params(b: &mut Bytes<'_>) -> (SynthesisParams, ClassifyParams) {
     let mut p = SynthesisParams::default();
+    let mut classify = ClassifyParams::default();
     if b.flag() {
         p.max_cond = b.f64();
         p.max_cc_cond = b.f64();
@@ -113,13 +128,13 @@ fn params(b: &mut Bytes<'_>) -> SynthesisParams {
         p.project_offset = b.flag();
     }
     if b.flag() {
-        p.classify = ClassifyParams {
+        classify = ClassifyParams {
             angle_tol_deg: b.f64(),
             distance_tol: b.f64(),
             zero_tol: b.f64(),
         };
     }
-    p
+    (p, classify)
 }
 
 fn joint_stiffness(b: &mut Bytes<'_>, n: usize) -> Option<JointStiffness> {
@@ -155,14 +170,14 @@ pub fn synthesis(data: &[u8]) {
         return;
     };
     let t = target(&mut b);
-    let p = params(&mut b);
+    let (p, classify) = params(&mut b);
     let arrangement = if b.flag() {
         Arrangement::Parallel
     } else {
         Arrangement::Serial
     };
     match synthesize(&arm, &q, &kp, &t, arrangement, &p) {
-        Ok(s) => check_synthesis(&s),
+        Ok(s) => check_synthesis(&s, &classify),
         Err(e) => assert!(!e.to_string().is_empty()),
     }
 }
@@ -177,14 +192,14 @@ pub fn synthesis_from_jacobian(data: &[u8]) {
         return;
     };
     let t = target(&mut b);
-    let p = params(&mut b);
+    let (p, classify) = params(&mut b);
     let arrangement = if b.flag() {
         Arrangement::Parallel
     } else {
         Arrangement::Serial
     };
     match synthesize_from_jacobian(j, point, &kp, &t, arrangement, &p) {
-        Ok(s) => check_synthesis(&s),
+        Ok(s) => check_synthesis(&s, &classify),
         Err(e) => assert!(!e.to_string().is_empty()),
     }
 }
@@ -362,23 +377,24 @@ pub fn impedance(data: &[u8]) {
     }
 }
 
-/// The fixed-size 6-DoF fast path (`isocomp::fast`): `Synthesizer6::new`, `synthesize` and
-/// `synthesize_batch_into` with arbitrary postures, stiffnesses, targets, thresholds and buffer sizes. `Ok`
-/// results are finite; a refused posture of a batch is an `Err` status and NaN-masked outputs (documented).
+/// The validated-once synthesizer on a 6-joint arm (the fixed-size kernels): `Synthesizer::new`, `synthesize`
+/// and `synthesize_batch_into` with arbitrary postures, stiffnesses, targets, thresholds and buffer sizes. `Ok`
+/// results are finite; a refused posture of a batch is `ok = false`, a refusal and NaN-masked outputs
+/// (documented).
 pub fn fast_synthesis(data: &[u8]) {
-    use isocomp::fast::{BatchOutputs, Synthesizer6};
+    use isocomp::synthesis::{BatchOutputs, BatchStatus, Synthesizer};
     let mut b = Bytes::new(data);
     let Some(kp) = joint_stiffness(&mut b, 6) else {
         return;
     };
     let t = target(&mut b);
-    let p = params(&mut b);
+    let (p, _) = params(&mut b);
     let arrangement = if b.flag() {
         Arrangement::Parallel
     } else {
         Arrangement::Serial
     };
-    let fast = match Synthesizer6::new(&puma(), &kp, &t, arrangement, &p) {
+    let fast = match Synthesizer::new(&puma(), &kp, &t, arrangement, &p) {
         Ok(f) => f,
         Err(e) => {
             assert!(!e.to_string().is_empty());
@@ -399,11 +415,11 @@ pub fn fast_synthesis(data: &[u8]) {
     let q = posture(&mut b);
     if let Ok(s) = fast.synthesize(&q) {
         for m in [
-            &s.j,
-            &s.c_p.matrix,
-            &s.k_p.matrix,
-            &s.k_c.matrix,
-            &s.kc_joint,
+            s.j.as_slice(),
+            s.c_p.matrix.as_slice(),
+            s.k_p.matrix.as_slice(),
+            s.k_c.matrix.as_slice(),
+            s.kc_joint.as_slice(),
         ] {
             assert!(
                 all_finite(m.iter()),
@@ -431,15 +447,21 @@ pub fn fast_synthesis(data: &[u8]) {
         }
     };
     let (mut kc, mut kcart) = (vec![0.0; len(&mut b)], vec![0.0; len(&mut b)]);
-    let mut status = vec![Ok(0.0); if b.byte() == 255 { count + 1 } else { count }];
+    let status_len = if b.byte() == 255 { count + 1 } else { count };
+    let (mut ok, mut cond) = (vec![false; status_len], vec![0.0; status_len]);
     let out = BatchOutputs {
         kc_joint: &mut kc,
         k_c: &mut kcart,
         ..BatchOutputs::default()
     };
-    if fast.synthesize_batch_into(&qs, out, &mut status).is_ok() {
-        for (i, st) in status.iter().enumerate() {
-            if st.is_ok() {
+    let status = BatchStatus {
+        ok: &mut ok,
+        cond: &mut cond,
+    };
+    if let Ok(refusals) = fast.synthesize_batch_into(&qs, out, status) {
+        assert_eq!(refusals.len(), ok.iter().filter(|o| !**o).count());
+        for (i, st) in ok.iter().enumerate() {
+            if *st {
                 assert!(
                     all_finite(kc[36 * i..36 * i + 36].iter()),
                     "posture {i}: {:?}",
@@ -449,21 +471,28 @@ pub fn fast_synthesis(data: &[u8]) {
             }
         }
         // The reproducible batch (portable packs) is the single call bit for bit, refusals included.
-        let mut status2 = vec![Ok(0.0); status.len()];
+        let (mut ok2, mut cond2) = (vec![false; ok.len()], vec![0.0; ok.len()]);
         let mut kc2 = vec![0.0; kc.len()];
         let out = BatchOutputs {
             kc_joint: &mut kc2,
             ..BatchOutputs::default()
         };
-        if fast
-            .synthesize_batch_into_reproducible(&qs, out, &mut status2)
-            .is_ok()
-        {
+        let status = BatchStatus {
+            ok: &mut ok2,
+            cond: &mut cond2,
+        };
+        if let Ok(refusals2) = fast.synthesize_batch_into_reproducible(&qs, out, status) {
+            let mut status2: Vec<Result<f64, isocomp::IsotropyError>> =
+                cond2.iter().map(|c| Ok(*c)).collect();
+            for (i, e) in refusals2 {
+                assert!(!ok2[i]);
+                status2[i] = Err(e);
+            }
             for (i, st) in status2.iter().enumerate() {
                 let single = fast.synthesize(&qs[6 * i..6 * i + 6]);
                 match (st, &single) {
                     (Ok(c), Ok(s)) => {
-                        assert_eq!(c.to_bits(), s.cond_frobenius.to_bits(), "posture {i}");
+                        assert_eq!(c.to_bits(), s.cond.to_bits(), "posture {i}");
                         let row: Vec<f64> = s.kc_joint.transpose().iter().copied().collect();
                         assert!(
                             kc2[36 * i..36 * i + 36]

@@ -1,6 +1,7 @@
-//! Synthesis cost per posture (seed 000 §10) on the §11 PUMA, general path and fixed-size fast path
-//! (`isocomp::fast`). Targets (issue 8): full synthesis ≤ 250 ns single call, FK + J ≤ 80 ns, batch
-//! ≤ 100 ns/posture/core.
+//! Synthesis cost per posture (Verotti et al. 2016 §10) on the §11 PUMA: the validated-once `Synthesizer`
+//! (six-joint kernels) into a reused result and into a new one, the free `synthesize` (checks, engine, result),
+//! the report on demand, the n-joint route for reference, and the batch. Targets: single call ≤ 250 ns,
+//! FK + J ≤ 80 ns, batch ≤ 100 ns/posture/core.
 //!
 //! ```text
 //! cargo bench -p isocomp --bench synthesis -- --warm-up-time 1 --measurement-time 3
@@ -13,16 +14,19 @@
 //! valgrind --tool=callgrind --callgrind-out-file=/dev/null target/release/deps/synthesis-<hash> # N = 0 and N
 //! ```
 //!
-//! gives instructions per call as `(I(N) − I(0)) / N`. Kernels: `fk_j`, `fast_parallel`, `fast_serial`,
-//! `exact_cond`, `general_parallel`, `fast_batch` (N postures in one batch call, `k_c` only),
-//! `fast_batch_full` (the same with `J`, `K_p`, `K_c`, `k_c`).
+//! gives instructions per call as `(I(N) − I(0)) / N`. Kernels: `fk_j`, `fast_parallel`, `fast_serial`
+//! (`Synthesizer::synthesize_into`), `exact_cond`, `general_parallel` (free `synthesize`), `report`,
+//! `fast_batch` (N postures in one batch call, `k_c` only), `fast_batch_full` (the same with `J`, `K_p`,
+//! `K_c`, `k_c`).
 #![allow(missing_docs)]
 
 use criterion::{BenchmarkId, Criterion, Throughput};
-use isocomp::fast::{BatchOutputs, Synthesizer6};
+use isocomp::classify::ClassifyParams;
 use isocomp::mapping::{cartesian_compliance, JointStiffness};
-use isocomp::synthesis::{synthesize, synthesize_batch, Arrangement, SynthesisParams, Target};
-use isocomp::IsotropyError;
+use isocomp::synthesis::{
+    synthesize, synthesize_batch, synthesize_n_joint_route, Arrangement, BatchOutputs, BatchStatus,
+    SynthesisParams, Synthesizer, Target,
+};
 use nalgebra::{Matrix6, Matrix6xX, Point3};
 use screw_core::SerialChain;
 use std::hint::black_box;
@@ -56,8 +60,8 @@ fn postures(n: usize) -> Vec<f64> {
         .collect()
 }
 
-fn fast(arrangement: Arrangement) -> Synthesizer6 {
-    Synthesizer6::new(
+fn fast(arrangement: Arrangement) -> Synthesizer {
+    Synthesizer::new(
         &puma(),
         &kp(),
         &target(),
@@ -67,19 +71,36 @@ fn fast(arrangement: Arrangement) -> Synthesizer6 {
     .expect("valid inputs")
 }
 
-fn run_batch(
-    f: &Synthesizer6,
-    qs: &[f64],
-    kc: &mut [f64],
-    status: &mut [Result<f64, IsotropyError>],
-) {
+/// The batch status buffers.
+struct Status {
+    ok: Vec<bool>,
+    cond: Vec<f64>,
+}
+
+impl Status {
+    fn new(n: usize) -> Self {
+        Self {
+            ok: vec![false; n],
+            cond: vec![0.0; n],
+        }
+    }
+
+    fn slices(&mut self) -> BatchStatus<'_> {
+        BatchStatus {
+            ok: &mut self.ok,
+            cond: &mut self.cond,
+        }
+    }
+}
+
+fn run_batch(f: &Synthesizer, qs: &[f64], kc: &mut [f64], status: &mut Status) {
     f.synthesize_batch_into(
         qs,
         BatchOutputs {
             kc_joint: kc,
             ..BatchOutputs::default()
         },
-        status,
+        status.slices(),
     )
     .expect("sizes match");
 }
@@ -103,12 +124,7 @@ impl FullOutputs {
     }
 }
 
-fn run_batch_full(
-    f: &Synthesizer6,
-    qs: &[f64],
-    o: &mut FullOutputs,
-    status: &mut [Result<f64, IsotropyError>],
-) {
+fn run_batch_full(f: &Synthesizer, qs: &[f64], o: &mut FullOutputs, status: &mut Status) {
     f.synthesize_batch_into(
         qs,
         BatchOutputs {
@@ -118,7 +134,7 @@ fn run_batch_full(
             kc_joint: &mut o.kcj,
             ..BatchOutputs::default()
         },
-        status,
+        status.slices(),
     )
     .expect("sizes match");
 }
@@ -142,13 +158,39 @@ fn bench(c: &mut Criterion) {
     });
     for arrangement in [Arrangement::Parallel, Arrangement::Serial] {
         let f = fast(arrangement);
+        let mut out = f.synthesize(&q).expect("regular posture");
         c.bench_function(
-            &format!("fast synthesize local {arrangement:?} (6R)"),
+            &format!("Synthesizer::synthesize_into local {arrangement:?} (6R, reused result)"),
+            |b| b.iter(|| f.synthesize_into(black_box(&q), &mut out)),
+        );
+        c.bench_function(
+            &format!("Synthesizer::synthesize local {arrangement:?} (6R, new result)"),
             |b| b.iter(|| f.synthesize(black_box(&q))),
         );
         c.bench_function(
-            &format!("general synthesize local {arrangement:?} (6R, with report)"),
+            &format!("synthesize local {arrangement:?} (6R, checks + engine + result)"),
             |b| b.iter(|| synthesize(&arm, black_box(&q), &kp, &target, arrangement, &params)),
+        );
+        c.bench_function(
+            &format!("n-joint route local {arrangement:?} (6R, reference)"),
+            |b| {
+                b.iter(|| {
+                    synthesize_n_joint_route(
+                        &arm,
+                        black_box(&q),
+                        &kp,
+                        &target,
+                        arrangement,
+                        &params,
+                    )
+                })
+            },
+        );
+        let s = f.synthesize(&q).expect("regular posture");
+        let cp = ClassifyParams::default();
+        c.bench_function(
+            &format!("report on demand local {arrangement:?} (6R)"),
+            |b| b.iter(|| black_box(&s).report(&cp)),
         );
     }
     let s = fast(Arrangement::Parallel)
@@ -162,7 +204,7 @@ fn bench(c: &mut Criterion) {
     let qs = postures(n);
     let f = fast(Arrangement::Parallel);
     let mut kc = vec![0.0; 36 * n];
-    let mut status = vec![Ok(0.0); n];
+    let mut status = Status::new(n);
     let mut group = c.benchmark_group("batch local Parallel");
     group.throughput(Throughput::Elements(n as u64));
     group.sample_size(10);
@@ -195,18 +237,21 @@ fn bench(c: &mut Criterion) {
     }
     let qs_small = postures(1000);
     group.throughput(Throughput::Elements(1000));
-    group.bench_function("general synthesize_batch, 1000 postures", |b| {
-        b.iter(|| {
-            synthesize_batch(
-                &arm,
-                black_box(&qs_small),
-                &kp,
-                &target,
-                Arrangement::Parallel,
-                &params,
-            )
-        })
-    });
+    group.bench_function(
+        "synthesize_batch (owned, every output), 1000 postures",
+        |b| {
+            b.iter(|| {
+                synthesize_batch(
+                    &arm,
+                    black_box(&qs_small),
+                    &kp,
+                    &target,
+                    Arrangement::Parallel,
+                    &params,
+                )
+            })
+        },
+    );
     group.finish();
 }
 
@@ -220,15 +265,19 @@ fn count(spec: &str) {
     let par = fast(Arrangement::Parallel);
     let ser = fast(Arrangement::Serial);
     let s = par.synthesize(&q).expect("regular posture");
+    let (mut out_par, mut out_ser) = (s.clone(), ser.synthesize(&q).expect("regular posture"));
     match kernel {
         "fk_j" => (0..n).for_each(|_| {
             black_box(arm.jacobian_into(black_box(&q), &Point3::origin(), &mut j6)).ok();
         }),
         "fast_parallel" => (0..n).for_each(|_| {
-            black_box(par.synthesize(black_box(&q))).ok();
+            black_box(par.synthesize_into(black_box(&q), &mut out_par)).ok();
         }),
         "fast_serial" => (0..n).for_each(|_| {
-            black_box(ser.synthesize(black_box(&q))).ok();
+            black_box(ser.synthesize_into(black_box(&q), &mut out_ser)).ok();
+        }),
+        "report" => (0..n).for_each(|_| {
+            black_box(black_box(&s).report(&ClassifyParams::default())).ok();
         }),
         "exact_cond" => (0..n).for_each(|_| {
             black_box(black_box(&s).jacobian_cond());
@@ -247,7 +296,7 @@ fn count(spec: &str) {
         "fast_batch" => {
             let qs = postures(n.max(1));
             let mut kc = vec![0.0; 36 * qs.len() / 6];
-            let mut status = vec![Ok(0.0); qs.len() / 6];
+            let mut status = Status::new(qs.len() / 6);
             if n > 0 {
                 run_batch(&par, &qs, &mut kc, &mut status);
             }
@@ -256,7 +305,7 @@ fn count(spec: &str) {
         "fast_batch_full" => {
             let qs = postures(n.max(1));
             let mut full = FullOutputs::new(qs.len() / 6);
-            let mut status = vec![Ok(0.0); qs.len() / 6];
+            let mut status = Status::new(qs.len() / 6);
             if n > 0 {
                 run_batch_full(&par, &qs, &mut full, &mut status);
             }

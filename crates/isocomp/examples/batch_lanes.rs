@@ -1,14 +1,15 @@
 //! Wall-clock ns/posture of the batch synthesis on one thread, widest lanes (AVX2 + FMA where available)
 //! against the portable, bit-reproducible four-lane packs, and of FK + Jacobian alone on packs: the figures
-//! of `docs/performance.md` (issue 8).
+//! of `docs/performance.md`.
 //!
 //! ```sh
 //! cargo run --release -p isocomp --example batch_lanes [N]
 //! ```
 
-use isocomp::fast::{BatchOutputs, Synthesizer6};
 use isocomp::mapping::JointStiffness;
-use isocomp::synthesis::{Arrangement, SynthesisParams, Target};
+use isocomp::synthesis::{
+    Arrangement, BatchOutputs, BatchStatus, SynthesisParams, Synthesizer, Target,
+};
 use nalgebra::Point3;
 use screw_core::lanes::{with_widest_lanes, LaneKernel, Lanes};
 use screw_core::SerialChain;
@@ -54,7 +55,7 @@ fn main() {
     let alpha = [90.0f64, 0.0, -90.0, 90.0, -90.0, 0.0].map(f64::to_radians);
     let puma = SerialChain::from_dh(&d, &a, &alpha).expect("PUMA DH table");
     let kp = JointStiffness::diagonal(&[550.0, 470.0, 630.0, 770.0, 660.0, 530.0]).expect("k_p");
-    let f = Synthesizer6::new(
+    let f = Synthesizer::new(
         &puma,
         &kp,
         &Target::local(2e-3, 1.7e-3),
@@ -71,11 +72,12 @@ fn main() {
         .expect("thread pool");
     let mut kc = vec![0.0; 36 * n];
     let mut full = [vec![0.0; 36 * n], vec![0.0; 36 * n], vec![0.0; 36 * n]];
-    let mut status = vec![Ok(0.0); n];
+    let (mut ok, mut cond) = (vec![false; n], vec![0.0; n]);
     let per = |t: Instant| t.elapsed().as_nanos() as f64 / n as f64;
     // One timed batch call on one thread, on the chosen lanes; ns per posture.
-    let timed = |out: BatchOutputs<'_>, status: &mut [_], reproducible: bool| {
+    let timed = |out: BatchOutputs<'_>, ok: &mut [bool], cond: &mut [f64], reproducible: bool| {
         let t = Instant::now();
+        let status = BatchStatus { ok, cond };
         pool.install(|| {
             if reproducible {
                 f.synthesize_batch_into_reproducible(&qs, out, status)
@@ -92,7 +94,7 @@ fn main() {
                 kc_joint: &mut kc,
                 ..BatchOutputs::default()
             };
-            let lean = timed(lean, &mut status, reproducible);
+            let lean = timed(lean, &mut ok, &mut cond, reproducible);
             let [j, kpm, kcm] = &mut full;
             let all = BatchOutputs {
                 jacobian: j,
@@ -101,7 +103,7 @@ fn main() {
                 kc_joint: &mut kc,
                 ..BatchOutputs::default()
             };
-            let all = timed(all, &mut status, reproducible);
+            let all = timed(all, &mut ok, &mut cond, reproducible);
             println!(
                 "round {round} {name:>8}: k_c only {lean:6.0} ns/posture, J K_p K_c k_c {all:6.0} ns/posture"
             );
@@ -115,6 +117,6 @@ fn main() {
         });
         println!("FK + J on packs: {:.0} ns/posture ({check:.3})", per(t));
     }
-    let accepted = status.iter().filter(|s| s.is_ok()).count();
+    let accepted = ok.iter().filter(|s| **s).count();
     println!("{accepted} of {n} postures accepted");
 }

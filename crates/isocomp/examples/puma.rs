@@ -1,9 +1,10 @@
-//! Seed 000 §11: local isotropic compliance for the PUMA-like arm at q_e, parallel arrangement.
+//! Verotti et al. 2016 §11: local isotropic compliance for the PUMA-like arm at q_e, parallel arrangement.
 //! Prints eq. 86–89 and the synthesis report; then the same target in the serial arrangement and a screw-A
 //! target, to show the report of a non-conservative control.
 //!
 //! Run with `cargo run -p isocomp --example puma`.
 
+use isocomp::classify::ClassifyParams;
 use isocomp::mapping::JointStiffness;
 use isocomp::synthesis::{synthesize, Arrangement, Synthesis, SynthesisParams, Target};
 use isocomp::IsotropyError;
@@ -51,15 +52,21 @@ fn print_synthesis(s: &Synthesis) {
         |r, c| kc[(r, c)],
         2,
     );
-    print_matrix(
-        "resulting C = J (k_p + k_c)^-1 J^T:",
-        6,
-        6,
-        |r, c| s.c.matrix[(r, c)] * 1e3,
-        6,
-    );
+    match s.realise() {
+        Ok(realised) => print_matrix(
+            "resulting C = J (k_p + k_c)^-1 J^T:",
+            6,
+            6,
+            |r, c| realised.c.matrix[(r, c)] * 1e3,
+            6,
+        ),
+        Err(e) => println!("no realisation: {e}"),
+    }
     println!("(C printed in units of 1e-3)\n");
-    println!("{}", s.report);
+    match s.report(&ClassifyParams::default()) {
+        Ok(r) => println!("{r}"),
+        Err(e) => println!("no report: {e}"),
+    }
 }
 
 fn main() -> Result<(), IsotropyError> {
@@ -72,7 +79,9 @@ fn main() -> Result<(), IsotropyError> {
     let params = SynthesisParams::default();
     let local = Target::local(2.0e-3, 1.7e-3);
 
-    println!("=== Seed 000 §11: PUMA, local isotropic compliance, parallel arrangement ===\n");
+    println!(
+        "=== Verotti et al. 2016 §11: PUMA, local isotropic compliance, parallel arrangement ===\n"
+    );
     let s = synthesize(&puma, &q, &kp, &local, Arrangement::Parallel, &params)?;
     print_synthesis(&s);
 
@@ -86,7 +95,7 @@ fn main() -> Result<(), IsotropyError> {
                 |r, c| s.k_c.matrix[(r, c)],
                 2,
             );
-            println!("{}", s.report);
+            println!("{}", s.report(&ClassifyParams::default())?);
         }
         Err(e) => println!("refused: {e}\n"),
     }
@@ -101,7 +110,7 @@ fn main() -> Result<(), IsotropyError> {
     let screw_a = Target::screw_a(2.0e-3, 1.7e-3, task);
     let s = synthesize(&puma, &q, &kp, &screw_a, Arrangement::Parallel, &params)?;
     print_matrix("K_c:", 6, 6, |r, c| s.k_c.matrix[(r, c)], 2);
-    println!("{}", s.report);
+    println!("{}", s.report(&ClassifyParams::default())?);
 
     println!("\n=== Refusal: the same arm at q = 0 (wrist singular) ===\n");
     match synthesize(

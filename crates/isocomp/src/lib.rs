@@ -7,7 +7,7 @@ pub mod classify;
 pub mod equilibrium;
 mod error;
 pub mod examples;
-pub mod fast;
+mod fast;
 pub mod impedance;
 pub mod mapping;
 pub mod synthesis;

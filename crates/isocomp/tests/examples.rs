@@ -1,5 +1,6 @@
 //! The example robots: nominal postures away from singularity, and the synthesis accepts them in both
 //! arrangements.
+use isocomp::classify::ClassifyParams;
 use isocomp::examples;
 use isocomp::mapping::{jacobian_cond, JointStiffness};
 use isocomp::synthesis::{synthesize, Arrangement, SynthesisParams, Target};
@@ -22,8 +23,12 @@ fn nominal_postures_are_well_conditioned_and_synthesize() {
                 &SynthesisParams::default(),
             )
             .unwrap_or_else(|e| panic!("{} {arrangement:?}: {e}", ex.name));
-            assert!(s.report.stable, "{} {arrangement:?}", ex.name);
-            let err = (s.c.matrix - s.target.compliance.matrix).norm()
+            assert!(
+                s.report(&ClassifyParams::default()).unwrap().stable,
+                "{} {arrangement:?}",
+                ex.name
+            );
+            let err = (s.realise().unwrap().c.matrix - s.target.compliance.matrix).norm()
                 / s.target.compliance.matrix.norm();
             assert!(err < 1e-12, "{} {arrangement:?}: {err}", ex.name);
         }

@@ -1,14 +1,14 @@
-//! The fixed-size fast path (`isocomp::fast`) against the general `synthesis::synthesize`: the PUMA golden
-//! values (seed 000 eq. 86–89), agreement on random 6R arms for every kind and both arrangements (diagonal and
+//! The front door's six-joint kernels (`synthesis::synthesize`, `Synthesizer`) against the general n-joint
+//! route (`synthesize_n_joint_route`): the PUMA golden values (Verotti et al. 2016 eq. 86–89), agreement on random 6R arms for every kind and both arrangements (diagonal and
 //! full `k_p`), identical refusals, batch = single bit for bit, and a typed error for every refusal.
 
-use isocomp::fast::{BatchOutputs, Synthesis6, Synthesizer6};
 use isocomp::mapping::{cond6, JointStiffness};
 use isocomp::synthesis::{
-    synthesize, Arrangement, IsotropyKind, Synthesis, SynthesisParams, Target,
+    synthesize_n_joint_route as synthesize, Arrangement, BatchOutputs, BatchStatus, IsotropyKind,
+    Refusals, Synthesis, SynthesisParams, Synthesizer, Target,
 };
 use isocomp::IsotropyError;
-use nalgebra::{DMatrix, Isometry3, Matrix6, Point3, Vector3};
+use nalgebra::{DMatrix, Isometry3, Matrix6, Matrix6xX, Point3, Vector3};
 use proptest::prelude::*;
 use screw_core::strategies::{chain_and_posture_away_from_singularity, spd_matrix6, unit_vector3};
 use screw_core::{Joint, JointKind, SerialChain, Wrench};
@@ -39,10 +39,14 @@ fn dm6(m: &DMatrix<f64>) -> Matrix6<f64> {
     Matrix6::from_fn(|r, c| m[(r, c)])
 }
 
+fn jm6(m: &Matrix6xX<f64>) -> Matrix6<f64> {
+    Matrix6::from_fn(|r, c| m[(r, c)])
+}
+
 #[test]
 fn puma_golden_values_eq_86_to_89() {
     let kp = JointStiffness::diagonal(&KP).unwrap();
-    let f = Synthesizer6::new(
+    let f = Synthesizer::new(
         &puma(),
         &kp,
         &Target::local(2.0e-3, 1.7e-3),
@@ -78,10 +82,10 @@ fn puma_golden_values_eq_86_to_89() {
     // Well-conditioned (cond(J) ≈ 8): the two routes agree to rounding.
     assert!(rel(&s.k_p.matrix, &g.k_p.matrix) < 1e-13);
     assert!(rel(&s.k_c.matrix, &g.k_c.matrix) < 1e-13);
-    assert!(rel(&s.kc_joint, &dm6(&g.kc_joint)) < 1e-12);
+    assert!(rel(&dm6(&s.kc_joint), &dm6(&g.kc_joint)) < 1e-12);
     let cond = s.jacobian_cond();
-    assert_eq!(cond, g.report.jacobian_cond);
-    assert!(cond <= s.cond_frobenius && s.cond_frobenius <= 6.0 * cond);
+    assert_eq!(cond, g.jacobian_cond());
+    assert!(cond <= s.cond && s.cond <= 6.0 * cond);
 }
 
 /// Random task screw targets of every kind at the posture's tool point.
@@ -113,9 +117,9 @@ fn target(
 /// of six rank-1 terms formed differently (scaled by `1/√k_i` instead of `1/k_i`), so it agrees to `O(ε)`. The
 /// general `K_p` (Cholesky of `C_p`) carries a rounding error `≲ ε cond(C_p) ‖K_p‖` and its `k_c = Jᵀ K_c J` one
 /// of `≲ ‖J‖² ‖ΔK_c‖`; the bounds below are those estimates with a factor 64 for the 6×6 constants.
-fn assert_agree(fast: &Synthesis6, general: &Synthesis) {
+fn assert_agree(fast: &Synthesis, general: &Synthesis) {
     let eps = f64::EPSILON;
-    assert_eq!(fast.j, Matrix6::from_fn(|r, c| general.j[(r, c)]));
+    assert_eq!(fast.j, general.j);
     let tol_cp = 64.0 * eps * max_abs(&general.c_p.matrix);
     assert!(max_abs(&(fast.c_p.matrix - general.c_p.matrix)) <= tol_cp);
     assert_eq!(fast.point, general.point);
@@ -137,7 +141,7 @@ fn assert_agree(fast: &Synthesis6, general: &Synthesis) {
     assert!(d_kc <= tol_kc, "K_c differs by {d_kc:e} > {tol_kc:e}");
     let j_norm2 = fast.j.norm_squared();
     let tol_joint = j_norm2 * tol_kc + 64.0 * eps * max_abs(&dm6(&general.kc_joint));
-    let d_joint = max_abs(&(fast.kc_joint - dm6(&general.kc_joint)));
+    let d_joint = max_abs(&(dm6(&fast.kc_joint) - dm6(&general.kc_joint)));
     assert!(
         d_joint <= tol_joint,
         "k_c differs by {d_joint:e} > {tol_joint:e}"
@@ -181,7 +185,7 @@ proptest! {
         let tool = Point3::from(tool);
         let p = arm.base_from_tip(&q).unwrap() * tool;
         let t = target(kind, u, lambda, r, p).with_tool_point(tool);
-        let fast = Synthesizer6::new(&arm, &kp, &t, arrangement, &params).unwrap();
+        let fast = Synthesizer::new(&arm, &kp, &t, arrangement, &params).unwrap();
         let a = fast.synthesize(&q);
         let b = synthesize(&arm, &q, &kp, &t, arrangement, &params);
         match (a, b) {
@@ -202,10 +206,10 @@ proptest! {
         let kp = JointStiffness::full(DMatrix::from_fn(6, 6, |r, c| k[(r, c)])).unwrap();
         let params = SynthesisParams::default();
         let t = Target::local(2e-3, 1.7e-3);
-        let fast = Synthesizer6::new(&arm, &kp, &t, arrangement, &params).unwrap();
+        let fast = Synthesizer::new(&arm, &kp, &t, arrangement, &params).unwrap();
         match (fast.synthesize(&q), synthesize(&arm, &q, &kp, &t, arrangement, &params)) {
             (Ok(a), Ok(b)) => {
-                prop_assert_eq!(a.j, Matrix6::from_fn(|r, c| b.j[(r, c)]));
+                prop_assert_eq!(a.j, b.j);
                 let tol = 64.0 * f64::EPSILON * cond6(&b.c_p.matrix);
                 prop_assert!(rel(&a.c_p.matrix, &b.c_p.matrix) <= tol);
                 prop_assert!(rel(&a.k_p.matrix, &b.k_p.matrix) <= tol);
@@ -230,7 +234,7 @@ proptest! {
         let params = SynthesisParams { max_cond: 10f64.powf(log_max), ..Default::default() };
         let kp = JointStiffness::diagonal(&KP).unwrap();
         let t = Target::local(2e-3, 1.7e-3);
-        let fast = Synthesizer6::new(&puma(), &kp, &t, Arrangement::Parallel, &params).unwrap();
+        let fast = Synthesizer::new(&puma(), &kp, &t, Arrangement::Parallel, &params).unwrap();
         let a = fast.synthesize(&q);
         let b = synthesize(&puma(), &q, &kp, &t, Arrangement::Parallel, &params);
         match (&a, &b) {
@@ -243,13 +247,79 @@ proptest! {
 }
 
 /// The batch entry points under test: the portable one must be bit-for-bit the single path, the widest
-/// (fused multiply-adds where the CPU has them) equal to it within 1e-12 relative.
+/// (fused multiply-adds where the CPU has them) equal to it within 1e-12 relative. Both with the status as one
+/// `Result` per posture, rebuilt from `ok`, `cond` and the refusals (checked consistent with each other).
 type BatchFn = fn(
-    &Synthesizer6,
+    &Synthesizer,
     &[f64],
     BatchOutputs<'_>,
     &mut [Result<f64, IsotropyError>],
 ) -> Result<(), IsotropyError>;
+
+type RawBatchFn =
+    fn(&Synthesizer, &[f64], BatchOutputs<'_>, BatchStatus<'_>) -> Result<Refusals, IsotropyError>;
+
+fn with_status(
+    batch: RawBatchFn,
+    f: &Synthesizer,
+    qs: &[f64],
+    out: BatchOutputs<'_>,
+    status: &mut [Result<f64, IsotropyError>],
+) -> Result<(), IsotropyError> {
+    let n = status.len();
+    let (mut ok, mut cond) = (vec![false; n], vec![0.0; n]);
+    let refusals = batch(
+        f,
+        qs,
+        out,
+        BatchStatus {
+            ok: &mut ok,
+            cond: &mut cond,
+        },
+    )?;
+    assert!(
+        refusals.windows(2).all(|w| w[0].0 < w[1].0),
+        "refusals in index order"
+    );
+    assert_eq!(refusals.len(), ok.iter().filter(|o| !**o).count());
+    for (st, c) in status.iter_mut().zip(&cond) {
+        *st = Ok(*c);
+    }
+    for (i, e) in refusals {
+        assert!(!ok[i]);
+        let expected = match e {
+            IsotropyError::SingularPosture { cond, .. } => cond,
+            _ => f64::NAN,
+        };
+        assert_eq!(cond[i].to_bits(), expected.to_bits());
+        status[i] = Err(e);
+    }
+    Ok(())
+}
+
+fn widest(
+    f: &Synthesizer,
+    qs: &[f64],
+    out: BatchOutputs<'_>,
+    status: &mut [Result<f64, IsotropyError>],
+) -> Result<(), IsotropyError> {
+    with_status(Synthesizer::synthesize_batch_into, f, qs, out, status)
+}
+
+fn portable(
+    f: &Synthesizer,
+    qs: &[f64],
+    out: BatchOutputs<'_>,
+    status: &mut [Result<f64, IsotropyError>],
+) -> Result<(), IsotropyError> {
+    with_status(
+        Synthesizer::synthesize_batch_into_reproducible,
+        f,
+        qs,
+        out,
+        status,
+    )
+}
 
 /// `|a − b|_max / max(|b|_max, 1e-300)`.
 fn rel_max(a: &Matrix6<f64>, b: &Matrix6<f64>) -> f64 {
@@ -259,15 +329,12 @@ fn rel_max(a: &Matrix6<f64>, b: &Matrix6<f64>) -> f64 {
 #[test]
 fn batch_equals_single_with_masked_refusals() {
     let kp = JointStiffness::diagonal(&KP).unwrap();
-    let entry_points: [(BatchFn, bool); 2] = [
-        (Synthesizer6::synthesize_batch_into_reproducible, true),
-        (Synthesizer6::synthesize_batch_into, false),
-    ];
+    let entry_points: [(BatchFn, bool); 2] = [(portable, true), (widest, false)];
     for ((batch, bitwise), arrangement) in entry_points
         .into_iter()
         .flat_map(|e| [(e, Arrangement::Parallel), (e, Arrangement::Serial)])
     {
-        let f = Synthesizer6::new(
+        let f = Synthesizer::new(
             &puma(),
             &kp,
             &Target::local(2.0e-3, 1.7e-3),
@@ -317,16 +384,16 @@ fn batch_equals_single_with_masked_refusals() {
             let row = |buf: &[f64]| Matrix6::from_row_slice(&buf[36 * i..36 * i + 36]);
             match single {
                 Ok(s) if bitwise => {
-                    assert_eq!(status[i], Ok(s.cond_frobenius));
-                    assert_eq!(row(&j), s.j);
+                    assert_eq!(status[i], Ok(s.cond));
+                    assert_eq!(row(&j), jm6(&s.j));
                     assert_eq!(row(&cp), s.c_p.matrix);
                     assert_eq!(row(&kpc), s.k_p.matrix);
                     assert_eq!(row(&kc), s.k_c.matrix);
-                    assert_eq!(row(&kcj), s.kc_joint);
+                    assert_eq!(row(&kcj), dm6(&s.kc_joint));
                 }
                 Ok(s) => {
                     let cond = *status[i].as_ref().unwrap();
-                    assert!((cond - s.cond_frobenius).abs() <= 1e-12 * s.cond_frobenius);
+                    assert!((cond - s.cond).abs() <= 1e-12 * s.cond);
                     // Serial K_c = C_c⁻¹ (and k_c = Jᵀ K_c J) inherit cond(C_c) (C_c = C_target − C_p cancels):
                     // two correct roundings of them differ by O(ε cond(C_c)), which is above 1e-12 near
                     // postures where C_p approaches C_target.
@@ -336,11 +403,11 @@ fn batch_equals_single_with_masked_refusals() {
                     };
                     let tol_cc = 1e-12f64.max(64.0 * f64::EPSILON * cc_cond);
                     for (buf, m, tol) in [
-                        (&j, s.j, 1e-12),
+                        (&j, jm6(&s.j), 1e-12),
                         (&cp, s.c_p.matrix, 1e-12),
                         (&kpc, s.k_p.matrix, 1e-12),
                         (&kc, s.k_c.matrix, tol_cc),
-                        (&kcj, s.kc_joint, tol_cc),
+                        (&kcj, dm6(&s.kc_joint), tol_cc),
                     ] {
                         let e = rel_max(&row(buf), &m);
                         assert!(
@@ -415,7 +482,7 @@ fn batch_equals_single_with_masked_refusals() {
 #[test]
 fn batch_size_errors() {
     let kp = JointStiffness::diagonal(&KP).unwrap();
-    let f = Synthesizer6::new(
+    let f = Synthesizer::new(
         &puma(),
         &kp,
         &Target::local(2.0e-3, 1.7e-3),
@@ -426,7 +493,14 @@ fn batch_size_errors() {
     let qs = [0.1; 12];
     let mut status = vec![Ok(0.0); 2];
     let e = f
-        .synthesize_batch_into(&qs[..11], BatchOutputs::default(), &mut status)
+        .synthesize_batch_into(
+            &qs[..11],
+            BatchOutputs::default(),
+            BatchStatus {
+                ok: &mut [false; 1],
+                cond: &mut [0.0; 1],
+            },
+        )
         .unwrap_err();
     assert!(matches!(
         e,
@@ -437,7 +511,14 @@ fn batch_size_errors() {
         }
     ));
     let e = f
-        .synthesize_batch_into(&qs, BatchOutputs::default(), &mut status[..1])
+        .synthesize_batch_into(
+            &qs,
+            BatchOutputs::default(),
+            BatchStatus {
+                ok: &mut [false; 1],
+                cond: &mut [0.0; 2],
+            },
+        )
         .unwrap_err();
     assert!(matches!(
         e,
@@ -447,17 +528,35 @@ fn batch_size_errors() {
             ..
         }
     ));
-    let mut short = vec![0.0; 36];
     let e = f
         .synthesize_batch_into(
             &qs,
-            BatchOutputs {
-                k_p: &mut short,
-                ..BatchOutputs::default()
+            BatchOutputs::default(),
+            BatchStatus {
+                ok: &mut [false; 2],
+                cond: &mut [0.0; 1],
             },
-            &mut status,
         )
         .unwrap_err();
+    assert!(matches!(
+        e,
+        IsotropyError::DimensionMismatch {
+            what: "batch status cond (N)",
+            expected: 2,
+            found: 1,
+        }
+    ));
+    let mut short = vec![0.0; 36];
+    let e = widest(
+        &f,
+        &qs,
+        BatchOutputs {
+            k_p: &mut short,
+            ..BatchOutputs::default()
+        },
+        &mut status,
+    )
+    .unwrap_err();
     assert!(matches!(
         e,
         IsotropyError::DimensionMismatch {
@@ -467,8 +566,7 @@ fn batch_size_errors() {
         }
     ));
     // An empty batch is fine.
-    f.synthesize_batch_into(&[], BatchOutputs::default(), &mut [])
-        .unwrap();
+    assert!(widest(&f, &[], BatchOutputs::default(), &mut []).is_ok());
 }
 
 #[test]
@@ -477,7 +575,7 @@ fn constructor_refusals() {
     let t = Target::local(2.0e-3, 1.7e-3);
     let p = SynthesisParams::default();
     let new = |arm: &SerialChain, kp: &JointStiffness, t: &Target, p: &SynthesisParams| {
-        Synthesizer6::new(arm, kp, t, Arrangement::Parallel, p).unwrap_err()
+        Synthesizer::new(arm, kp, t, Arrangement::Parallel, p).unwrap_err()
     };
     let arm5 = SerialChain::from_dh(&[0.0; 5], &[0.1; 5], &[0.5; 5]).unwrap();
     assert_eq!(
@@ -538,7 +636,7 @@ fn constructor_refusals() {
         kind: IsotropyKind::ScrewA,
         ..t
     };
-    let f = Synthesizer6::new(&puma(), &kp, &screw, Arrangement::Parallel, &p).unwrap();
+    let f = Synthesizer::new(&puma(), &kp, &screw, Arrangement::Parallel, &p).unwrap();
     assert_eq!(
         f.synthesize(&qe()).unwrap_err(),
         synthesize(&puma(), &qe(), &kp, &screw, Arrangement::Parallel, &p).unwrap_err()
@@ -548,7 +646,7 @@ fn constructor_refusals() {
 #[test]
 fn posture_refusals() {
     let kp = JointStiffness::diagonal(&KP).unwrap();
-    let f = Synthesizer6::new(
+    let f = Synthesizer::new(
         &puma(),
         &kp,
         &Target::local(2.0e-3, 1.7e-3),
@@ -615,7 +713,7 @@ fn serial_singular_control_compliance_is_refused() {
     let q = [0.0; 6];
     let p = SynthesisParams::default();
     let t = Target::local(0.01, 0.02);
-    let f = Synthesizer6::new(&arm, &kp, &t, Arrangement::Serial, &p).unwrap();
+    let f = Synthesizer::new(&arm, &kp, &t, Arrangement::Serial, &p).unwrap();
     let a = f.synthesize(&q).unwrap_err();
     let b = synthesize(&arm, &q, &kp, &t, Arrangement::Serial, &p).unwrap_err();
     assert!(matches!(
@@ -627,10 +725,10 @@ fn serial_singular_control_compliance_is_refused() {
     ));
     assert_eq!(a, b);
     // The parallel arrangement is fine there: K_c = K_target − K_p = 0 in translation, k_c = diag(0, 0, 0, -50, ...).
-    let f = Synthesizer6::new(&arm, &kp, &t, Arrangement::Parallel, &p).unwrap();
+    let f = Synthesizer::new(&arm, &kp, &t, Arrangement::Parallel, &p).unwrap();
     let s = f.synthesize(&q).unwrap();
-    assert!((s.j - Matrix6::identity()).amax() < 1e-15);
-    assert!(s.kc_joint.fixed_view::<3, 3>(0, 0).amax() < 1e-12);
+    assert!((jm6(&s.j) - Matrix6::identity()).amax() < 1e-15);
+    assert!(s.kc_joint.view((0, 0), (3, 3)).amax() < 1e-12);
     assert!((s.kc_joint[(4, 4)] + 50.0).abs() < 1e-12);
 }
 
@@ -649,7 +747,7 @@ fn unformed_matrices_that_would_overflow_are_refused_like_the_scalar_path() {
         max_cond: f64::MAX,
         ..Default::default()
     };
-    let f = Synthesizer6::new(
+    let f = Synthesizer::new(
         &arm,
         &kp,
         &Target::local(2e-3, 1.7e-3),
@@ -664,10 +762,7 @@ fn unformed_matrices_that_would_overflow_are_refused_like_the_scalar_path() {
             "posture {i}: the scalar path's C_p overflows"
         );
     }
-    for batch in [
-        Synthesizer6::synthesize_batch_into as BatchFn,
-        Synthesizer6::synthesize_batch_into_reproducible,
-    ] {
+    for batch in [widest as BatchFn, portable] {
         let (mut kp_out, mut status) = (vec![0.0; 36 * 8], vec![Ok(0.0); 8]);
         batch(
             &f,

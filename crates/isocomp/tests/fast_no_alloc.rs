@@ -1,13 +1,15 @@
-//! The fast path allocates nothing per posture: a counting global allocator (stats_alloc, this test binary
-//! only) around `Synthesizer6::synthesize` for every kind and both arrangements, its refusals, and the batch
+//! The six-joint kernels allocate nothing per posture: a counting global allocator (stats_alloc, this test
+//! binary only) around `Synthesizer::synthesize_into` (a reused result) for every kind and both arrangements,
+//! its refusals, and the batch
 //! with caller buffers on the current thread's loop (the batch's only allocation is one small vector of chunk
 //! handles per call, counted separately).
 //!
 //! One `#[test]` only, so that no other test thread allocates while the count runs.
 
-use isocomp::fast::{BatchOutputs, Synthesizer6};
 use isocomp::mapping::JointStiffness;
-use isocomp::synthesis::{Arrangement, SynthesisParams, Target};
+use isocomp::synthesis::{
+    Arrangement, BatchOutputs, BatchStatus, SynthesisParams, Synthesizer, Target,
+};
 use nalgebra::{DMatrix, Point3, Vector3};
 use screw_core::{SerialChain, Wrench};
 use stats_alloc::{Region, StatsAlloc, INSTRUMENTED_SYSTEM};
@@ -50,7 +52,7 @@ fn fast_synthesis_allocates_nothing_per_posture() {
     for t in &targets {
         for arr in [Arrangement::Parallel, Arrangement::Serial] {
             for k in [&kp, &kp_full] {
-                synths.push(Synthesizer6::new(&arm, k, t, arr, &params).unwrap());
+                synths.push(Synthesizer::new(&arm, k, t, arr, &params).unwrap());
             }
         }
     }
@@ -59,16 +61,18 @@ fn fast_synthesis_allocates_nothing_per_posture() {
         .flat_map(|i| q.map(|x| x + i as f64 * 1e-2))
         .collect();
     let mut kc = vec![0.0; 36 * n];
-    let mut status = vec![Ok(0.0); n];
+    let (mut ok, mut cond) = (vec![false; n], vec![0.0; n]);
+    let mut outs: Vec<_> = synths.iter().map(|s| s.synthesize(&q).unwrap()).collect();
 
-    let run = || {
+    let mut run = || {
         let region = Region::new(GLOBAL);
         for _ in 0..20 {
-            for s in &synths {
-                black_box(s.synthesize(black_box(&q)).unwrap());
+            for (s, out) in synths.iter().zip(outs.iter_mut()) {
+                s.synthesize_into(black_box(&q), out).unwrap();
+                black_box(&*out);
                 // Refusals allocate nothing either (errors carry only numbers and &'static str).
-                black_box(s.synthesize(black_box(&[0.0; 6])).unwrap_err());
-                black_box(s.synthesize(black_box(&q[..5])).unwrap_err());
+                black_box(s.synthesize_into(black_box(&[0.0; 6]), out).unwrap_err());
+                black_box(s.synthesize_into(black_box(&q[..5]), out).unwrap_err());
             }
         }
         region.change()
@@ -88,32 +92,33 @@ fn fast_synthesis_allocates_nothing_per_posture() {
 
     // The batch: a bounded number of allocations per call (rayon's job plumbing and the chunk handles), not
     // per posture: 64 and 640 postures allocate alike.
-    let count = |qs: &[f64], kc: &mut [f64], status: &mut [Result<f64, isocomp::IsotropyError>]| {
+    let count = |qs: &[f64], kc: &mut [f64], ok: &mut [bool], cond: &mut [f64]| {
         let region = Region::new(GLOBAL);
-        synths[0]
+        let refusals = synths[0]
             .synthesize_batch_into(
                 qs,
                 BatchOutputs {
                     kc_joint: kc,
                     ..BatchOutputs::default()
                 },
-                status,
+                BatchStatus { ok, cond },
             )
             .unwrap();
+        assert!(refusals.is_empty());
         region.change().allocations
     };
-    let small = count(&qs, &mut kc, &mut status);
+    let small = count(&qs, &mut kc, &mut ok, &mut cond);
     let qs10: Vec<f64> = qs.iter().cycle().take(10 * qs.len()).copied().collect();
     let mut kc10 = vec![0.0; 360 * n];
-    let mut status10 = vec![Ok(0.0); 10 * n];
-    let large = count(&qs10, &mut kc10, &mut status10);
+    let (mut ok10, mut cond10) = (vec![false; 10 * n], vec![0.0; 10 * n]);
+    let large = count(&qs10, &mut kc10, &mut ok10, &mut cond10);
     assert!(
         small <= 64 && large <= 64,
         "batch allocations: {small} for {n}, {large} for {}",
         10 * n
     );
 
-    // The count works: the general path allocates.
+    // The count works: a fresh result allocates.
     let region = Region::new(GLOBAL);
     black_box(
         isocomp::synthesis::synthesize(&arm, &q, &kp, &targets[0], Arrangement::Parallel, &params)

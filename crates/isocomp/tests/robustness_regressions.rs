@@ -77,10 +77,14 @@ fn target_residual_is_never_nan() {
                 &SynthesisParams::default(),
             ) {
                 Ok(s) => {
-                    assert!(
-                        !s.report.target_residual.is_nan(),
-                        "{c_d} {c_r} {arrangement:?}"
-                    );
+                    // The report is computed on demand: a typed error (a realisation that overflows) or a
+                    // residual that is a number.
+                    match s.report(&isocomp::classify::ClassifyParams::default()) {
+                        Ok(r) => {
+                            assert!(!r.target_residual.is_nan(), "{c_d} {c_r} {arrangement:?}")
+                        }
+                        Err(e) => assert!(!e.to_string().is_empty()),
+                    }
                     assert!(s.k_c.matrix.iter().all(|v| v.is_finite()));
                 }
                 Err(e) => assert!(!e.to_string().is_empty()),

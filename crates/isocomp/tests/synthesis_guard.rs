@@ -125,10 +125,15 @@ fn realised(s: &Synthesis, kp: &DMatrix<f64>, arrangement: Arrangement) -> DMatr
     let joint_compliance = match arrangement {
         Arrangement::Parallel => (kp + &s.kc_joint).try_inverse().unwrap(),
         Arrangement::Serial => {
-            let cc = s
-                .cc_joint
-                .clone()
-                .expect("serial synthesis has a joint control compliance");
+            // Six joints: k_c⁻¹, independent of the library's realisation; more: its weighted pull-back of C_c.
+            let cc = if s.j.ncols() == 6 {
+                s.kc_joint.clone().try_inverse().unwrap()
+            } else {
+                s.realise()
+                    .unwrap()
+                    .cc_joint
+                    .expect("serial synthesis has a joint control compliance")
+            };
             kp.clone().try_inverse().unwrap() + cc
         }
     };
@@ -341,7 +346,7 @@ proptest! {
         let Some(s) = run(&arm, &q, &JointStiffness::full(kp).unwrap(), &target, Arrangement::Serial)? else {
             return Ok(());
         };
-        let cc = s.cc_joint.clone().unwrap();
+        let cc = s.realise().unwrap().cc_joint.unwrap();
         let id = DMatrix::<f64>::identity(6, 6);
         let err = (&s.kc_joint * &cc - &id).norm();
         // Rounding of an inverse: ε·cond(k_c), with the 6×6 constants.

@@ -121,11 +121,24 @@ fn check_class(
     // The joint control must cancel the passive stiffness, so the realised compliance carries rounding of
     // order ε·cond(J)²·‖K_p‖/‖K_target‖ (up to ~1e-8 here); 1e-6 is the relative size the parallelism
     // tolerance (sin 1e-4° ≈ 1.7e-6) can absorb.
-    let residual = s.report.target_residual;
+    let residual = s
+        .report(&ClassifyParams::default())
+        .unwrap()
+        .target_residual;
     prop_assert!(residual < 1e-6, "residual {}", residual);
-    prop_assert!(s.report.all_checks_hold, "{}", s.report);
+    prop_assert!(
+        s.report(&ClassifyParams::default())
+            .unwrap()
+            .all_checks_hold,
+        "{}",
+        s.report(&ClassifyParams::default()).unwrap()
+    );
     // sym(K_target) is positive definite for every kind, so the controlled arm is always stable (Report::stable).
-    prop_assert!(s.report.stable, "{}", s.report);
+    prop_assert!(
+        s.report(&ClassifyParams::default()).unwrap().stable,
+        "{}",
+        s.report(&ClassifyParams::default()).unwrap()
+    );
     for d in dirs {
         let p = match kind {
             IsotropyKind::ScrewB => Vector3::zeros(),
@@ -133,13 +146,13 @@ fn check_class(
         };
         let w = class_wrench(point, *d, t.lambda, p).at(point + t.elsewhere);
         // The realised twist differs from the target's by at most ‖C − C_t‖_F |w| (rigorous bound).
-        let realised = s.c.twist(&w);
+        let realised = s.realise().unwrap().c.twist(&w);
         let wanted = exact.twist(&w);
         let bound = residual * exact.matrix.norm() * w.at(point).to_vector().norm();
         let gap = (realised.to_vector() - wanted.to_vector()).norm();
         prop_assert!(gap <= bound * (1.0 + 1e-9) + 1e-300, "gap {gap} > {bound}");
         // Verdicts on the realised compliance, with the library's default tolerances.
-        let v = classify(&s.c, &w, &params).unwrap();
+        let v = classify(&s.realise().unwrap().c, &w, &params).unwrap();
         // The exact geometry on the target compliance (closed form, well conditioned): tight tolerances.
         let e = classify(exact, &w, &params).unwrap();
         match kind {
@@ -353,7 +366,7 @@ proptest! {
             match arrangement {
                 Arrangement::Parallel => {
                     // Woodbury: J (k_p + Jᵀ K_c J)⁻¹ Jᵀ = (C_p⁻¹ + K_c)⁻¹ = C_target.
-                    prop_assert!(rel(&s.c.matrix, &c_t) < 1e-6);
+                    prop_assert!(rel(&s.realise().unwrap().c.matrix, &c_t) < 1e-6);
                     let k_total_cart = s.k_p.matrix + s.k_c.matrix;
                     let pulled_back = joint_stiffness(j, &k_total_cart);
                     let total = &s.kp_joint + &s.kc_joint;
@@ -361,7 +374,7 @@ proptest! {
                     prop_assert!(gap > 1e-3, "J^T K J should differ from k_p + k_c for n = 7: {gap}");
                 }
                 Arrangement::Serial => {
-                    let cc = s.cc_joint.clone().unwrap();
+                    let cc = s.realise().unwrap().cc_joint.unwrap();
                     let c_c = s.c_c.unwrap().matrix;
                     let realised: Matrix6<f64> = j * &cc * j.transpose();
                     // Rounding: J J_w⁺ = C_p K_p = I up to ε·cond(C_p) on the terms of C_t − C_p, plus the rounding
@@ -387,7 +400,7 @@ proptest! {
                     let ev = ((&t + t.transpose()) * 0.5).symmetric_eigenvalues();
                     prop_assert!(ev.min() > 0.0, "{ev:?}");
                     // Same bound as the parallel case (see check_class).
-                    prop_assert!(rel(&s.c.matrix, &c_t) < 1e-6, "{}", rel(&s.c.matrix, &c_t));
+                    prop_assert!(rel(&s.realise().unwrap().c.matrix, &c_t) < 1e-6, "{}", rel(&s.realise().unwrap().c.matrix, &c_t));
                 }
             }
         }
@@ -422,10 +435,10 @@ proptest! {
         arrangement in prop::sample::select(vec![Arrangement::Parallel, Arrangement::Serial]),
     ) {
         if let Some(s) = run(&arm, &q, &kp, &Target::local(cd, cr), arrangement)? {
-            let (c_d, c_r) = local_form(&s.c.matrix).expect("synthesised local compliance has local form");
+            let (c_d, c_r) = local_form(&s.realise().unwrap().c.matrix).expect("synthesised local compliance has local form");
             prop_assert!((c_d - cd).abs() < 1e-6 * cd && (c_r - cr).abs() < 1e-6 * cr);
             let params = ClassifyParams::default();
-            prop_assert!(classify(&s.c, &w, &params).unwrap().local);
+            prop_assert!(classify(&s.realise().unwrap().c, &w, &params).unwrap().local);
             prop_assert!(local_form(&s.c_p.matrix).is_none());
             let mut unit_wrenches = (0..6).map(|i| {
                 let mut v = nalgebra::Vector6::zeros();
@@ -449,10 +462,10 @@ proptest! {
         if let Some(s) = run(&arm, &q, &kp, &target, Arrangement::Parallel)? {
             let w = target.wrench.unwrap();
             let params = ClassifyParams::default();
-            prop_assert!(classify(&s.c, &w, &params).unwrap().screw_a);
+            prop_assert!(classify(&s.realise().unwrap().c, &w, &params).unwrap().screw_a);
             prop_assert!(!classify(&s.c_p, &w, &params).unwrap().screw);
-            prop_assert!(local_form(&s.c.matrix).is_none() || t.p.norm() < 1e-6);
-            prop_assert!(s.report.non_conservative || t.p.norm() < 1e-6);
+            prop_assert!(local_form(&s.realise().unwrap().c.matrix).is_none() || t.p.norm() < 1e-6);
+            prop_assert!(s.report(&ClassifyParams::default()).unwrap().non_conservative || t.p.norm() < 1e-6);
         }
     }
 }

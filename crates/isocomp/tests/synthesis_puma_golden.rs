@@ -3,6 +3,7 @@
 //! the Python test suite.
 
 use isocomp::classify::local_form;
+use isocomp::classify::ClassifyParams;
 use isocomp::mapping::JointStiffness;
 use isocomp::synthesis::{synthesize, Arrangement, Synthesis, SynthesisParams, Target};
 use nalgebra::{DMatrix, Point3};
@@ -128,9 +129,10 @@ fn eq89_joint_control_stiffness() {
 fn result_is_local_stable_and_conservative() {
     let g = golden();
     let s = synthesis(&g);
-    let (cd, cr) = local_form(&s.c.matrix).expect("the realised compliance is of local form");
+    let (cd, cr) = local_form(&s.realise().unwrap().c.matrix)
+        .expect("the realised compliance is of local form");
     assert!((cd - 2.0e-3).abs() < 1e-12 && (cr - 1.7e-3).abs() < 1e-12);
-    let r = &s.report;
+    let r = &s.report(&ClassifyParams::default()).unwrap();
     assert!(r.all_checks_hold, "{r}");
     assert_eq!(r.checks.len(), 6);
     assert!(r.target_residual < 1e-10);

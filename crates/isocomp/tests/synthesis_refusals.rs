@@ -1,9 +1,10 @@
-//! Every refusal of the synthesis (issue 3) is triggered here and is a typed error, never a panic or NaN.
+//! Every refusal of the synthesis is triggered here and is a typed error, never a panic or NaN.
 
+use isocomp::classify::ClassifyParams;
 use isocomp::mapping::JointStiffness;
 use isocomp::synthesis::{
-    synthesize, synthesize_batch, synthesize_from_jacobian, Arrangement, IsotropyKind,
-    SynthesisParams, Target,
+    synthesize, synthesize_batch, synthesize_from_jacobian, Arrangement, BatchOutputs, BatchStatus,
+    IsotropyKind, SynthesisParams, Synthesizer, Target,
 };
 use isocomp::IsotropyError;
 use nalgebra::{DMatrix, DVector, Matrix6xX, Point3, Vector3};
@@ -268,8 +269,14 @@ fn twist_axis_offset_must_be_perpendicular_or_projected() {
     let s = synthesize(&puma(), &qe(), &kp(), &t, Arrangement::Parallel, &params).unwrap();
     let used = s.target.twist_axis_offset.unwrap();
     assert!((used - Vector3::new(0.0, 0.0, 0.2)).norm() < 1e-12);
-    assert!(s.report.all_checks_hold, "{}", s.report);
-    let check = &s.report.checks[0];
+    assert!(
+        s.report(&ClassifyParams::default())
+            .unwrap()
+            .all_checks_hold,
+        "{}",
+        s.report(&ClassifyParams::default()).unwrap()
+    );
+    let check = &s.report(&ClassifyParams::default()).unwrap().checks[0];
     assert_eq!(check.label, "task");
     assert!((check.classification.twist_axis_distance.unwrap() - 0.2).abs() < 1e-6);
     // Perpendicular offsets are accepted as given.
@@ -316,7 +323,7 @@ fn singular_control_compliance_in_the_serial_arrangement() {
         matches!(e, IsotropyError::Singular { what, .. } if what.starts_with("C_c")),
         "{e:?}"
     );
-    // The parallel arrangement of the same target is fine: K_c has a zero block, and C_c is then None.
+    // The parallel arrangement of the same target is fine: K_c has a zero block (C_c is the serial one's only).
     let s = synthesize_from_jacobian(
         j,
         Point3::origin(),
@@ -327,7 +334,11 @@ fn singular_control_compliance_in_the_serial_arrangement() {
     )
     .unwrap();
     assert!(s.c_c.is_none());
-    assert!(s.report.all_checks_hold);
+    assert!(
+        s.report(&ClassifyParams::default())
+            .unwrap()
+            .all_checks_hold
+    );
 }
 
 #[test]
@@ -433,8 +444,29 @@ fn batch_reports_per_posture_and_checks_its_shape() {
     qs.extend_from_slice(&[0.0; 6]); // singular
     let out =
         synthesize_batch(&puma(), &qs, &kp(), &target, Arrangement::Parallel, &params).unwrap();
-    assert_eq!(out.len(), 9);
-    for (i, r) in out.iter().enumerate().take(8) {
+    assert_eq!(
+        (out.count, out.dof, out.ok.len(), out.cond.len()),
+        (9, 6, 9, 9)
+    );
+    // The portable lanes give the single path's bits; the widest lanes (fused multiply-adds) its values to
+    // rounding.
+    let f = Synthesizer::new(&puma(), &kp(), &target, Arrangement::Parallel, &params).unwrap();
+    let (mut kc, mut ok, mut cond) = (vec![0.0; 36 * 9], vec![false; 9], vec![0.0; 9]);
+    let refusals = f
+        .synthesize_batch_into_reproducible(
+            &qs,
+            BatchOutputs {
+                kc_joint: &mut kc,
+                ..BatchOutputs::default()
+            },
+            BatchStatus {
+                ok: &mut ok,
+                cond: &mut cond,
+            },
+        )
+        .unwrap();
+    assert_eq!(refusals.len(), 1);
+    for i in 0..8 {
         let single = synthesize(
             &puma(),
             &qs[i * 6..i * 6 + 6],
@@ -444,12 +476,25 @@ fn batch_reports_per_posture_and_checks_its_shape() {
             &params,
         )
         .unwrap();
-        assert_eq!(r.as_ref().unwrap(), &single);
+        assert!(out.ok[i] && ok[i]);
+        assert_eq!(cond[i], single.cond);
+        let rows: Vec<f64> = single.kc_joint.transpose().as_slice().to_vec();
+        assert_eq!(&kc[36 * i..36 * i + 36], &rows[..]);
+        let scale = single.kc_joint.amax();
+        for (a, b) in out.kc_joint[36 * i..36 * i + 36].iter().zip(&rows) {
+            assert!((a - b).abs() <= 64.0 * f64::EPSILON * scale, "{a} vs {b}");
+        }
+        let j: Vec<f64> = single.j.transpose().as_slice().to_vec();
+        for (a, b) in out.jacobian[36 * i..36 * i + 36].iter().zip(&j) {
+            assert!((a - b).abs() <= 64.0 * f64::EPSILON * single.j.amax(), "{a} vs {b}");
+        }
     }
-    assert!(matches!(out[8], Err(IsotropyError::SingularPosture { .. })));
-    assert!(
-        synthesize_batch(&puma(), &[], &kp(), &target, Arrangement::Parallel, &params)
-            .unwrap()
-            .is_empty()
-    );
+    assert!(!out.ok[8] && out.kc_joint[36 * 8].is_nan());
+    assert!(matches!(
+        out.refusals[..],
+        [(8, IsotropyError::SingularPosture { .. })]
+    ));
+    let empty =
+        synthesize_batch(&puma(), &[], &kp(), &target, Arrangement::Parallel, &params).unwrap();
+    assert!(empty.count == 0 && empty.ok.is_empty() && empty.refusals.is_empty());
 }

@@ -1,6 +1,7 @@
 //! The synthesis report on the §11 PUMA: what it says for a conservative (local) and a non-conservative
 //! (screw-A) control, in numbers and in its printed form.
 
+use isocomp::classify::ClassifyParams;
 use isocomp::mapping::JointStiffness;
 use isocomp::synthesis::{synthesize, Arrangement, SynthesisParams, Target};
 use nalgebra::Vector3;
@@ -32,7 +33,7 @@ fn local_report() {
         &SynthesisParams::default(),
     )
     .unwrap();
-    let r = &s.report;
+    let r = &s.report(&ClassifyParams::default()).unwrap();
     let labels: Vec<&str> = r.checks.iter().map(|c| c.label).collect();
     assert_eq!(labels, ["f_x", "f_y", "f_z", "m_x", "m_y", "m_z"]);
     assert!(r
@@ -76,7 +77,7 @@ fn screw_a_report_flags_non_conservative_control() {
         &SynthesisParams::default(),
     )
     .unwrap();
-    let r = &s.report;
+    let r = &s.report(&ClassifyParams::default()).unwrap();
     let labels: Vec<&str> = r.checks.iter().map(|c| c.label).collect();
     assert_eq!(labels, ["task", "x", "y", "z"]);
     assert!(r.all_checks_hold, "{r}");

@@ -1,7 +1,7 @@
 //! The batch kernel: packs of [`Lanes::N`] postures through the fast synthesis in one instruction stream, for
 //! the common configuration (diagonal `k_p`, local target). A lane that anything refuses or cannot decide
 //! cheaply (a non-finite posture, a zero pivot, a Frobenius bound too close to `max_cond`, an overflow) is
-//! recomputed by the scalar [`Synthesizer6::synthesize`], which gives it its exact value or typed error: the
+//! recomputed by the scalar [`Engine6::run_on_widest_target`], which gives it its exact value or typed error: the
 //! pack only ever accepts what the scalar path accepts, with the same arithmetic (bit-for-bit on
 //! [`F64x4`], up to fused rounding on [`screw_core::lanes::F64x4Fma`]).
 
@@ -9,39 +9,79 @@ use super::kernels::{
     all_finite, all_true, diagonal_minus, diagonal_minus_into, frobenius2, inv6, inv6_into, jt_m_j,
     subtract_diagonal, sum_outer_into, transpose_into, Rows,
 };
-use super::{put, FiniteBounds, Kp6, Synthesis6, Synthesizer6};
+use super::{put, Engine6, FiniteBounds, Kp6, Out6};
 use crate::synthesis::Arrangement;
 use crate::IsotropyError;
 use nalgebra::Matrix6;
 use screw_core::lanes::{with_widest_lanes, F64x4, LaneKernel, Lanes};
+use screw_core::SerialChain;
 
 /// Which lanes the batch runs on.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub(super) enum LaneChoice {
+pub(crate) enum LaneChoice {
     /// The widest this CPU runs well ([`with_widest_lanes`]: fused multiply-adds where available).
     Widest,
-    /// [`F64x4`] everywhere: every result bit-for-bit that of [`Synthesizer6::synthesize`], on every CPU.
+    /// [`F64x4`] everywhere: every result bit-for-bit that of the single-posture engine, on every CPU.
     Portable,
 }
 
 /// The output chunks of one rayon task, in the order J, C_p, K_p, K_c, k_c (`None`: not wanted).
-pub(super) type ChunkOutputs<'a, 'b> = [&'a mut Option<&'b mut [f64]>; 5];
+pub(crate) type ChunkOutputs<'a, 'b> = [&'a mut Option<&'b mut [f64]>; 5];
+
+/// The status of a chunk's postures: accepted or not, the condition figure, and the refusals (indices from the
+/// start of the batch).
+pub(crate) struct ChunkStatus<'a> {
+    /// Whether posture `i` of the chunk was accepted.
+    pub(crate) ok: &'a mut [bool],
+    /// Its condition figure (the refusal's condition number, or NaN, when refused).
+    pub(crate) cond: &'a mut [f64],
+    /// The refusals, `(offset + i, error)`.
+    pub(crate) refusals: Vec<(usize, IsotropyError)>,
+    /// The batch index of the chunk's first posture.
+    pub(crate) offset: usize,
+}
+
+impl ChunkStatus<'_> {
+    /// Record posture `i`'s outcome.
+    #[inline(always)]
+    pub(crate) fn set(&mut self, i: usize, r: Result<f64, IsotropyError>) {
+        match r {
+            Ok(c) => {
+                self.ok[i] = true;
+                self.cond[i] = c;
+            }
+            Err(e) => self.refuse(i, e),
+        }
+    }
+
+    /// Record posture `i`'s refusal. Out of line: the rare case.
+    #[inline(never)]
+    pub(crate) fn refuse(&mut self, i: usize, e: IsotropyError) {
+        self.ok[i] = false;
+        self.cond[i] = match e {
+            IsotropyError::SingularPosture { cond, .. } => cond,
+            _ => f64::NAN,
+        };
+        self.refusals.push((self.offset + i, e));
+    }
+}
 
 /// One chunk of postures: `q` (6 per posture), its status and output slices.
-pub(super) struct Chunk<'s, 'a, 'b> {
-    pub(super) synth: &'s Synthesizer6,
-    pub(super) q: &'a [f64],
-    pub(super) status: &'a mut [Result<f64, IsotropyError>],
-    pub(super) outputs: ChunkOutputs<'a, 'b>,
-    pub(super) lean: bool,
+pub(crate) struct Chunk<'s, 'a, 'b> {
+    pub(crate) engine: &'s Engine6,
+    pub(crate) arm: &'s SerialChain,
+    pub(crate) q: &'a [f64],
+    pub(crate) status: ChunkStatus<'a>,
+    pub(crate) outputs: ChunkOutputs<'a, 'b>,
+    pub(crate) lean: bool,
 }
 
 impl Chunk<'_, '_, '_> {
-    /// Run the chunk on the chosen lanes (packs when the configuration allows, posture by posture otherwise).
-    pub(super) fn run(self, lanes: LaneChoice) {
-        if self.synth.pack_config().is_none() {
-            self.scalar();
-            return;
+    /// Run the chunk on the chosen lanes (packs when the configuration allows, posture by posture otherwise);
+    /// the chunk's refusals.
+    pub(crate) fn run(self, lanes: LaneChoice) -> Vec<(usize, IsotropyError)> {
+        if self.engine.pack_config().is_none() {
+            return self.scalar();
         }
         match lanes {
             LaneChoice::Widest => with_widest_lanes(self),
@@ -50,17 +90,19 @@ impl Chunk<'_, '_, '_> {
     }
 
     /// Every posture of the chunk by the scalar path.
-    fn scalar(self) {
+    fn scalar(self) -> Vec<(usize, IsotropyError)> {
         let Chunk {
-            synth,
+            engine,
+            arm,
             q,
-            status,
+            mut status,
             mut outputs,
             lean,
         } = self;
-        for i in 0..status.len() {
-            scalar_posture(synth, q, lean, &mut outputs, status, i);
+        for i in 0..status.ok.len() {
+            scalar_posture(engine, arm, q, lean, &mut outputs, &mut status, i);
         }
+        status.refusals
     }
 }
 
@@ -68,15 +110,16 @@ impl Chunk<'_, '_, '_> {
 /// its status. Out of line: in the pack loop it is the rare case, whose code would crowd the registers.
 #[inline(never)]
 fn scalar_posture(
-    synth: &Synthesizer6,
+    engine: &Engine6,
+    arm: &SerialChain,
     q: &[f64],
     lean: bool,
     outputs: &mut ChunkOutputs<'_, '_>,
-    status: &mut [Result<f64, IsotropyError>],
+    status: &mut ChunkStatus<'_>,
     i: usize,
 ) {
-    let r = synth.run_on_widest_target(&q[6 * i..6 * i + 6], lean);
-    let m = |pick: fn(&Synthesis6) -> Matrix6<f64>| match &r {
+    let r = engine.run_on_widest_target(arm, &q[6 * i..6 * i + 6], lean);
+    let m = |pick: fn(&Out6) -> Matrix6<f64>| match &r {
         Ok(s) => pick(s),
         Err(_) => Matrix6::repeat(f64::NAN),
     };
@@ -86,7 +129,7 @@ fn scalar_posture(
     put(okp, i, || m(|s| s.k_p.matrix));
     put(okc, i, || m(|s| s.k_c.matrix));
     put(okcj, i, || m(|s| s.kc_joint));
-    status[i] = r.map(|s| s.cond_frobenius);
+    status.set(i, r.map(|s| s.cond_frobenius));
 }
 
 /// Write lane `l` of `m` row-major into posture `i`'s slot (skipped when the output is not wanted).
@@ -183,7 +226,7 @@ struct Want {
     k: bool,
 }
 
-impl Synthesizer6 {
+impl Engine6 {
     /// The pack kernel's constants, or `None` when the configuration needs the scalar path (full `k_p`, or a
     /// target that depends on the tool point).
     pub(super) fn pack_config(&self) -> Option<PackConfig<'_>> {
@@ -216,6 +259,7 @@ impl Synthesizer6 {
     #[inline(always)]
     fn pack<L: Lanes>(
         &self,
+        arm: &SerialChain,
         c: &PackConfig<'_>,
         q: &[L; 6],
         want: Want,
@@ -229,8 +273,7 @@ impl Synthesizer6 {
         let form_cp = !lean && (want.c_p || serial);
         let form_kp = !lean && want.k;
         // The FK walk writes the columns into the reused pack (a local would be zero-filled per pack).
-        if self
-            .arm
+        if arm
             .jacobian_lanes(q, &self.target.tool_point, &mut out.columns)
             .is_err()
         {
@@ -309,23 +352,24 @@ fn cheap_accept<L: Lanes>(cond_f: L, max: f64) -> L::Mask {
 }
 
 impl LaneKernel for Chunk<'_, '_, '_> {
-    type Output = ();
+    type Output = Vec<(usize, IsotropyError)>;
 
     #[inline(always)]
-    fn run<L: Lanes>(self) {
+    fn run<L: Lanes>(self) -> Self::Output {
         // Locals, not `self.field`: stores into the outputs could otherwise alias the chunk's own fields for
         // the optimiser (measured: 25 % more instructions per posture).
         let Chunk {
-            synth,
+            engine,
+            arm,
             q,
-            status,
+            mut status,
             mut outputs,
             lean,
         } = self;
-        let Some(config) = synth.pack_config() else {
-            return;
+        let Some(config) = engine.pack_config() else {
+            return status.refusals;
         };
-        let count = status.len();
+        let count = status.ok.len();
         let [_, ocp, okp, okc, _] = &outputs;
         let want = Want {
             lean,
@@ -351,7 +395,7 @@ impl LaneKernel for Chunk<'_, '_, '_> {
                     *x = L::from_fn(|l| q[6 * (base + l.min(lanes - 1)) + jj]);
                 }
             }
-            let computed = synth.pack::<L>(&config, &qp, want, &mut pack);
+            let computed = engine.pack::<L>(arm, &config, &qp, want, &mut pack);
             let [oj, ocp, okp, okc, okcj] = &mut outputs;
             if computed && lanes == L::N && L::all(pack.accepted) {
                 write_full_pack(oj, base, &pack.j);
@@ -359,8 +403,9 @@ impl LaneKernel for Chunk<'_, '_, '_> {
                 write_full_pack(okp, base, &pack.k_p);
                 write_full_pack(okc, base, &pack.k_c);
                 write_full_pack(okcj, base, &pack.kc_joint);
-                for (l, st) in status[base..base + L::N].iter_mut().enumerate() {
-                    *st = Ok(pack.cond_frobenius.lane(l));
+                status.ok[base..base + L::N].fill(true);
+                for (l, c) in status.cond[base..base + L::N].iter_mut().enumerate() {
+                    *c = pack.cond_frobenius.lane(l);
                 }
             } else {
                 for l in 0..lanes {
@@ -371,14 +416,15 @@ impl LaneKernel for Chunk<'_, '_, '_> {
                         write_lane(okp, i, &pack.k_p, l);
                         write_lane(okc, i, &pack.k_c, l);
                         write_lane(okcj, i, &pack.kc_joint, l);
-                        status[i] = Ok(pack.cond_frobenius.lane(l));
+                        status.set(i, Ok(pack.cond_frobenius.lane(l)));
                     } else {
                         let mut one = [&mut **oj, &mut **ocp, &mut **okp, &mut **okc, &mut **okcj];
-                        scalar_posture(synth, q, lean, &mut one, status, i);
+                        scalar_posture(engine, arm, q, lean, &mut one, &mut status, i);
                     }
                 }
             }
             base += L::N;
         }
+        status.refusals
     }
 }

@@ -121,7 +121,7 @@ pub struct Report {
     /// `min_joint_eigenvalue > 0`: every small joint displacement stores positive work, so the static
     /// equilibrium is stable.
     ///
-    /// For every target of seed 000 this holds in exact arithmetic, although `k_c` itself is indefinite in
+    /// For every target of Verotti et al. 2016 this holds in exact arithmetic, although `k_c` itself is indefinite in
     /// general: `sym(K_target)` is positive definite (`blockdiag((ν² I + r rᵀ) / (c_d (ν² + |r|²)), I / c_r)`
     /// for the screw kinds, `diag(I/c_d, I/c_r)` otherwise), so for `n = 6` the total `Jᵀ K_target J` is; for
     /// `n > 6` the parallel total adds the positive semi-definite `k_p − Jᵀ K_p J`, and the serial one is built

@@ -1,4 +1,4 @@
-//! The requested isotropic compliance and its 6×6 target matrices (seed 000 eq. 20, 39–49).
+//! The requested isotropic compliance and its 6×6 target matrices (Verotti et al. 2016 eq. 20, 39–49).
 
 use super::{IsotropyKind, SynthesisParams};
 use crate::mapping::assemble;

@@ -1,0 +1,271 @@
+//! The one result type of the synthesis, and what is computed from it on demand: the realisation in joint
+//! space and the report.
+
+use super::{report, Arrangement, IsotropyKind, Report, ResolvedTarget};
+use crate::classify::ClassifyParams;
+use crate::fast::Out6;
+use crate::mapping::{cartesian_compliance_general, jacobian_cond};
+use crate::IsotropyError;
+use nalgebra::{DMatrix, Matrix6, Matrix6xX, Point3};
+use screw_core::{Compliance, Stiffness};
+
+/// Everything a synthesis computes, at the tool point `P` (base coordinates); Cartesian matrices linear-first.
+/// The same type for every joint count and every entry point; the realised compliance
+/// ([`Synthesis::realise`]) and the checks ([`Synthesis::report`]) are computed on demand.
+///
+/// ```
+/// use isocomp::mapping::JointStiffness;
+/// use isocomp::synthesis::{synthesize, Arrangement, SynthesisParams, Target};
+/// let d = [0.0, 0.0, 0.15, 0.4318, 0.0, 0.0];
+/// let a = [0.0, 0.4318, 0.0203, 0.0, 0.0, 0.2];
+/// let alpha = [90.0f64, 0.0, -90.0, 90.0, -90.0, 0.0].map(f64::to_radians);
+/// let puma = screw_core::SerialChain::from_dh(&d, &a, &alpha).unwrap();
+/// let kp = JointStiffness::diagonal(&[550.0, 470.0, 630.0, 770.0, 660.0, 530.0]).unwrap();
+/// let s = synthesize(&puma, &[0.1, 0.4, -0.7, 0.5, 0.8, 1.1], &kp, &Target::local(2e-3, 1.7e-3),
+///                    Arrangement::Serial, &SynthesisParams::default()).unwrap();
+/// // Serial arrangement: C_p + C_c is the target compliance diag(c_d I, c_r I).
+/// let c = s.c_p.matrix + s.c_c.unwrap().matrix;
+/// assert!((c[(0, 0)] - 2e-3).abs() < 1e-15 && (c[(4, 4)] - 1.7e-3).abs() < 1e-15);
+/// assert!(s.cond >= s.jacobian_cond());
+/// ```
+#[derive(Debug, Clone, PartialEq)]
+pub struct Synthesis {
+    /// The 6×n Jacobian at `P` (`[δp_P; δθ] = J δq`).
+    pub j: Matrix6xX<f64>,
+    /// `P` in base coordinates.
+    pub point: Point3<f64>,
+    /// The resolved target (`K_target`, `C_target`, screw data) at `P`.
+    pub target: ResolvedTarget,
+    /// Passive Cartesian compliance `C_p = J k_p⁻¹ Jᵀ`.
+    pub c_p: Compliance,
+    /// Passive Cartesian stiffness `K_p = C_p⁻¹` (eq. 51–54).
+    pub k_p: Stiffness,
+    /// Cartesian control stiffness `K_c` (parallel `K_target − K_p`, serial `C_c⁻¹`).
+    pub k_c: Stiffness,
+    /// Serial arrangement: the Cartesian control compliance `C_c = C_target − C_p`; `None` for parallel.
+    pub c_c: Option<Compliance>,
+    /// The passive joint stiffness `k_p` (n×n).
+    pub kp_joint: DMatrix<f64>,
+    /// The joint control stiffness `k_c = Jᵀ K_c J` (eq. 70), n×n.
+    pub kc_joint: DMatrix<f64>,
+    /// The condition figure of the refusal test, `≥ cond₂(J)`: for six joints the bound `‖J‖_F ‖J⁻¹‖_F`
+    /// (`cond₂ ≤ cond ≤ 6 cond₂`), or the exact `cond₂(J)` where the bound could not decide; for more joints the
+    /// exact `cond₂(J)`. [`Synthesis::jacobian_cond`] is always exact.
+    pub cond: f64,
+    /// The kind that was synthesised.
+    pub kind: IsotropyKind,
+    /// The arrangement of control and passive stiffness.
+    pub arrangement: Arrangement,
+}
+
+/// The control realised in joint space, and the compliance the arm then shows (see the module docs of
+/// [`crate::synthesis`] for the formulas and for redundant arms).
+///
+/// ```
+/// use isocomp::mapping::JointStiffness;
+/// use isocomp::synthesis::{synthesize, Arrangement, SynthesisParams, Target};
+/// let arm = screw_core::SerialChain::from_dh(&[0.0; 7], &[0.3, 0.2, 0.1, 0.05, 0.1, 0.0, 0.1],
+///     &[1.0, 1.2, -0.7, 1.5, -1.5, 0.8, 0.0]).unwrap();
+/// let kp = JointStiffness::diagonal(&[100.0; 7]).unwrap();
+/// let q = [0.3, 0.5, 0.7, 0.2, 0.9, 0.4, 0.6];
+/// let s = synthesize(&arm, &q, &kp, &Target::local(1e-2, 1e-2), Arrangement::Serial,
+///                    &SynthesisParams { max_cond: 1e9, ..Default::default() }).unwrap();
+/// let r = s.realise().unwrap();
+/// assert!((r.c.matrix - s.target.compliance.matrix).amax() < 1e-9 * 1e-2);
+/// assert_eq!(r.total_joint.nrows(), 7);
+/// ```
+#[derive(Debug, Clone, PartialEq)]
+pub struct Realisation {
+    /// The compliance the arm shows at `P`: parallel `J (k_p + k_c)⁻¹ Jᵀ`, serial `J (k_p⁻¹ + c_c,joint) Jᵀ`.
+    pub c: Compliance,
+    /// `K = C⁻¹`.
+    pub k: Stiffness,
+    /// Serial arrangement: the joint control compliance `J_w⁺ C_c J_w⁺ᵀ`, `J_w⁺ = k_p⁻¹ Jᵀ K_p` (`= k_c⁻¹` for
+    /// n = 6); `None` for parallel.
+    pub cc_joint: Option<DMatrix<f64>>,
+    /// The total joint stiffness: parallel `k_p + k_c`, serial `(k_p⁻¹ + c_c,joint)⁻¹`.
+    pub total_joint: DMatrix<f64>,
+}
+
+impl Synthesis {
+    /// The exact 2-norm condition number of `J`, as [`crate::mapping::jacobian_cond`] computes it (about a
+    /// microsecond: call it when the value is needed).
+    ///
+    /// ```
+    /// # use isocomp::mapping::JointStiffness;
+    /// # use isocomp::synthesis::{synthesize, Arrangement, SynthesisParams, Target};
+    /// # let arm = screw_core::SerialChain::from_dh(&[0.0; 6], &[0.3, 0.2, 0.1, 0.0, 0.0, 0.1],
+    /// #     &[1.0, 1.2, -0.7, 1.5, -1.5, 0.0]).unwrap();
+    /// # let kp = JointStiffness::diagonal(&[100.0; 6]).unwrap();
+    /// let s = synthesize(&arm, &[0.3, 0.5, 0.7, 0.2, 0.9, 0.4], &kp, &Target::local(1e-2, 1e-2),
+    ///     Arrangement::Parallel, &SynthesisParams { max_cond: 1e9, ..Default::default() }).unwrap();
+    /// let cond = s.jacobian_cond();
+    /// assert!(cond <= s.cond && s.cond <= 6.0 * cond);
+    /// ```
+    pub fn jacobian_cond(&self) -> f64 {
+        jacobian_cond(&self.j)
+    }
+
+    /// The realisation of the control in joint space and the compliance the arm then shows.
+    ///
+    /// # Errors
+    /// [`IsotropyError::Singular`] when the total joint stiffness, the total joint compliance, the passive `C_p`
+    /// or the realised compliance cannot be inverted; [`IsotropyError::NonFinite`] when a finite result overflows.
+    pub fn realise(&self) -> Result<Realisation, IsotropyError> {
+        let (j, point) = (&self.j, self.point);
+        let (cc_joint, total_joint, c) = match self.arrangement {
+            Arrangement::Parallel => {
+                let total = &self.kp_joint + &self.kc_joint;
+                let c = cartesian_compliance_general(j, &total, point).map_err(|_| {
+                    IsotropyError::Singular {
+                        what: "total joint stiffness k_p + k_c",
+                        cond: f64::INFINITY,
+                    }
+                })?;
+                (None, total, c)
+            }
+            Arrangement::Serial => {
+                let kp = &self.kp_joint;
+                let diagonal =
+                    (0..kp.nrows()).all(|r| (0..kp.ncols()).all(|c| r == c || kp[(r, c)] == 0.0));
+                let kp_inv = if diagonal {
+                    DMatrix::from_diagonal(&kp.diagonal().map(|x| 1.0 / x))
+                } else {
+                    kp.clone()
+                        .try_inverse()
+                        .ok_or(IsotropyError::NotPositiveDefinite {
+                            what: "joint stiffness",
+                        })?
+                };
+                let chol = self.c_p.matrix.cholesky().ok_or(IsotropyError::Singular {
+                    what: "passive compliance C_p",
+                    cond: f64::INFINITY,
+                })?;
+                // The k_p-weighted pseudo-inverse J_w⁺ = k_p⁻¹ Jᵀ C_p⁻¹; its transpose C_p⁻¹ J k_p⁻¹ is solved with
+                // the Cholesky factor of C_p (rather than multiplied by K_p) so that J J_w⁺ = I holds to
+                // ε·cond(C_p), not ε·cond(C_p)².
+                let jw_pinv_t: Matrix6xX<f64> = chol.solve(&(j * &kp_inv));
+                let cc = self.c_c.map(|m| m.matrix).unwrap_or_else(Matrix6::zeros);
+                let cc_joint: DMatrix<f64> = jw_pinv_t.transpose() * cc * &jw_pinv_t;
+                let total_compliance = &kp_inv + &cc_joint;
+                let jc: Matrix6<f64> = j * &total_compliance * j.transpose();
+                let total = total_compliance
+                    .try_inverse()
+                    .ok_or(IsotropyError::Singular {
+                        what: "total joint compliance k_p^-1 + c_c,joint",
+                        cond: f64::INFINITY,
+                    })?;
+                (Some(cc_joint), total, Compliance::new(jc, point))
+            }
+        };
+        let k = c.try_inverse().ok_or(IsotropyError::Singular {
+            what: "realised compliance",
+            cond: f64::INFINITY,
+        })?;
+        let finite = |m: &[f64]| m.iter().all(|x| x.is_finite());
+        if !(finite(c.matrix.as_slice())
+            && finite(k.matrix.as_slice())
+            && finite(total_joint.as_slice())
+            && cc_joint.as_ref().is_none_or(|m| finite(m.as_slice())))
+        {
+            return Err(IsotropyError::NonFinite {
+                what: "realisation (overflow)",
+            });
+        }
+        Ok(Realisation {
+            c,
+            k,
+            cc_joint,
+            total_joint,
+        })
+    }
+
+    /// The checks a user should read before trusting the control ([`Report`]), computed from this result:
+    /// the realisation ([`Synthesis::realise`]), the exact `cond(J)`, the parallelism checks on the realised
+    /// compliance with the tolerances `params`, the eigenvalues of the total joint stiffness and the
+    /// symmetric/skew split of the control.
+    ///
+    /// # Errors
+    /// The errors of [`Synthesis::realise`] and of [`crate::classify::classify`];
+    /// [`IsotropyError::NonFinite`] when the eigenvalues overflow.
+    ///
+    /// ```
+    /// use isocomp::classify::ClassifyParams;
+    /// use isocomp::mapping::JointStiffness;
+    /// use isocomp::synthesis::{synthesize, Arrangement, SynthesisParams, Target};
+    /// # let d = [0.0, 0.0, 0.15, 0.4318, 0.0, 0.0];
+    /// # let a = [0.0, 0.4318, 0.0203, 0.0, 0.0, 0.2];
+    /// # let alpha = [90.0f64, 0.0, -90.0, 90.0, -90.0, 0.0].map(f64::to_radians);
+    /// # let puma = screw_core::SerialChain::from_dh(&d, &a, &alpha).unwrap();
+    /// # let q = [0.0f64, 15.0, -40.0, 30.0, 44.0, 66.0].map(f64::to_radians);
+    /// # let kp = JointStiffness::diagonal(&[550.0, 470.0, 630.0, 770.0, 660.0, 530.0]).unwrap();
+    /// let s = synthesize(&puma, &q, &kp, &Target::local(2e-3, 1.7e-3), Arrangement::Parallel,
+    ///                    &SynthesisParams::default()).unwrap();
+    /// let r = s.report(&ClassifyParams::default()).unwrap();
+    /// assert!(r.all_checks_hold && r.stable && r.target_residual < 1e-12);
+    /// ```
+    pub fn report(&self, params: &ClassifyParams) -> Result<Report, IsotropyError> {
+        let r = self.realise()?;
+        report::build(
+            self.kind,
+            self.arrangement,
+            self.jacobian_cond(),
+            &self.target,
+            &r.c,
+            &r.total_joint,
+            &self.k_c.matrix,
+            &self.kc_joint,
+            params,
+        )
+    }
+
+    /// The result of the six-joint engine, with the passive joint stiffness `kp_joint`.
+    pub(crate) fn from_six(
+        o: &Out6,
+        kp_joint: DMatrix<f64>,
+        kind: IsotropyKind,
+        arrangement: Arrangement,
+    ) -> Self {
+        Self {
+            j: Matrix6xX::from_fn(6, |r, c| o.j[(r, c)]),
+            point: o.point,
+            target: o.target,
+            c_p: o.c_p,
+            k_p: o.k_p,
+            k_c: o.k_c,
+            c_c: o.c_c,
+            kp_joint,
+            kc_joint: DMatrix::from_fn(6, 6, |r, c| o.kc_joint[(r, c)]),
+            cond: o.cond_frobenius,
+            kind,
+            arrangement,
+        }
+    }
+
+    /// Overwrite with the result of the six-joint engine: no allocation when `self` already has six joints.
+    pub(crate) fn write_six(
+        &mut self,
+        o: &Out6,
+        kp_joint: &DMatrix<f64>,
+        kind: IsotropyKind,
+        arrangement: Arrangement,
+    ) {
+        if self.j.ncols() != 6 || self.kc_joint.shape() != (6, 6) || self.kp_joint.shape() != (6, 6)
+        {
+            *self = Self::from_six(o, kp_joint.clone(), kind, arrangement);
+            return;
+        }
+        self.j.copy_from(&o.j);
+        self.point = o.point;
+        self.target = o.target;
+        self.c_p = o.c_p;
+        self.k_p = o.k_p;
+        self.k_c = o.k_c;
+        self.c_c = o.c_c;
+        self.kp_joint.copy_from(kp_joint);
+        self.kc_joint.copy_from(&o.kc_joint);
+        self.cond = o.cond_frobenius;
+        self.kind = kind;
+        self.arrangement = arrangement;
+    }
+}
