@@ -15,8 +15,8 @@ use crate::screw::PySerialChain;
 use isocomp::classify::{classify as classify_rs, Classification, ClassifyParams};
 use isocomp::mapping::JointStiffness;
 use isocomp::synthesis::{
-    synthesize as synthesize_rs, Arrangement, IsotropyKind, Report, SymSkew, Synthesis,
-    SynthesisParams, Target,
+    synthesize as synthesize_rs, Arrangement, IsotropyKind, Realisation, Report, SymSkew,
+    Synthesis, SynthesisParams, Target,
 };
 use isocomp::IsotropyError;
 use nalgebra::{Point3, Vector3};
@@ -258,7 +258,18 @@ impl Request {
         let target = self.target(arm, q)?;
         synthesize_rs(arm, q, &self.kp, &target, self.arrangement, &self.params)
     }
+
+    /// [`Request::run`] with the realisation and the report (computed on demand in Rust).
+    fn run_full(&self, arm: &SerialChain, q: &[f64]) -> Result<Full, IsotropyError> {
+        let s = self.run(arm, q)?;
+        let realised = s.realise()?;
+        let report = s.report(&ClassifyParams::default())?;
+        Ok((s, realised, report))
+    }
 }
+
+/// A synthesis with its realisation and report.
+type Full = (Synthesis, Realisation, Report);
 
 fn sym_skew_dict<'py>(py: Python<'py>, s: &SymSkew) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
@@ -295,8 +306,7 @@ fn classification_dict<'py>(py: Python<'py>, c: &Classification) -> PyResult<Bou
     Ok(d)
 }
 
-fn report_dict<'py>(py: Python<'py>, s: &Synthesis) -> PyResult<Bound<'py, PyDict>> {
-    let r: &Report = &s.report;
+fn report_dict<'py>(py: Python<'py>, s: &Synthesis, r: &Report) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
     d.set_item("kind", kind_name(r.kind))?;
     d.set_item("arrangement", arrangement_name(r.arrangement))?;
@@ -340,7 +350,8 @@ fn report_dict<'py>(py: Python<'py>, s: &Synthesis) -> PyResult<Bound<'py, PyDic
     Ok(d)
 }
 
-fn synthesis_dict<'py>(py: Python<'py>, s: &Synthesis) -> PyResult<Bound<'py, PyDict>> {
+fn synthesis_dict<'py>(py: Python<'py>, full: &Full) -> PyResult<Bound<'py, PyDict>> {
+    let (s, realised, report) = full;
     let d = PyDict::new(py);
     d.set_item("J", matrix_to_py(py, &s.j))?;
     d.set_item("point", vector_to_py(py, s.point.coords.as_slice()))?;
@@ -348,15 +359,18 @@ fn synthesis_dict<'py>(py: Python<'py>, s: &Synthesis) -> PyResult<Bound<'py, Py
     d.set_item("Kp", matrix_to_py(py, &s.k_p.matrix))?;
     d.set_item("Kc", matrix_to_py(py, &s.k_c.matrix))?;
     d.set_item("Cc", s.c_c.as_ref().map(|c| matrix_to_py(py, &c.matrix)))?;
-    d.set_item("K", matrix_to_py(py, &s.k.matrix))?;
-    d.set_item("C", matrix_to_py(py, &s.c.matrix))?;
+    d.set_item("K", matrix_to_py(py, &realised.k.matrix))?;
+    d.set_item("C", matrix_to_py(py, &realised.c.matrix))?;
     d.set_item("K_target", matrix_to_py(py, &s.target.stiffness.matrix))?;
     d.set_item("C_target", matrix_to_py(py, &s.target.compliance.matrix))?;
     d.set_item("kp", matrix_to_py(py, &s.kp_joint))?;
     d.set_item("kc", matrix_to_py(py, &s.kc_joint))?;
-    d.set_item("cc", s.cc_joint.as_ref().map(|c| matrix_to_py(py, c)))?;
-    d.set_item("total", matrix_to_py(py, &s.total_joint))?;
-    d.set_item("report", report_dict(py, s)?)?;
+    d.set_item(
+        "cc",
+        realised.cc_joint.as_ref().map(|c| matrix_to_py(py, c)),
+    )?;
+    d.set_item("total", matrix_to_py(py, &realised.total_joint))?;
+    d.set_item("report", report_dict(py, s, report)?)?;
     Ok(d)
 }
 
@@ -400,7 +414,7 @@ pub fn _synthesize<'py>(
         project_offset,
     )?;
     let s = py
-        .detach(|| catch_panic(|| req.run(chain, &q)))
+        .detach(|| catch_panic(|| req.run_full(chain, &q)))
         .map_err(internal)?
         .or_raise()?;
     synthesis_dict(py, &s)
@@ -487,11 +501,11 @@ pub fn _synthesize_batch<'py>(
     )?;
     // The heavy part: one synthesis per posture on the rayon pool, without the GIL (other Python threads run).
     // A panic in a worker is re-raised on this thread by rayon, and caught here.
-    let results: Vec<Result<Synthesis, IsotropyError>> = py
+    let results: Vec<Result<Full, IsotropyError>> = py
         .detach(|| {
             catch_panic(|| {
                 flat.par_chunks(n.max(1))
-                    .map(|q| req.run(chain, q))
+                    .map(|q| req.run_full(chain, q))
                     .collect()
             })
         })
@@ -525,26 +539,29 @@ pub fn _synthesize_batch<'py>(
     let errors = PyList::empty(py);
     for (i, r) in results.iter().enumerate() {
         match r {
-            Ok(s) => {
+            Ok((s, realised, report)) => {
                 put(&mut j[i * 6 * n..(i + 1) * 6 * n], &s.j);
                 for (buf, m) in six.iter_mut().zip([
                     &s.c_p.matrix,
                     &s.k_p.matrix,
                     &s.k_c.matrix,
-                    &s.k.matrix,
-                    &s.c.matrix,
+                    &realised.k.matrix,
+                    &realised.c.matrix,
                 ]) {
                     put(&mut buf[i * 36..(i + 1) * 36], m);
                 }
                 put(&mut kc[i * n * n..(i + 1) * n * n], &s.kc_joint);
-                put(&mut total[i * n * n..(i + 1) * n * n], &s.total_joint);
+                put(
+                    &mut total[i * n * n..(i + 1) * n * n],
+                    &realised.total_joint,
+                );
                 point[i * 3..(i + 1) * 3].copy_from_slice(s.point.coords.as_slice());
-                scalars[0][i] = s.report.jacobian_cond;
-                scalars[1][i] = s.report.target_residual;
-                scalars[2][i] = s.report.min_joint_eigenvalue;
-                flags[0][i] = s.report.stable;
-                flags[1][i] = s.report.all_checks_hold;
-                flags[2][i] = s.report.non_conservative;
+                scalars[0][i] = report.jacobian_cond;
+                scalars[1][i] = report.target_residual;
+                scalars[2][i] = report.min_joint_eigenvalue;
+                flags[0][i] = report.stable;
+                flags[1][i] = report.all_checks_hold;
+                flags[2][i] = report.non_conservative;
                 flags[3][i] = true;
                 errors.append(py.None())?;
             }
@@ -645,7 +662,7 @@ pub fn _panic_for_tests(py: Python<'_>, where_: &str) -> PyResult<()> {
     }
 }
 
-/// The fixed-size fast path (`isocomp::fast::Synthesizer6`, 6-DoF arms, local isotropy) for `_synthesize_fast`
+/// The fixed-size fast path (`isocomp::synthesis::Synthesizer`, 6-DoF arms, local isotropy) for `_synthesize_fast`
 /// and `_synthesize_fast_batch`.
 fn fast_synthesizer(
     chain: &SerialChain,
@@ -655,7 +672,7 @@ fn fast_synthesizer(
     arrangement: &str,
     tool_point: Option<&Bound<'_, PyAny>>,
     max_cond: f64,
-) -> PyResult<isocomp::fast::Synthesizer6> {
+) -> PyResult<isocomp::synthesis::Synthesizer> {
     let arrangement = parse_arrangement(arrangement)?;
     let kp = joint_stiffness(kp, chain.dof())?;
     let tool_point = tool_point
@@ -673,15 +690,15 @@ fn fast_synthesizer(
         ..SynthesisParams::default()
     };
     let target = Target::local(cd, cr).with_tool_point(tool_point);
-    isocomp::fast::Synthesizer6::new(chain, &kp, &target, arrangement, &params).or_raise()
+    isocomp::synthesis::Synthesizer::new(chain, &kp, &target, arrangement, &params).or_raise()
 }
 
-/// The fast synthesizer (`isocomp::fast::Synthesizer6`, 6-DoF arm, local isotropy), validated once: then
+/// The fast synthesizer (`isocomp::synthesis::Synthesizer`, 6-DoF arm, local isotropy), validated once: then
 /// `synthesize(q)` per posture (no re-validation, no chain copy) or `synthesize_batch(Q, outputs)`. The
 /// `_synthesize_fast*` functions build one per call.
 #[pyclass(name = "FastSynthesizer", module = "kinestat._native", frozen)]
 pub struct PyFastSynthesizer {
-    inner: isocomp::fast::Synthesizer6,
+    inner: isocomp::synthesis::Synthesizer,
     /// `(cd, cr, arrangement, max_cond)` for the repr.
     summary: (f64, f64, &'static str, f64),
 }
@@ -760,7 +777,7 @@ impl PyFastSynthesizer {
 /// `synthesize` of a built synthesizer, as the dict of `_synthesize_fast`.
 fn fast_single<'py>(
     py: Python<'py>,
-    fast: &isocomp::fast::Synthesizer6,
+    fast: &isocomp::synthesis::Synthesizer,
     q: &Bound<'py, PyAny>,
     wanted: [bool; 5],
 ) -> PyResult<Bound<'py, PyDict>> {
@@ -779,21 +796,21 @@ fn fast_single<'py>(
     ];
     let d = PyDict::new(py);
     let matrices = [
-        &s.j,
-        &s.c_p.matrix,
-        &s.k_p.matrix,
-        &s.k_c.matrix,
-        &s.kc_joint,
+        s.j.as_slice(),
+        s.c_p.matrix.as_slice(),
+        s.k_p.matrix.as_slice(),
+        s.k_c.matrix.as_slice(),
+        s.kc_joint.as_slice(),
     ];
     for ((key, m), w) in keys.iter().zip(matrices).zip(wanted) {
         if w {
             // Column-major storage seen with Fortran strides, copied into a C-order numpy array.
-            let view = ArrayView2::from_shape((6, 6).f(), m.as_slice())
-                .map_err(|e| internal(e.to_string()))?;
+            let view =
+                ArrayView2::from_shape((6, 6).f(), m).map_err(|e| internal(e.to_string()))?;
             d.set_item(key, PyArray2::from_array(py, &view))?;
         }
     }
-    d.set_item(pyo3::intern!(py, "cond_frobenius"), s.cond_frobenius)?;
+    d.set_item(pyo3::intern!(py, "cond_frobenius"), s.cond)?;
     Ok(d)
 }
 
@@ -831,7 +848,7 @@ fn empty_batch_output(py: Python<'_>, count: usize) -> PyResult<Bound<'_, PyArra
     Ok(a.cast_into::<PyArray3<f64>>()?)
 }
 
-/// The names of the fast path's matrices, in the order of `isocomp::fast::BatchOutputs`.
+/// The names of the fast path's matrices, in the order of `isocomp::synthesis::BatchOutputs`.
 const FAST_OUTPUTS: [&str; 5] = ["J", "Cp", "Kp", "Kc", "kc"];
 
 /// [`wanted_outputs`] of a Python sequence of names, read in place (no list or strings built per call: a
@@ -924,13 +941,10 @@ pub fn _synthesize_fast_batch<'py>(
     fast_batch(py, &fast, qs, outputs, None)
 }
 
-/// Postures per block of [`fast_batch_on`]: 64 rayon chunks (both cores busy), statuses in cache.
-const FAST_BATCH_BLOCK: usize = 16_384;
-
 /// `synthesize_batch_into` of a built synthesizer, as the dict of `_synthesize_fast_batch`.
 fn fast_batch<'py>(
     py: Python<'py>,
-    fast: &isocomp::fast::Synthesizer6,
+    fast: &isocomp::synthesis::Synthesizer,
     qs: &Bound<'py, PyAny>,
     outputs: Vec<String>,
     out: Option<&Bound<'py, PyDict>>,
@@ -945,7 +959,7 @@ fn fast_batch<'py>(
 /// [`fast_batch`] on `count` checked postures (`flat`, row-major).
 fn fast_batch_on<'py>(
     py: Python<'py>,
-    fast: &isocomp::fast::Synthesizer6,
+    fast: &isocomp::synthesis::Synthesizer,
     count: usize,
     flat: &[f64],
     wanted: [bool; 5],
@@ -986,44 +1000,29 @@ fn fast_batch_on<'py>(
             None => &mut [],
         });
     }
-    // The batch runs in blocks of postures with one small status buffer: a status per posture for the whole
-    // batch (48 bytes each) would be fresh memory for the kernel to zero on every call (4.8 MB per 100,000
-    // postures, page faults inside the workers, measured with `perf`); a block's statuses stay in cache
-    // while they are turned into `ok`, `cond_frobenius` and `errors`.
-    let mut ok = Vec::with_capacity(count);
-    let mut cond = Vec::with_capacity(count);
-    let mut refused: Vec<(usize, IsotropyError)> = Vec::new();
-    let block = count.min(FAST_BATCH_BLOCK);
-    let mut status: Vec<Result<f64, IsotropyError>> = vec![Ok(0.0); block];
-    let mut rest: [&mut [f64]; 5] = slices
+    let [j, cp, kpc, kc, kcj]: [&mut [f64]; 5] = slices
         .try_into()
         .map_err(|_| internal("five batch outputs"))?;
-    for (b, q) in flat.chunks(6 * FAST_BATCH_BLOCK).enumerate() {
-        let n = q.len() / 6;
-        let status = &mut status[..n];
-        // This block's 36 n entries of each wanted output (an unwanted one stays empty).
-        let [j, cp, kpc, kc, kcj] = rest.map(|o| {
-            let split = if o.is_empty() { 0 } else { 36 * n };
-            o.split_at_mut(split)
-        });
-        rest = [j.1, cp.1, kpc.1, kc.1, kcj.1];
-        let out = isocomp::fast::BatchOutputs {
-            jacobian: j.0,
-            c_p: cp.0,
-            k_p: kpc.0,
-            k_c: kc.0,
-            kc_joint: kcj.0,
-        };
-        py.detach(|| catch_panic(|| fast.synthesize_batch_into(q, out, status)))
-            .map_err(internal)?
-            .or_raise()?;
-        let first = b * FAST_BATCH_BLOCK;
-        for (i, s) in status.iter_mut().enumerate() {
-            ok.push(s.is_ok());
-            cond.push(s.as_ref().copied().unwrap_or(f64::NAN));
-            if let Err(e) = std::mem::replace(s, Ok(0.0)) {
-                refused.push((first + i, e));
-            }
+    let out = isocomp::synthesis::BatchOutputs {
+        jacobian: j,
+        c_p: cp,
+        k_p: kpc,
+        k_c: kc,
+        kc_joint: kcj,
+    };
+    let (mut ok, mut cond) = (vec![false; count], vec![0.0; count]);
+    let status = isocomp::synthesis::BatchStatus {
+        ok: &mut ok,
+        cond: &mut cond,
+    };
+    let refused = py
+        .detach(|| catch_panic(|| fast.synthesize_batch_into(flat, out, status)))
+        .map_err(internal)?
+        .or_raise()?;
+    // NaN where refused (the refusal's condition number is in its error).
+    for (c, accepted) in cond.iter_mut().zip(&ok) {
+        if !accepted {
+            *c = f64::NAN;
         }
     }
     drop(guards);

@@ -91,7 +91,7 @@ proptest! {
             // A decomposition that is not unique is reported, not computed: a rejected case (counted, so that a
             // generator that only produced these would fail the test), and only above the documented threshold.
             Err(HybridError::Singular { cond, .. }) => {
-                prop_assert!(!(cond <= hybrid3rpr::SINGULAR_COND), "refused below the threshold: cond {cond:e}");
+                prop_assert!(cond > hybrid3rpr::SINGULAR_COND || cond.is_nan(), "refused below the threshold: cond {cond:e}");
                 prop_assume!(false);
                 unreachable!()
             }
@@ -137,7 +137,7 @@ proptest! {
             Ok(c) => c,
             // As above: only a genuine singular decomposition is a rejected case; any other error fails.
             Err(HybridError::Singular { cond, .. }) => {
-                prop_assert!(!(cond <= hybrid3rpr::SINGULAR_COND), "refused below the threshold: cond {cond:e}");
+                prop_assert!(cond > hybrid3rpr::SINGULAR_COND || cond.is_nan(), "refused below the threshold: cond {cond:e}");
                 prop_assume!(false);
                 unreachable!()
             }
