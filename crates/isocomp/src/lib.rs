@@ -10,7 +10,7 @@ pub mod classify;
 pub mod equilibrium;
 mod error;
 pub mod examples;
-pub mod fast;
+mod fast;
 pub mod impedance;
 pub mod loaded;
 pub mod mapping;
