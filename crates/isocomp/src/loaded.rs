@@ -412,7 +412,8 @@ pub fn synthesize_preloaded(
     let unloaded = synthesize(arm, q, kp, &target, arrangement, params)?;
     let (j, point, preload, geometric) = geometric_at(arm, q, preload, loaded)?;
     let n = arm.dof();
-    let k0 = &unloaded.total_joint;
+    let realised = unloaded.realise()?;
+    let k0 = &realised.total_joint;
     let total = k0 + &geometric;
     check_tangent(&total, loaded.max_cond).map_err(|e| match e {
         LoadedError::Buckling { cond, .. } => LoadedError::Synthesis(IsotropyError::Singular {
