@@ -19,10 +19,12 @@ tip coordinates); a wrench is referred to P unless ``wrench_point`` (base coordi
 >>> import numpy as np, kinestat as ks
 >>> ex = ks.examples.puma_verotti2016()
 >>> push = [0, 0, -50.0, 0, 0, 0]          # 50 N straight down at the tool
->>> K = ks.loaded_stiffness(ex.arm, ex.q, ex.kp, push)
->>> K0 = ks.loaded_stiffness(ex.arm, ex.q, ex.kp, np.zeros(6))
->>> bool(np.allclose(K, K.T, rtol=1e-9, atol=1e-6)), bool(abs(K[2, 2] / K0[2, 2] - 1) > 0.01)
-(True, True)
+>>> K = ks.loaded_stiffness(ex.arm, ex.q, ex.kp, push)             # the passive arm, k = diag(kp)
+>>> bool(np.allclose(K, K.T, rtol=1e-9, atol=1e-6))                  # a pure force: symmetric
+True
+>>> C, C0 = (ks.loaded_compliance(ex.arm, ex.q, ex.kp, w) for w in (push, np.zeros(6)))
+>>> round(float(C[0, 0] / C0[0, 0]), 2)                              # 11 % softer along x under the push
+1.11
 """
 
 from __future__ import annotations

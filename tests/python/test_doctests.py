@@ -14,6 +14,8 @@ MODULES = [
     "kinestat.synthesis",
     "kinestat.cli",
     "kinestat.plot",
+    "kinestat.loaded",
+    "kinestat.preload",
 ]
 
 
