@@ -143,7 +143,8 @@ def preload_study(
     """Sweep the preload magnitude on the PUMA example with the nonlinear equilibrium solver: for each
     ``|w_0|`` (N, force along ``direction`` at the tool), the isotropy errors of both controls
     (:func:`isotropy_errors`). Returns arrays over ``magnitude``: ``unloaded_angle_deg``,
-    ``unloaded_ratio_error``, ``aware_angle_deg``, ``aware_ratio_error``, ``settle_error`` (max ``|q_s − q|``
+    ``unloaded_ratio_error``, ``unloaded_min_tangent_eigenvalue`` (of ``sym(k − G)``: negative once the preload
+    has made the unloaded control unstable), ``aware_angle_deg``, ``aware_ratio_error``, ``settle_error`` (max ``|q_s − q|``
     rad of the load-aware control), and ``c_d``, ``df``, ``direction``. ``progress`` shows a bar (tqdm).
     """
     ex = examples.puma_verotti2016()
@@ -152,7 +153,14 @@ def preload_study(
     mags = np.asarray(magnitudes, dtype=float)
     out: Dict[str, List[float]] = {
         k: []
-        for k in ("unloaded_angle_deg", "unloaded_ratio_error", "aware_angle_deg", "aware_ratio_error", "settle_error")
+        for k in (
+            "unloaded_angle_deg",
+            "unloaded_ratio_error",
+            "unloaded_min_tangent_eigenvalue",
+            "aware_angle_deg",
+            "aware_ratio_error",
+            "settle_error",
+        )
     }
     it: Any = mags
     if progress:
@@ -171,6 +179,9 @@ def preload_study(
             out[f"{name}_ratio_error"].append(e["ratio_error"])
             if name == "aware":
                 out["settle_error"].append(float(np.abs(e["q"] - ex.q).max()))
+        # Is the unloaded control still stable under the preload? sym(k − G) at q.
+        t = c["unloaded"]["total"] - c["aware"]["G"]
+        out["unloaded_min_tangent_eigenvalue"].append(float(np.linalg.eigvalsh(0.5 * (t + t.T)).min()))
     res: Dict[str, Any] = {k: np.asarray(v) for k, v in out.items()}
     res.update(magnitude=mags, c_d=ex.cd, df=df, direction=d)
     return res
@@ -268,13 +279,13 @@ def plot_preload_study(study: Dict[str, Any], path: Optional[str] = None, mujoco
 def _table(study: Dict[str, Any]) -> str:
     lines = [
         f"{'|w0| N':>8} {'unloaded angle°':>16} {'unloaded ratio%':>16} {'aware angle°':>13} {'aware ratio%':>13}"
-        f" {'settle rad':>11}"
+        f" {'settle rad':>11} {'unloaded min eig(k-G)':>22}"
     ]
     for i, m in enumerate(study["magnitude"]):
         lines.append(
             f"{m:8.1f} {study['unloaded_angle_deg'][i]:16.4f} {100 * study['unloaded_ratio_error'][i]:16.3f}"
             f" {study['aware_angle_deg'][i]:13.4f} {100 * study['aware_ratio_error'][i]:13.4f}"
-            f" {study['settle_error'][i]:11.2e}"
+            f" {study['settle_error'][i]:11.2e} {study['unloaded_min_tangent_eigenvalue'][i]:22.2f}"
         )
     return "\n".join(lines)
 
