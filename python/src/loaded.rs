@@ -202,6 +202,7 @@ fn loaded_dict<'py>(py: Python<'py>, l: &LoadedStiffness) -> PyResult<Bound<'py,
 /// `k` under the dead load `wrench`; a dict wrapped by `kinestat.loaded_compliance` / `loaded_stiffness`.
 #[pyfunction]
 #[pyo3(signature = (arm, q, k, wrench, tool_point=None, wrench_point=None, max_cond=1e12))]
+#[allow(clippy::too_many_arguments)]
 pub fn _loaded_compliance<'py>(
     py: Python<'py>,
     arm: &Bound<'py, PySerialChain>,

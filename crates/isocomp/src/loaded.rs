@@ -511,12 +511,15 @@ fn check_dim(what: &'static str, expected: usize, found: usize) -> Result<(), Lo
 }
 
 /// `J`, `P(q)`, the wrench at `P(q)` and `G` at `q`.
+type AtPosture = (Matrix6xX<f64>, Point3<f64>, Wrench, DMatrix<f64>);
+
+/// [`AtPosture`] at `q`.
 fn geometric_at(
     arm: &SerialChain,
     q: &[f64],
     wrench: &Wrench,
     params: &LoadedParams,
-) -> Result<(Matrix6xX<f64>, Point3<f64>, Wrench, DMatrix<f64>), LoadedError> {
+) -> Result<AtPosture, LoadedError> {
     if params.max_cond.is_nan() || params.max_cond <= 0.0 {
         return Err(LoadedError::NonPositive {
             what: "max_cond",
