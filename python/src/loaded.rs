@@ -202,6 +202,7 @@ fn loaded_dict<'py>(py: Python<'py>, l: &LoadedStiffness) -> PyResult<Bound<'py,
 /// `k` under the dead load `wrench`; a dict wrapped by `kinestat.loaded_compliance` / `loaded_stiffness`.
 #[pyfunction]
 #[pyo3(signature = (arm, q, k, wrench, tool_point=None, wrench_point=None, max_cond=1e12))]
+#[allow(clippy::too_many_arguments)]
 pub fn _loaded_compliance<'py>(
     py: Python<'py>,
     arm: &Bound<'py, PySerialChain>,
@@ -365,7 +366,8 @@ pub fn _synthesize_preloaded<'py>(
         matrix_to_py(py, &s.unloaded.target.compliance.matrix),
     )?;
     d.set_item("kc_unloaded", matrix_to_py(py, &s.unloaded.kc_joint))?;
-    d.set_item("total_unloaded", matrix_to_py(py, &s.unloaded.total_joint))?;
+    let unloaded = s.unloaded.realise().or_raise()?;
+    d.set_item("total_unloaded", matrix_to_py(py, &unloaded.total_joint))?;
     d.set_item("target_residual", s.target_residual)?;
     d.set_item("conservative", s.conservative)?;
     d.set_item("kc_skew_norm", s.kc_parts.skew_norm)?;

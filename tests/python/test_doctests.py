@@ -16,6 +16,8 @@ MODULES = [
     "kinestat.cli",
     "kinestat.plot",
     "kinestat.testing",
+    "kinestat.loaded",
+    "kinestat.preload",
 ]
 
 

@@ -298,11 +298,12 @@ fn preloaded_puma_settles_at_q_and_is_isotropic_under_50_newtons() {
     );
     // The unloaded synthesis at the same preload, set at its own q_e so that it too settles at q.
     let u = &s.unloaded;
+    let u_total = u.realise().unwrap().total_joint;
     let tau = u.j.transpose() * s.preload.to_vector();
-    let dq = u.total_joint.clone().lu().solve(&tau).unwrap();
+    let dq = u_total.clone().lu().solve(&tau).unwrap();
     let q_e_u: Vec<f64> = q().iter().zip(dq.iter()).map(|(q, d)| q - d).collect();
-    let q_u = settle(&arm, &q_e_u, &u.total_joint, &w0);
-    let (au, ru) = isotropy_errors(&arm, &q_e_u, &u.total_joint, &q_u, &w0, 0.2);
+    let q_u = settle(&arm, &q_e_u, &u_total, &w0);
+    let (au, ru) = isotropy_errors(&arm, &q_e_u, &u_total, &q_u, &w0, 0.2);
     println!(
         "unloaded synthesis, 50 N: angle {au:.3}°, |δp|/|δf| off c_d by {:.2} % (δf = 0.2 N)",
         100.0 * ru
@@ -339,7 +340,8 @@ fn every_kind_and_both_arrangements_realise_the_target_under_the_preload() {
             );
             assert_eq!(s.cc_joint.is_some(), arrangement == Arrangement::Serial);
             // The realised tangent is the unloaded total: k − G = k_0.
-            assert!((&s.tangent - &s.unloaded.total_joint).amax() < 1e-9 * s.tangent.amax());
+            let unloaded_total = s.unloaded.realise().unwrap().total_joint;
+            assert!((&s.tangent - &unloaded_total).amax() < 1e-9 * s.tangent.amax());
             let q_settled = settle(&arm, &s.q_e, &s.total_joint, &w0);
             let miss = q_settled
                 .iter()
