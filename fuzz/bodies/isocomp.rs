@@ -1,6 +1,6 @@
-//! Fuzz bodies for `isocomp`: the synthesis of seed 000 (arbitrary `q`, `k_p`, `c_d`, `c_r`, task wrench,
+//! Fuzz bodies for `isocomp`: the synthesis of Verotti et al. 2016 (arbitrary `q`, `k_p`, `c_d`, `c_r`, task wrench,
 //! offset, tool point, thresholds; from a chain and from a raw Jacobian), the classification, the compliance
-//! mapping, and the spatial impedance law of seed 001.
+//! mapping, and the spatial impedance law of Fasse & Broenink 1997.
 //!
 //! Each body asserts: no panic, and every `Ok` result is finite. Included with `#[path]` by
 //! `fuzz/fuzz_targets/*.rs` and `crates/isocomp/tests/robustness_*.rs`.
@@ -22,7 +22,7 @@ use screw_core::nalgebra::{
 };
 use screw_core::{Compliance, SerialChain, Stiffness, Twist, Wrench};
 
-/// The PUMA-like arm of seed 000 §11 (Table 2).
+/// The PUMA-like arm of Verotti et al. 2016 §11 (Table 2).
 pub fn puma() -> SerialChain {
     let d = [0.0, 0.0, 0.15, 0.4318, 0.0, 0.0];
     let a = [0.0, 0.4318, 0.0203, 0.0, 0.0, 0.2];
@@ -31,7 +31,7 @@ pub fn puma() -> SerialChain {
     SerialChain::from_dh(&d, &a, &alpha).expect("PUMA DH table is valid")
 }
 
-/// The seed 000 §11 passive joint stiffnesses.
+/// The Verotti et al. 2016 §11 passive joint stiffnesses.
 pub const PUMA_KP: [f64; 6] = [550.0, 470.0, 630.0, 770.0, 660.0, 530.0];
 
 fn check_synthesis(s: &Synthesis, classify: &ClassifyParams) {
@@ -284,7 +284,7 @@ fn pose(b: &mut Bytes<'_>) -> Isometry3<f64> {
     }
 }
 
-/// The spatial impedance law (seed 001): compliance and damping families, wrenches, potential, centre of
+/// The spatial impedance law (Fasse & Broenink 1997): compliance and damping families, wrenches, potential, centre of
 /// compliance, and one control tick of the controller on the PUMA.
 pub fn impedance(data: &[u8]) {
     let mut b = Bytes::new(data);

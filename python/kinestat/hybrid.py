@@ -1,6 +1,6 @@
-"""The 3-RPR compliant wrist and hybrid force/position control (seed 002), in closed loop.
+"""The 3-RPR compliant wrist and hybrid force/position control (Module 5), in closed loop.
 
-Planar conventions (MATH.md §1, §6): poses ``(x, y, φ)``; twists / small displacements ``[δr_ox, δr_oy, δφ]``
+Planar conventions (docs/math.md §1, §6): poses ``(x, y, φ)``; twists / small displacements ``[δr_ox, δr_oy, δφ]``
 (the displacement of the origin first); wrenches ``[f_x, f_y, m_O]``; everything in ground coordinates about the
 ground origin ``O``. Lengths in metres, forces in newtons.
 

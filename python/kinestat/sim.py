@@ -1,4 +1,4 @@
-"""Verify a synthesized compliance by simulation, as seed 000 §11.2 does (its Fig. 9 and 10).
+"""Verify a synthesized compliance by simulation, as Verotti et al. 2016 §11.2 does (its Fig. 9 and 10).
 
 Two models of the same experiment — an arm with joint springs ``k_p`` about a reference posture ``q_e``, a
 joint control stiffness ``k_c`` acting in parallel (torque ``−k_c (q − q_e)``), and a dead load at the tool
@@ -67,7 +67,7 @@ __all__ = [
     "summarize",
 ]
 
-#: Joint damping as a fraction of the joint stiffness, in seconds (seed 000 §11.2: ``1e-3·k_p`` N m s/rad).
+#: Joint damping as a fraction of the joint stiffness, in seconds (Verotti et al. 2016 §11.2: ``1e-3·k_p`` N m s/rad).
 PAPER_DAMPING_FACTOR = 1e-3
 
 
@@ -86,12 +86,12 @@ def local_isotropy_control(
 ) -> np.ndarray:
     """Joint control stiffness ``k_c`` (n×n) of the parallel arrangement for local isotropic compliance.
 
-    Seed 000 eq. 56–70: ``K_c = diag(I/c_d, I/c_r) − K_p`` with ``K_p = (J k_p⁻¹ Jᵀ)⁻¹``, then
+    Verotti et al. 2016 eq. 56–70: ``K_c = diag(I/c_d, I/c_r) − K_p`` with ``K_p = (J k_p⁻¹ Jᵀ)⁻¹``, then
     ``k_c = Jᵀ K_c J``, with ``J`` at the tool point: :func:`kinestat.synthesize` (the Rust synthesis).
 
     >>> import numpy as np
     >>> s = puma_setup()
-    >>> round(float(s.k_c[0, 3]), 2), round(float(s.k_c[3, 3]), 2)   # seed 000 eq. 89
+    >>> round(float(s.k_c[0, 3]), 2), round(float(s.k_c[3, 3]), 2)   # Verotti et al. 2016 eq. 89
     (524.0, -163.36)
     """
     from .synthesis import synthesize
@@ -111,7 +111,7 @@ def local_isotropy_control(
 
 @dataclass(frozen=True)
 class PumaSetup:
-    """Seed 000 §11: the PUMA arm, ``k_p`` (N m/rad), ``q_e`` (rad), targets ``c_d``, ``c_r`` and ``k_c`` (eq. 89).
+    """Verotti et al. 2016 §11: the PUMA arm, ``k_p`` (N m/rad), ``q_e`` (rad), targets ``c_d``, ``c_r`` and ``k_c`` (eq. 89).
 
     ``k_total = diag(k_p) + k_c`` is the joint stiffness the controlled arm presents.
     """
@@ -269,7 +269,7 @@ def paper_load_sequence(
     hold: float = 1.6,
     pause: float = 0.4,
 ) -> LoadSequence:
-    """Seed 000 §11.2: ``force`` N along x, y, z, then ``moment`` N m about x, y, z, each ramped, held, lowered.
+    """Verotti et al. 2016 §11.2: ``force`` N along x, y, z, then ``moment`` N m about x, y, z, each ramped, held, lowered.
 
     >>> seq = paper_load_sequence()
     >>> [l.label for l in seq.loads]
@@ -381,7 +381,7 @@ def build_mjcf(
     MuJoCo's ``qpos = q − q_e``. Joint ``i`` has ``stiffness = k_p[i]``, ``springref = 0`` (that is ``q_e``),
     ``damping = damping_factor·k_p[i]`` and rotor inertia ``armature``. Link ``i`` is a solid rod of mass
     ``link_masses[i]`` (default 1.0 kg down to 0.1 kg) from joint ``i`` to joint ``i + 1`` (the tool point for
-    the last), radius ``link_radius``. The masses are small so that the lightly damped modes (seed 000's damping
+    the last), radius ``link_radius``. The masses are small so that the lightly damped modes (Verotti et al. 2016's damping
     is only ``1e-3·k_p``) are fast compared with the load ramps: the response is quasi-static. Gravity is off and
     there are no contacts. The tool is the site ``tool`` in the last body, oriented as the tip frame.
 
@@ -675,7 +675,7 @@ def plot_fig9(
     title: Optional[str] = None,
     t_range: Optional[Tuple[float, float]] = None,
 ) -> str:
-    """Seed 000 Fig. 9: tip displacement (top), rotation vector (middle) and loads (bottom) against time,
+    """Verotti et al. 2016 Fig. 9: tip displacement (top), rotation vector (middle) and loads (bottom) against time,
     with control (solid) and without (dashed). ``t_range`` zooms on a time window (Fig. 10 is the first load
     cycle). Writes a PNG to ``path`` and returns it."""
     import matplotlib
@@ -715,7 +715,7 @@ def plot_fig9(
             hi = max(float(np.max(y)) for y in ys if len(y))
             pad = 0.05 * (hi - lo) if hi > lo else 1.0
             ax.set_ylim(lo - pad, hi + pad)
-    fig.suptitle(title or "PUMA static response (seed 000 Fig. 9): with control (solid), without (dashed)")
+    fig.suptitle(title or "PUMA static response (Verotti et al. 2016 Fig. 9): with control (solid), without (dashed)")
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
@@ -735,12 +735,12 @@ def main(argv: Optional[List[str]] = None) -> int:
         args_in = args_in[1:]
     parser = argparse.ArgumentParser(
         prog="kinestat simulate",
-        description="Seed 000 §11.2 / Fig. 9: the PUMA example with the synthesized local-isotropy control, "
+        description="Verotti et al. 2016 §11.2 / Fig. 9: the PUMA example with the synthesized local-isotropy control, "
         "loaded by 0.2 N along x, y, z and 0.5 N m about x, y, z (MuJoCo), with and without control.",
     )
     parser.add_argument("--plot", metavar="PNG", help="write the Fig. 9 reproduction to this PNG file")
     parser.add_argument(
-        "--fig10", metavar="PNG", help="also write the first load cycle (Fx) zoomed, as seed 000 Fig. 10"
+        "--fig10", metavar="PNG", help="also write the first load cycle (Fx) zoomed, as Verotti et al. 2016 Fig. 10"
     )
     parser.add_argument("--json", action="store_true", help="print the summary as JSON")
     parser.add_argument("--force", type=float, default=0.2, help="force magnitude, N (default 0.2)")
@@ -765,12 +765,12 @@ def main(argv: Optional[List[str]] = None) -> int:
         plot_fig9(
             runs,
             args.fig10,
-            title="PUMA static response, load along x (seed 000 Fig. 10)",
+            title="PUMA static response, load along x (Verotti et al. 2016 Fig. 10)",
             t_range=(0.0, first.end + 0.2),
         )
     if args.json:
         doc = {
-            "example": "seed 000 §11 PUMA, local isotropic compliance, parallel arrangement",
+            "example": "Verotti et al. 2016 §11 PUMA, local isotropic compliance, parallel arrangement",
             "c_d": setup.c_d,
             "c_r": setup.c_r,
             "timestep": args.timestep,

@@ -1,4 +1,4 @@
-//! Bindings of `hybrid3rpr` (seed 002): the 3-RPR spring wrist, contact models, the hybrid step and its
+//! Bindings of `hybrid3rpr` (Module 5): the 3-RPR spring wrist, contact models, the hybrid step and its
 //! decomposition, the planar 3R arm, and the closed-loop press-and-slide run. Re-exported by `kinestat.hybrid`.
 //!
 //! Planar conventions: poses `(x, y, φ)`, twists `[δr_ox, δr_oy, δφ]` (displacement of the origin first),
@@ -131,7 +131,7 @@ fn array3(v: &Vector3<f64>) -> [f64; 3] {
     [v.x, v.y, v.z]
 }
 
-/// The planar 3-RPR spring wrist (seed 002 §5.3).
+/// The planar 3-RPR spring wrist (Module 5 §5.3).
 ///
 /// `Wrist3RPR(base_points (3, 2), platform_points (3, 2), k (3,), l0 (3,))`: base pivots `B_i` in the ground
 /// (wrist-base) frame, platform pivots `c_i` in the platform frame, spring constants `k_i > 0` [N/m], rest lengths
@@ -307,7 +307,7 @@ impl PyWrist3RPR {
     }
 }
 
-/// A contact model (seed 002 Table 1): bases `T` (3, dim T) of the twists of freedom and `W` (3, dim W) of the
+/// A contact model (Module 5 Table 1): bases `T` (3, dim T) of the twists of freedom and `W` (3, dim W) of the
 /// wrenches of constraint, ground coordinates. Build with the static constructors.
 #[pyclass(name = "ContactModel", module = "kinestat._native", frozen)]
 pub struct PyContactModel {
@@ -625,7 +625,7 @@ fn contact_kind(name: &str) -> PyResult<ContactKind> {
     })
 }
 
-/// The seed-002 scenario in closed loop (`hybrid3rpr::closed_loop::press_and_slide`): press the workpiece to a target
+/// The Module 5 scenario in closed loop (`hybrid3rpr::closed_loop::press_and_slide`): press the workpiece to a target
 /// force while moving it to a target position, under `contact`, for `cycles` cycles with gain `gain`.
 ///
 /// Returns a dict of per-cycle arrays (`cycles + 1` rows, cycle 0 the initial state): `cycle` (n,),

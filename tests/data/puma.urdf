@@ -1,6 +1,6 @@
 <?xml version="1.0"?>
 <!--
-  The PUMA-like arm of seed 000 (Verotti et al. 2016), Table 2, written as URDF.
+  The PUMA-like arm of Verotti et al. 2016, Table 2, written as URDF.
 
   Standard DH: A_i = Rz(theta_i) Tz(d_i) Tx(a_i) Rx(alpha_i). Joint i turns about z of frame i-1, so the
   fixed part Tz(d_i) Tx(a_i) Rx(alpha_i) of row i is the origin of joint i+1 (xyz = "a_i 0 d_i",
@@ -14,7 +14,7 @@
    5  | 0      | 0      | -90         | 660
    6  | 0      | 0.2    |   0         | 530
 -->
-<robot name="puma_seed000">
+<robot name="puma_verotti2016">
   <link name="base_link"/>
   <link name="link1"/>
   <link name="link2"/>

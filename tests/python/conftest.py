@@ -27,7 +27,7 @@ PUMA_URDF = ROOT / "tests" / "data" / "puma.urdf"
 
 @pytest.fixture(scope="session")
 def golden() -> Dict[str, Any]:
-    """Seed 000 §11 printed values (eq. 86–89), written by the isocomp engineer from the paper."""
+    """Verotti et al. 2016 §11 printed values (eq. 86–89), written by the isocomp engineer from the paper."""
     with open(GOLDEN) as f:
         return json.load(f)
 

@@ -32,7 +32,7 @@ def synth_or_reject(q, kp, cd, cr, **kw):
 @SETTINGS
 @given(q=angles, kp=stiffness, cd=coefficient, cr=coefficient, w=vec6, arrangement=st.sampled_from(["parallel", "serial"]))
 def test_local_synthesis_makes_every_wrench_local(q, kp, cd, cr, w, arrangement):
-    """After local synthesis, δp ∥ f and δθ ∥ m for any wrench at P (seed 000 §6)."""
+    """After local synthesis, δp ∥ f and δθ ∥ m for any wrench at P (Verotti et al. 2016 §6)."""
     try:
         res = synth_or_reject(q, kp, cd, cr, arrangement=arrangement)
     except ks.SingularMatrixError:
@@ -53,7 +53,7 @@ def test_local_synthesis_makes_every_wrench_local(q, kp, cd, cr, w, arrangement)
 @SETTINGS
 @given(q=angles, kp=stiffness, cd=coefficient, cr=coefficient, f=vec3, lam=st.floats(0.01, 0.5), p=vec3)
 def test_screw_a_synthesis_makes_the_axes_coincide(q, kp, cd, cr, f, lam, p):
-    """After screw-A synthesis for a task wrench, its twist axis lies on the wrench axis (seed 000 §7.3.1)."""
+    """After screw-A synthesis for a task wrench, its twist axis lies on the wrench axis (Verotti et al. 2016 §7.3.1)."""
     assume(np.linalg.norm(f) > 0.1)
     fh = f / np.linalg.norm(f)
     p = 0.05 * (p - fh * (fh @ p)) / 10.0  # axis point ⊥ f, within 5 cm of P

@@ -1,4 +1,4 @@
-"""kinestat.sim: seed 000 §11.2 — the synthesized PUMA compliance verified quasi-statically (Rust Newton solver)
+"""kinestat.sim: Verotti et al. 2016 §11.2 — the synthesized PUMA compliance verified quasi-statically (Rust Newton solver)
 and in the time domain (MuJoCo), as the paper verifies it with MBDyn (Fig. 9, 10)."""
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-//! The seed-002 scenario in closed loop: press the workpiece to a target force while moving it to a target
+//! The Module 5 scenario in closed loop: press the workpiece to a target force while moving it to a target
 //! position, under each contact model; prints force and position errors per cycle.
 //!
 //! ```text

@@ -1,4 +1,4 @@
-//! The planar 3R arm that carries the wrist (seed 002 Fig. 5.6, 5.12): forward kinematics of the wrist-base
+//! The planar 3R arm that carries the wrist (Module 5 Fig. 5.6, 5.12): forward kinematics of the wrist-base
 //! frame, its Jacobian `δD_G = J δψ` and `δψ = J⁻¹ δD_G` (eq. 5.14), and closed-form inverse kinematics.
 //!
 //! ```text

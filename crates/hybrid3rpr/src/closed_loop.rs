@@ -1,4 +1,4 @@
-//! Closed-loop quasi-static simulation of hybrid force/position control (beyond seed 002, which derives one
+//! Closed-loop quasi-static simulation of hybrid force/position control (beyond Module 5, which derives one
 //! step): a planar 3R arm carries the 3-RPR wrist; the platform grips a workpiece that touches the ground
 //! through one contact model.
 //!

@@ -1,4 +1,4 @@
-//! Contact models (seed 002 Table 1): twists of freedom `T` and wrenches of constraint `W` of the workpiece
+//! Contact models (Module 5 Table 1): twists of freedom `T` and wrenches of constraint `W` of the workpiece
 //! relative to the ground.
 //!
 //! ```text
@@ -290,7 +290,7 @@ impl ContactModel {
         Self::from_local(basis, twists.len(), PlanarPose::identity())
     }
 
-    /// The same model expressed in the parent of `frame`: `T → E T`, `W → e W` (seed 002 §5.4). Use it to place a
+    /// The same model expressed in the parent of `frame`: `T → E T`, `W → e W` (Module 5 §5.4). Use it to place a
     /// model given in its contact frame at a contact point and normal.
     ///
     /// ```

@@ -1,4 +1,4 @@
-//! The hybrid force/position step (seed 002 §5.5, Table 2), allocation-free on fixed-size matrices.
+//! The hybrid force/position step (Module 5 §5.5, Table 2), allocation-free on fixed-size matrices.
 //!
 //! ```text
 //! δD_G = δD_F + δD_E                (5.12)   wrist-base displacement relative to ground

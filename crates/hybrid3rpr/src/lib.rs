@@ -1,6 +1,6 @@
 //! # hybrid3rpr
 //!
-//! The planar 3-RPR compliant wrist and hybrid force/position control (seed 002), on top of
+//! The planar 3-RPR compliant wrist and hybrid force/position control (Module 5), on top of
 //! [`screw_core::planar`]. Planar twists `[δr_ox, δr_oy, δφ]`, wrenches `[f_x, f_y, m_O]`.
 //!
 //! - [`Wrist3RPR`]: spring geometry, inverse kinematics, leg lines, wrench `ŵ = Σ k_i (l_i − l_0i) ŝ_i`

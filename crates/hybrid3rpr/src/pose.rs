@@ -1,4 +1,4 @@
-//! Planar rigid poses `(x, y, φ)` and the frame changes `E`, `e` they induce (seed 002 §5.4).
+//! Planar rigid poses `(x, y, φ)` and the frame changes `E`, `e` they induce (Module 5 §5.4).
 //!
 //! ```text
 //! pose X = (x, y, φ)        X·p = [x, y] + R(φ) p
@@ -160,7 +160,7 @@ impl PlanarPose {
         PlanarPose::new(o.x, o.y, self.phi + dphi)
     }
 
-    /// `E` of this frame (seed 002 eq. 5.10): `δD_parent = E δD_frame`, both referred to their own origins.
+    /// `E` of this frame (Module 5 eq. 5.10): `δD_parent = E δD_frame`, both referred to their own origins.
     ///
     /// ```
     /// use hybrid3rpr::PlanarPose;
@@ -173,7 +173,7 @@ impl PlanarPose {
         planar::displacement_frame_change(self.x, self.y, self.phi)
     }
 
-    /// `e` of this frame (seed 002 eq. 5.9): `δŵ_parent = e δŵ_frame`, moments about the respective origins.
+    /// `e` of this frame (Module 5 eq. 5.9): `δŵ_parent = e δŵ_frame`, moments about the respective origins.
     ///
     /// ```
     /// use hybrid3rpr::PlanarPose;
@@ -212,7 +212,7 @@ impl PlanarPose {
         self.wrench_frame_change() * w
     }
 
-    /// A rigidity given in this frame, in parent coordinates: `K = e K'' eᵀ`, the inverse of seed 002's
+    /// A rigidity given in this frame, in parent coordinates: `K = e K'' eᵀ`, the inverse of Module 5's
     /// `K'' = Eᵀ K E` (§5.4, using `E⁻¹ = eᵀ`).
     ///
     /// ```

@@ -1,4 +1,4 @@
-//! The 3-RPR spring wrist: geometry, inverse kinematics, leg lines, spring wrench and rigidity (seed 002 §5.3).
+//! The 3-RPR spring wrist: geometry, inverse kinematics, leg lines, spring wrench and rigidity (Module 5 §5.3).
 //!
 //! ```text
 //! legs         C_i = X·c_i,  l_i = |C_i − B_i|,  θ_i = atan2(C_i − B_i)
@@ -18,7 +18,7 @@ use crate::{HybridError, PlanarPose, SINGULAR_COND};
 use nalgebra::{Matrix3, Vector2, Vector3};
 use screw_core::planar::PlanarWrench;
 
-/// A planar 3-RPR wrist whose prismatic joints are linear springs (seed 002 Fig. 5.7).
+/// A planar 3-RPR wrist whose prismatic joints are linear springs (Module 5 Fig. 5.7).
 ///
 /// Base pivots `B_i` are given in the wrist-base frame, platform pivots `c_i` in the platform frame; a platform
 /// pose `X = (x, y, φ)` places `C_i = X·c_i` in the wrist-base frame.
@@ -62,7 +62,7 @@ pub struct Legs {
     pub directions: [Vector2<f64>; 3],
 }
 
-/// The three matrices of lines of seed 002 §5.3, as columns: `j = [ŝ_i]`, `B = [ŝ_iB]`, `C = [ŝ_iC]`.
+/// The three matrices of lines of Module 5 §5.3, as columns: `j = [ŝ_i]`, `B = [ŝ_iB]`, `C = [ŝ_iC]`.
 ///
 /// `δl = jᵀ δD` and `[l_i δθ_i] = Cᵀ δD` (appendix B).
 ///

@@ -1,4 +1,4 @@
-//! The closed loop converges for every contact model (seed-002 scenario), the true reaction reaches the target,
+//! The closed loop converges for every contact model (Module 5 scenario), the true reaction reaches the target,
 //! and loss of contact / bad options are errors.
 
 use hybrid3rpr::closed_loop::{

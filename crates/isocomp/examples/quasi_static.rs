@@ -1,4 +1,4 @@
-//! Seed 000 §11.2, quasi-static: the PUMA example loaded by 0.2 N along x, y, z and 0.5 N m about x, y, z,
+//! Verotti et al. 2016 §11.2, quasi-static: the PUMA example loaded by 0.2 N along x, y, z and 0.5 N m about x, y, z,
 //! with and without the local-isotropy control `k_c`, solved as a nonlinear equilibrium
 //! `(k_p + k_c)(q − q_e) = J(q)ᵀ w`; then a load sweep showing how far the isotropy holds as loads grow.
 //!
@@ -43,7 +43,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let k_c = synthesis.kc_joint;
     let p_e = Point3::from(chain.base_from_tip(&q_e)?.translation.vector);
     let params = EquilibriumParams::default();
-    println!("PUMA (seed 000 §11), tool point = origin of frame 6 = {p_e:.4}");
+    println!("PUMA (Verotti et al. 2016 §11), tool point = origin of frame 6 = {p_e:.4}");
     println!("targets: c_d = {C_D:e} m/N, c_r = {C_R:e} rad/(N m)\n");
     println!(
         "{:<12} {:<8} {:>12} {:>10} {:>12} {:>12} {:>6} {:>10}",

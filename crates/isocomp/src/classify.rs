@@ -1,4 +1,4 @@
-//! Which kinds of isotropic compliance (seed 000 §4–8, Table 1) a compliance shows for a given wrench.
+//! Which kinds of isotropic compliance (Verotti et al. 2016 §4–8, Table 1) a compliance shows for a given wrench.
 //!
 //! For a wrench `w = [f; m]` at the compliance's reference point `P` and its twist `t = C w = [δp; δθ]`:
 //!
@@ -323,7 +323,7 @@ pub fn classify(
 /// term that small tilts a twist by less than the default angle tolerance).
 pub const LOCAL_FORM_TOL: f64 = 1e-6;
 
-/// Whether a 6×6 compliance (or stiffness) has the local form `diag(c_d I, c_r I)` (seed 000 eq. 20), and with
+/// Whether a 6×6 compliance (or stiffness) has the local form `diag(c_d I, c_r I)` (Verotti et al. 2016 eq. 20), and with
 /// which `(c_d, c_r)`, at the default relative tolerance [`LOCAL_FORM_TOL`]; see [`local_form_tol`].
 ///
 /// ```

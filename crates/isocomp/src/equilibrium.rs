@@ -1,4 +1,4 @@
-//! Quasi-static nonlinear equilibrium of a serial arm with joint springs under a tip wrench (seed 000 §11.2).
+//! Quasi-static nonlinear equilibrium of a serial arm with joint springs under a tip wrench (Verotti et al. 2016 §11.2).
 //!
 //! The paper verifies its synthesized control stiffness by loading the arm *gently* in a multibody code and
 //! reading the finite tip displacement and rotation. The quasi-static limit of that experiment is the nonlinear
@@ -29,7 +29,7 @@
 //! LU with partial pivoting. A backtracking line search on `‖r‖` and optional load stepping make large loads
 //! robust. The result reports the finite tip displacement `δp = P(q) − P(q_e)`, the rotation vector
 //! `θ = log(R(q) R(q_e)ᵀ)` (base axes), the Newton iterations and the final residual. For small loads it tends
-//! to the linear prediction `t = C w`, `C = J k⁻¹ Jᵀ` (seed 000 eq. 5), with an error of second order in the
+//! to the linear prediction `t = C w`, `C = J k⁻¹ Jᵀ` (Verotti et al. 2016 eq. 5), with an error of second order in the
 //! load ([`linear_response`]).
 //!
 //! ```
@@ -440,7 +440,7 @@ pub fn solve_into(
 }
 
 /// The linear (first-order) prediction of the same experiment: `δq = k⁻¹ J(q_e)ᵀ w`, `t = J(q_e) δq = C w`
-/// with `C = J k⁻¹ Jᵀ` (seed 000 eq. 5), referred to the undeformed tool point `P(q_e)`.
+/// with `C = J k⁻¹ Jᵀ` (Verotti et al. 2016 eq. 5), referred to the undeformed tool point `P(q_e)`.
 ///
 /// # Errors
 /// As [`solve`]; [`EquilibriumError::SingularTangent`] (iteration 0) for a singular `k`.

@@ -6,7 +6,7 @@ use screw_core::ScrewError;
 use thiserror::Error;
 
 /// Everything that can go wrong when mapping stiffness, classifying a compliance or synthesising a control
-/// stiffness (seed 000 §4–10). None of these functions panics or returns NaN on user input: each refusal is
+/// stiffness (Verotti et al. 2016 §4–10). None of these functions panics or returns NaN on user input: each refusal is
 /// one of these values.
 ///
 /// ```
@@ -53,7 +53,7 @@ pub enum IsotropyError {
         /// The number of joints of the arm.
         n: usize,
     },
-    /// The posture is singular or too close to a singularity (seed 000 §10.1): `cond(J) > max_cond`.
+    /// The posture is singular or too close to a singularity (Verotti et al. 2016 §10.1): `cond(J) > max_cond`.
     #[error("posture too close to a singularity: cond(J) = {cond:.3e} > {max_cond:.3e}")]
     SingularPosture {
         /// The 2-norm condition number of the Jacobian (`∞` when rank-deficient).

@@ -1,4 +1,4 @@
-//! Property tests of the classification (seed 000 §4–8): the analytic twist axis of the local compliance
+//! Property tests of the classification (Verotti et al. 2016 §4–8): the analytic twist axis of the local compliance
 //! (eq. 22–27), the particular case of §6.3, the hierarchy of the verdicts, and invariance of the axis
 //! verdicts under a change of reference point.
 

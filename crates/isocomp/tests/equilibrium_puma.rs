@@ -1,4 +1,4 @@
-//! Seed 000 §11.2, quasi-static limit: the PUMA example with the local-isotropy control of eq. 89, loaded by
+//! Verotti et al. 2016 §11.2, quasi-static limit: the PUMA example with the local-isotropy control of eq. 89, loaded by
 //! 0.2 N along each axis and 0.5 N m about each axis, solved as a nonlinear equilibrium.
 use isocomp::equilibrium::{linear_response, solve, Equilibrium, EquilibriumParams};
 use isocomp::mapping::JointStiffness;
@@ -25,7 +25,7 @@ fn k_p() -> DMatrix<f64> {
     DMatrix::from_diagonal(&DVector::from_row_slice(&K_P))
 }
 
-/// The paper's control: parallel arrangement, local isotropic compliance (seed 000 §9.1, eq. 56–70), from
+/// The paper's control: parallel arrangement, local isotropic compliance (Verotti et al. 2016 §9.1, eq. 56–70), from
 /// `isocomp::synthesis`; checked against eq. 89 in `control_matches_eq89`.
 fn k_c() -> DMatrix<f64> {
     let kp = JointStiffness::diagonal(&K_P).unwrap();
@@ -106,7 +106,7 @@ fn control_matches_eq89() {
             k_c[(r, c)]
         );
     }
-    // MATH.md §4: k_p + k_c is positive definite, smallest eigenvalue ≈ 8.31.
+    // docs/math.md §4: k_p + k_c is positive definite, smallest eigenvalue ≈ 8.31.
     let total = k_p() + k_c;
     let sym = (&total + total.transpose()) * 0.5;
     let min = sym.symmetric_eigenvalues().min();

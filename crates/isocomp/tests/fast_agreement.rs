@@ -55,7 +55,7 @@ fn puma_golden_values_eq_86_to_89() {
     )
     .unwrap();
     let s = f.synthesize(&qe()).unwrap();
-    // Printed digits of seed 000 (as in tests/golden/puma_verotti2016.json), 2 decimals.
+    // Printed digits of Verotti et al. 2016 (as in tests/golden/puma_verotti2016.json), 2 decimals.
     let close = |x: f64, y: f64| (x - y).abs() < 0.005;
     assert!(
         (s.j[(1, 0)] - 0.6050).abs() < 5e-5,

@@ -1,4 +1,4 @@
-//! Property tests of the stiffness ↔ compliance mapping (seed 000 eq. 3, 5, 50–54) and of changes of reference
+//! Property tests of the stiffness ↔ compliance mapping (Verotti et al. 2016 eq. 3, 5, 50–54) and of changes of reference
 //! point, on random arms away from singularity.
 
 use isocomp::mapping::{

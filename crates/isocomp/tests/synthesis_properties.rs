@@ -1,4 +1,4 @@
-//! Property tests of the synthesis (seed 000 §6–10) on random arms (6 and 7 joints) away from singularity,
+//! Property tests of the synthesis (Verotti et al. 2016 §6–10) on random arms (6 and 7 joints) away from singularity,
 //! random positive passive stiffnesses and random targets: after synthesis of each kind in each arrangement,
 //! every wrench of the kind's class produces a twist with the promised parallelism / coincidence, checked on the
 //! compliance realised from joint space. Also: the paper's spectral route (eq. 55–58, 71–74) agrees with the

@@ -1,4 +1,4 @@
-//! Seed 000 §11: the PUMA example (local isotropy, parallel arrangement) reproduces eq. 86, 87, 88 and 89 to
+//! Verotti et al. 2016 §11: the PUMA example (local isotropy, parallel arrangement) reproduces eq. 86, 87, 88 and 89 to
 //! every printed digit. Inputs and printed matrices come from `tests/golden/puma_verotti2016.json`, shared with
 //! the Python test suite.
 

@@ -1,4 +1,4 @@
-//! Forward kinematics, Jacobians and the kinematic Hessian of the seed-000 PUMA (6 revolute joints) and of a 7-joint general chain.
+//! Forward kinematics, Jacobians and the kinematic Hessian of the PUMA of Verotti et al. 2016 (6 revolute joints) and of a 7-joint general chain.
 //!
 //! `cargo bench -p screw-core --bench kinematics`
 use criterion::{criterion_group, criterion_main, Criterion};

@@ -1,4 +1,4 @@
-//! Min-of-batches timing of FK and the Jacobian for the seed-000 PUMA, next to the straightforward quaternion
+//! Min-of-batches timing of FK and the Jacobian for the PUMA of Verotti et al. 2016, next to the straightforward quaternion
 //! product (`Π origin_i · motion_i`, two passes for the Jacobian) that `SerialChain` used before it precomputed
 //! its rotation-matrix form. The minimum over batches is robust to a loaded machine, where criterion's mean
 //! is not.

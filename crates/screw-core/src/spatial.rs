@@ -39,7 +39,7 @@ pub const LINEAR: core::ops::Range<usize> = 0..3;
 /// ```
 pub const ANGULAR: core::ops::Range<usize> = 3..6;
 
-/// The skew matrix `S(v)` with `S(v) x = v × x` (seed 000 writes `S_v`).
+/// The skew matrix `S(v)` with `S(v) x = v × x` (Verotti et al. 2016 writes `S_v`).
 ///
 /// ```
 /// use nalgebra::Vector3;
@@ -153,7 +153,7 @@ macro_rules! spatial_vector_common {
             }
 
             /// Build from an angular-first 6-vector `[angular; linear]` (an edge conversion, e.g. from the
-            /// body vectors of seed 001).
+            /// body vectors of Fasse & Broenink 1997).
             ///
             #[doc = concat!("```\nuse nalgebra::{Point3, Vector3, Vector6};\nuse screw_core::", stringify!($T), ";\n",
                 "let v = ", stringify!($T), "::from_angular_first(&Vector6::new(1.0, 2.0, 3.0, 4.0, 5.0, 6.0), Point3::origin());\n",

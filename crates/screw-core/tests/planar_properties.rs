@@ -1,4 +1,4 @@
-//! Property tests of the planar module (seed 002 §5.4) and its agreement with the spatial types.
+//! Property tests of the planar module (Module 5 §5.4) and its agreement with the spatial types.
 mod common;
 use nalgebra::{Isometry3, Matrix3, Point3, Vector2, Vector3, Vector6};
 use proptest::prelude::*;

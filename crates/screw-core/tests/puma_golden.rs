@@ -1,4 +1,4 @@
-//! Seed 000 §11: the PUMA Jacobian at q_e (eq. 86), computed at the origin of frame 6 (MATH.md §4).
+//! Verotti et al. 2016 §11: the PUMA Jacobian at q_e (eq. 86), computed at the origin of frame 6 (docs/math.md §4).
 use nalgebra::Point3;
 use screw_core::SerialChain;
 

@@ -73,7 +73,7 @@ fn puma_fixture_loads_with_six_revolute_joints() {
 
 #[test]
 fn puma_fixture_reproduces_eq86_at_q_e() {
-    // The same golden test as the DH chain's: seed 000 eq. 86 at the origin of frame 6 (= tool0).
+    // The same golden test as the DH chain's: Verotti et al. 2016 eq. 86 at the origin of frame 6 (= tool0).
     let q = [0.0f64, 15.0, -40.0, 30.0, 44.0, 66.0].map(f64::to_radians);
     let j = puma_urdf().jacobian(&q, &Point3::origin()).unwrap();
     assert!((j[(1, 0)] - 0.6050).abs() <= 0.5e-4);
