@@ -128,8 +128,9 @@ fn triple(b: &mut Bytes<'_>) -> String {
 }
 
 /// A structured URDF document: links `l0..`, joints with arbitrary parents/children (loops, two parents,
-/// missing links, self loops), joint types (including unsupported and unknown ones), origins and axes with
-/// hostile numbers. Never panics; `Ok` chains are finite.
+/// missing links, self loops), joint types (including unsupported and unknown ones), origins, axes, limits and
+/// mimic multipliers with hostile numbers, mimic joints. Never panics; `Ok` chains are finite, their limits are
+/// ranges and postures sampled inside them are inside.
 pub fn urdf_structured(data: &[u8]) {
     const TYPES: [&str; 9] = [
         "revolute",
@@ -176,13 +177,37 @@ pub fn urdf_structured(data: &[u8]) {
                 number_text(&mut b)
             ));
         }
+        if b.index(4) == 0 {
+            xml.push_str(&format!(
+                "<mimic joint=\"j{}\" multiplier=\"{}\"/>",
+                b.index(n_joints + 1),
+                number_text(&mut b)
+            ));
+        }
         xml.push_str("</joint>");
     }
     xml.push_str("</robot>");
     let base = format!("l{}", b.index(n_links + 1));
     let tip = format!("l{}", b.index(n_links + 1));
     match SerialChain::from_urdf_str(&xml, &base, &tip) {
-        Ok(arm) => check_chain(&arm, &mut b),
+        Ok(arm) => {
+            // Limits are valid ranges; postures sampled inside them give a finite pose or a typed error.
+            let limits = arm.limits();
+            assert!(limits.iter().all(|l| l.lower <= l.upper), "{limits:?}");
+            if let Ok(q) = arm.sample_within_limits(4, 1) {
+                for row in q.row_iter() {
+                    let qi: Vec<f64> = row.iter().copied().collect();
+                    assert!(
+                        qi.iter().zip(&limits).all(|(x, l)| l.contains(*x)),
+                        "{qi:?}"
+                    );
+                    if let Ok(t) = arm.base_from_tip(&qi) {
+                        assert!(all_finite(t.translation.vector.iter()), "{t:?}");
+                    }
+                }
+            }
+            check_chain(&arm, &mut b)
+        }
         Err(e) => assert!(!e.to_string().is_empty()),
     }
 }

@@ -61,6 +61,8 @@ from .errors import (
     SingularMatrixError,
     SingularPostureError,
     UrdfError,
+    UrdfNonFiniteError,
+    UrdfNumberError,
 )
 
 __version__: str = _native.__version__
@@ -102,6 +104,8 @@ __all__ = [
     "SingularPostureError",
     "SingularMatrixError",
     "UrdfError",
+    "UrdfNumberError",
+    "UrdfNonFiniteError",
     "ConvergenceError",
     "InternalError",
 ]

@@ -29,6 +29,8 @@ __all__ = [
     "UrdfError",
     "ConvergenceError",
     "InternalError",
+    "UrdfNumberError",
+    "UrdfNonFiniteError",
 ]
 
 
@@ -90,3 +92,25 @@ class ConvergenceError(KinestatError):
 
 class InternalError(KinestatError):
     """A bug in kinestat (an internal invariant failed). Please report it."""
+
+
+class UrdfNumberError(UrdfError, InvalidInputError):
+    """A numeric attribute of a URDF joint is malformed: a wrong number of values or a token that is not a number.
+
+    ``joint``, ``attribute`` (``"origin xyz"``, ``"axis xyz"``, ``"limit lower"`` ...), ``value`` (as written) and
+    ``problem`` (``"count"`` with ``expected``/``found``, ``"not_a_number"`` or ``"non_finite"`` with ``token``).
+
+    >>> import kinestat as ks
+    >>> xml = '''<robot name="r"><link name="a"/><link name="b"/><joint name="j" type="continuous">
+    ...   <parent link="a"/><child link="b"/><origin xyz="1 x 2 3"/></joint></robot>'''
+    >>> try:
+    ...     ks.SerialChain.from_urdf_string(xml, "a", "b")
+    ... except ks.UrdfNumberError as e:
+    ...     (e.joint, e.attribute, e.problem, e.token)
+    ('j', 'origin xyz', 'not_a_number', 'x')
+    """
+
+
+class UrdfNonFiniteError(UrdfNumberError, NonFiniteError):
+    """A numeric attribute of a URDF joint is NaN or infinite (or overflows, like ``1e400``)."""
+

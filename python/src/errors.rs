@@ -35,6 +35,10 @@ pub enum ErrorClass {
     SingularMatrix,
     /// `UrdfError`.
     Urdf,
+    /// `UrdfNumberError` (a `UrdfError` and an `InvalidInputError`): a malformed number in a URDF.
+    UrdfNumber,
+    /// `UrdfNonFiniteError` (a `UrdfNumberError` and a `NonFiniteError`): NaN/inf in a URDF.
+    UrdfNonFinite,
     /// `ConvergenceError`.
     Convergence,
     /// `InternalError`.
@@ -53,6 +57,8 @@ impl ErrorClass {
             ErrorClass::SingularPosture => "SingularPostureError",
             ErrorClass::SingularMatrix => "SingularMatrixError",
             ErrorClass::Urdf => "UrdfError",
+            ErrorClass::UrdfNumber => "UrdfNumberError",
+            ErrorClass::UrdfNonFinite => "UrdfNonFiniteError",
             ErrorClass::Convergence => "ConvergenceError",
             ErrorClass::Internal => "InternalError",
         }
@@ -119,7 +125,9 @@ pub fn raise(class: ErrorClass, kind: &str, message: String, fields: &[(&str, Fi
             ErrorClass::InvalidInput
             | ErrorClass::NonFinite
             | ErrorClass::Dimension
-            | ErrorClass::DegenerateGeometry => PyValueError::new_err(message.clone()),
+            | ErrorClass::DegenerateGeometry
+            | ErrorClass::UrdfNumber
+            | ErrorClass::UrdfNonFinite => PyValueError::new_err(message.clone()),
             _ => PyRuntimeError::new_err(message.clone()),
         })
     })
@@ -270,6 +278,64 @@ pub fn screw_error(e: ScrewError) -> PyErr {
             "UnsupportedJoint",
             msg,
             &[("name", name.into()), ("joint_type", kind.into())],
+        ),
+        ScrewError::UrdfNumber {
+            joint,
+            attribute,
+            value,
+            problem,
+        } => {
+            let mut fields: Vec<(&str, Field)> = vec![
+                ("joint", joint.into()),
+                ("attribute", attribute.into()),
+                ("value", value.into()),
+            ];
+            let class = match problem {
+                screw_core::NumberProblem::Count { expected, found } => {
+                    fields.push(("problem", "count".into()));
+                    fields.push(("expected", expected.into()));
+                    fields.push(("found", found.into()));
+                    ErrorClass::UrdfNumber
+                }
+                screw_core::NumberProblem::NotANumber { token } => {
+                    fields.push(("problem", "not_a_number".into()));
+                    fields.push(("token", token.into()));
+                    ErrorClass::UrdfNumber
+                }
+                screw_core::NumberProblem::NonFinite { token } => {
+                    fields.push(("problem", "non_finite".into()));
+                    fields.push(("token", token.into()));
+                    ErrorClass::UrdfNonFinite
+                }
+                _ => ErrorClass::UrdfNumber,
+            };
+            raise(class, "UrdfNumber", msg, &fields)
+        }
+        ScrewError::MimicJoint { joint, mimics } => raise(
+            ErrorClass::Urdf,
+            "MimicJoint",
+            msg,
+            &[("joint", joint.into()), ("mimics", mimics.into())],
+        ),
+        ScrewError::InvalidLimits {
+            joint,
+            lower,
+            upper,
+        } => raise(
+            ErrorClass::InvalidInput,
+            "InvalidLimits",
+            msg,
+            &[
+                ("joint", joint.into()),
+                ("lower", lower.into()),
+                ("upper", upper.into()),
+            ],
+        ),
+        ScrewError::UnboundedJoint { joint } => raise(
+            ErrorClass::InvalidInput,
+            "UnboundedJoint",
+            msg,
+            &[("joint", joint.into())],
         ),
         // `ScrewError` is non-exhaustive: a variant added later still reaches Python as a KinestatError.
         _ => raise(ErrorClass::Kinestat, "ScrewError", msg, &[]),

@@ -5,7 +5,7 @@
 
 use crate::convert::{
     dmatrix, isometry, isometry_to_py, matrix6, matrix_to_py, point3, vector, vector3, vector6,
-    vector_to_py,
+    vector_to_py, with_view,
 };
 use crate::errors::{guard, invalid_input, non_finite, raise, ErrorClass, Field, OrRaise};
 use nalgebra::{
@@ -17,12 +17,13 @@ use pyo3::prelude::*;
 use pyo3::types::PyTuple;
 use screw_core::{
     adjoint, adjoint_dual, skew, twist_shift, wrench_shift, Compliance, DhOptions, Joint,
-    JointKind, Line, Screw, SerialChain, Stiffness, Twist, Wrench,
+    JointKind, JointLimits, Line, Screw, SerialChain, Stiffness, Twist, Wrench,
 };
 use std::path::PathBuf;
 
 /// Version tag of the pickled state of [`PySerialChain`], so old pickles fail loudly rather than silently.
-const CHAIN_STATE_VERSION: u32 = 1;
+/// Version 2 added the joint limits; version-1 states (no limits) load as unbounded joints.
+const CHAIN_STATE_VERSION: u32 = 2;
 
 fn kind_name(k: JointKind) -> &'static str {
     match k {
@@ -96,8 +97,23 @@ fn iso_from_state(tr: [f64; 3], q: [f64; 4]) -> PyResult<Isometry3<f64>> {
     ))
 }
 
-type JointState = (String, String, [f64; 3], [f64; 4], [f64; 3], f64);
+type JointState = (String, String, [f64; 3], [f64; 4], [f64; 3], f64, [f64; 2]);
 type ChainState = (u32, Vec<JointState>, ([f64; 3], [f64; 4]));
+/// The state before joint limits were pickled.
+type JointStateV1 = (String, String, [f64; 3], [f64; 4], [f64; 3], f64);
+type ChainStateV1 = (u32, Vec<JointStateV1>, ([f64; 3], [f64; 4]));
+
+/// Joint limits from an `(n, 2)` array of `[lower, upper]` rows (`±inf` allowed, NaN refused by the core).
+fn limits_from_py(obj: &Bound<'_, PyAny>, n: usize) -> PyResult<Vec<JointLimits>> {
+    with_view(obj, "limits", &[Some(n), Some(2)], false, |v| {
+        (0..n)
+            .map(|i| JointLimits {
+                lower: v[[i, 0]],
+                upper: v[[i, 1]],
+            })
+            .collect()
+    })
+}
 
 fn chain_state(chain: &SerialChain) -> ChainState {
     let joints = chain
@@ -113,6 +129,7 @@ fn chain_state(chain: &SerialChain) -> ChainState {
                 q,
                 [a.x, a.y, a.z],
                 j.offset,
+                [j.limits.lower, j.limits.upper],
             )
         })
         .collect();
@@ -121,16 +138,31 @@ fn chain_state(chain: &SerialChain) -> ChainState {
 
 /// Rebuild a chain from the state written by `SerialChain.__reduce__` (the unpickling entry point).
 #[pyfunction]
-pub fn _chain_from_state(state: ChainState) -> PyResult<PySerialChain> {
-    let (version, joints, tip) = state;
-    if version != CHAIN_STATE_VERSION {
-        return Err(invalid_input(
-            "state",
-            format!("SerialChain state version {version} is not supported (expected {CHAIN_STATE_VERSION})"),
-        ));
-    }
+pub fn _chain_from_state(state: &Bound<'_, PyAny>) -> PyResult<PySerialChain> {
+    let version: u32 = state.get_item(0)?.extract()?;
+    let (joints, tip) = match version {
+        CHAIN_STATE_VERSION => {
+            let (_, joints, tip): ChainState = state.extract()?;
+            (joints, tip)
+        }
+        1 => {
+            let (_, joints, tip): ChainStateV1 = state.extract()?;
+            let unbounded = [f64::NEG_INFINITY, f64::INFINITY];
+            let joints = joints
+                .into_iter()
+                .map(|(n, k, t, q, a, o)| (n, k, t, q, a, o, unbounded))
+                .collect();
+            (joints, tip)
+        }
+        _ => {
+            return Err(invalid_input(
+                "state",
+                format!("SerialChain state version {version} is not supported (expected {CHAIN_STATE_VERSION})"),
+            ))
+        }
+    };
     let mut out = Vec::with_capacity(joints.len());
-    for (name, kind, t, q, axis, offset) in joints {
+    for (name, kind, t, q, axis, offset, [lower, upper]) in joints {
         let axis = Vector3::new(axis[0], axis[1], axis[2]);
         let n = axis.norm();
         let axis = if (n - 1.0).abs() < 1e-12 {
@@ -140,6 +172,7 @@ pub fn _chain_from_state(state: ChainState) -> PyResult<PySerialChain> {
         };
         let mut j = Joint::new(name, parse_kind(&kind)?, iso_from_state(t, q)?, axis);
         j.offset = offset;
+        j.limits = JointLimits { lower, upper };
         out.push(j);
     }
     let chain = SerialChain::new(out, iso_from_state(tip.0, tip.1)?).or_raise()?;
@@ -150,18 +183,22 @@ pub fn _chain_from_state(state: ChainState) -> PyResult<PySerialChain> {
 impl PySerialChain {
     /// Build from a DH table (metres, radians): standard `A_i = Rz(θ_i) Tz(d_i) Tx(a_i) Rx(α_i)`, or modified
     /// (Craig) `A_i = Rx(α_{i−1}) Tx(a_{i−1}) Rz(θ_i) Tz(d_i)`; `offset` is added to `q`, `joint_types` is a
-    /// list of `'revolute'`/`'prismatic'` (or `'R'`/`'P'`).
+    /// list of `'revolute'`/`'prismatic'` (or `'R'`/`'P'`). `limits` is an `(n, 2)` array of `[lower, upper]`
+    /// rows (radians / metres, `±inf` where unbounded); without it every joint is unbounded.
     ///
     /// >>> import numpy as np, kinestat as ks
     /// >>> slider = ks.SerialChain.from_dh([0.0], [0.0], [0.0], joint_types=["P"])
     /// >>> float(slider.fk([0.25])[2, 3])
     /// 0.25
+    /// >>> ks.SerialChain.from_dh([0.0], [1.0], [0.0], limits=[[-1.0, 2.0]]).limits
+    /// array([[-1.,  2.]])
     /// >>> ks.SerialChain.from_dh([0.0, 0.0], [1.0], [0.0, 0.0])
     /// Traceback (most recent call last):
     /// ...
     /// kinestat.errors.DimensionError: a: expected length 2, found 1
     #[staticmethod]
-    #[pyo3(signature = (d, a, alpha, offset=None, joint_types=None, modified=false))]
+    #[pyo3(signature = (d, a, alpha, offset=None, joint_types=None, modified=false, limits=None))]
+    #[allow(clippy::too_many_arguments)]
     fn from_dh(
         d: &Bound<'_, PyAny>,
         a: &Bound<'_, PyAny>,
@@ -169,6 +206,7 @@ impl PySerialChain {
         offset: Option<&Bound<'_, PyAny>>,
         joint_types: Option<Vec<String>>,
         modified: bool,
+        limits: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
         let d = vector(d, "d", None)?;
         let a = vector(a, "a", None)?;
@@ -187,6 +225,12 @@ impl PySerialChain {
             modified,
         };
         let chain = guard(|| SerialChain::from_dh_with(&d, &a, &alpha, &opts).or_raise())?;
+        let chain = match limits {
+            Some(l) => chain
+                .with_limits(&limits_from_py(l, chain.dof())?)
+                .or_raise()?,
+            None => chain,
+        };
         Ok(Self { chain })
     }
 
@@ -227,6 +271,70 @@ impl PySerialChain {
     #[getter]
     fn joint_names(&self) -> Vec<String> {
         self.chain.joints().iter().map(|j| j.name.clone()).collect()
+    }
+
+    /// The joint limits, base to tip: an `(n, 2)` float64 array of `[lower, upper]` rows (radians for revolute,
+    /// metres for prismatic joints), `-inf`/`inf` where a joint is unbounded (DH chains unless given `limits`,
+    /// URDF `continuous` joints and joints without `<limit>`).
+    ///
+    /// >>> import kinestat as ks
+    /// >>> ks.SerialChain.from_dh([0.0, 0.0], [1.0, 1.0], [0.0, 0.0]).limits
+    /// array([[-inf,  inf],
+    ///        [-inf,  inf]])
+    #[getter]
+    fn limits<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        let l = self.chain.limits();
+        let m =
+            nalgebra::DMatrix::from_fn(
+                l.len(),
+                2,
+                |i, j| {
+                    if j == 0 {
+                        l[i].lower
+                    } else {
+                        l[i].upper
+                    }
+                },
+            );
+        matrix_to_py(py, &m)
+    }
+
+    /// A copy with the joint limits replaced: `limits` is an `(n, 2)` array of `[lower, upper]` rows
+    /// (`±inf` where unbounded).
+    ///
+    /// >>> import numpy as np, kinestat as ks
+    /// >>> arm = ks.SerialChain.from_dh([0.0], [1.0], [0.0]).with_limits([[-np.pi / 2, np.pi / 2]])
+    /// >>> arm.limits.round(4)
+    /// array([[-1.5708,  1.5708]])
+    /// >>> arm.with_limits([[1.0, -1.0]])
+    /// Traceback (most recent call last):
+    /// ...
+    /// kinestat.errors.InvalidInputError: joint `joint1`: invalid limits [1, -1]
+    fn with_limits(&self, limits: &Bound<'_, PyAny>) -> PyResult<Self> {
+        let l = limits_from_py(limits, self.chain.dof())?;
+        Ok(Self {
+            chain: self.chain.with_limits(&l).or_raise()?,
+        })
+    }
+
+    /// `n` postures drawn uniformly inside the joint limits, an `(n, dof)` float64 array, reproducible from
+    /// `seed`. Every joint needs finite limits (`InvalidInputError` naming the first unbounded joint otherwise:
+    /// give it a range with `with_limits`).
+    ///
+    /// >>> import numpy as np, kinestat as ks
+    /// >>> arm = ks.SerialChain.from_dh([0.0] * 2, [1.0] * 2, [0.0] * 2, limits=[[-1, 1], [0, 0.5]])
+    /// >>> q = arm.sample_within_limits(1000, seed=7)
+    /// >>> q.shape, bool((q[:, 1] >= 0).all() and (q[:, 1] <= 0.5).all())
+    /// ((1000, 2), True)
+    #[pyo3(signature = (n, seed=0))]
+    fn sample_within_limits<'py>(
+        &self,
+        py: Python<'py>,
+        n: usize,
+        seed: u64,
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let q = self.chain.sample_within_limits(n, seed).or_raise()?;
+        Ok(matrix_to_py(py, &q))
     }
 
     /// The joint types (`'revolute'` / `'prismatic'`), base to tip.

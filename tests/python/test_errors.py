@@ -19,7 +19,11 @@ def test_hierarchy():
     assert ks.errors.__all__ == [
         "KinestatError", "InvalidInputError", "NonFiniteError", "DimensionError", "DegenerateGeometryError",
         "SingularPostureError", "SingularMatrixError", "UrdfError", "ConvergenceError", "InternalError",
+        "UrdfNumberError", "UrdfNonFiniteError",
     ]
+    # A malformed URDF number is a URDF error and a bad value; NaN/inf ones are also NonFiniteError.
+    assert issubclass(ks.UrdfNumberError, ks.UrdfError) and issubclass(ks.UrdfNumberError, ks.InvalidInputError)
+    assert issubclass(ks.UrdfNonFiniteError, ks.UrdfNumberError) and issubclass(ks.UrdfNonFiniteError, ks.NonFiniteError)
 
 
 def test_errors_from_rust_pickle_with_their_fields(puma):
