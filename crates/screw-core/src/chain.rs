@@ -694,7 +694,7 @@ fn checked_pose(pose: &Isometry3<f64>, what: &'static str) -> Result<Isometry3<f
     ))
 }
 
-fn check_finite(values: &[f64], what: &'static str) -> Result<(), ScrewError> {
+pub(crate) fn check_finite(values: &[f64], what: &'static str) -> Result<(), ScrewError> {
     if values.iter().all(|x| x.is_finite()) {
         Ok(())
     } else {

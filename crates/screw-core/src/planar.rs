@@ -23,6 +23,7 @@
 //! );
 //! ```
 
+use crate::chain::check_finite;
 use crate::ScrewError;
 use nalgebra::{Matrix3, Vector2, Vector3};
 
@@ -97,8 +98,9 @@ pub fn line_through(
     if l == 0.0 {
         return Err(ScrewError::ZeroDirection { what: "line" });
     }
-    let s = finite_result(line(from, d.y.atan2(d.x)), "line (overflow)")?;
-    check_inputs(&[l], "line length (overflow)")?;
+    let s = line(from, d.y.atan2(d.x));
+    check_finite(s.as_slice(), "line (overflow)")?;
+    check_finite(&[l], "line length (overflow)")?;
     Ok((s, l))
 }
 
@@ -159,27 +161,6 @@ pub fn revolute_column(joint: &Vector2<f64>) -> PlanarTwist {
     Vector3::new(joint.y, -joint.x, 1.0)
 }
 
-/// `Ok(())` if every input is finite, else [`ScrewError::NonFinite`] naming `what`.
-fn check_inputs(inputs: &[f64], what: &'static str) -> Result<(), ScrewError> {
-    if inputs.iter().all(|x| x.is_finite()) {
-        Ok(())
-    } else {
-        Err(ScrewError::NonFinite { what })
-    }
-}
-
-/// `Ok(m)` if the result is finite (finite inputs can still overflow), else [`ScrewError::NonFinite`].
-fn finite_result<R: nalgebra::Dim, C: nalgebra::Dim, S: nalgebra::RawStorage<f64, R, C>>(
-    m: nalgebra::Matrix<f64, R, C, S>,
-    what: &'static str,
-) -> Result<nalgebra::Matrix<f64, R, C, S>, ScrewError> {
-    if m.iter().all(|x| x.is_finite()) {
-        Ok(m)
-    } else {
-        Err(ScrewError::NonFinite { what })
-    }
-}
-
 /// [`pairing`], checked.
 ///
 /// # Errors
@@ -192,10 +173,10 @@ fn finite_result<R: nalgebra::Dim, C: nalgebra::Dim, S: nalgebra::RawStorage<f64
 /// assert!(try_pairing(&Vector3::new(f64::NAN, 0.0, 0.0), &Vector3::zeros()).is_err());
 /// ```
 pub fn try_pairing(w: &PlanarWrench, t: &PlanarTwist) -> Result<f64, ScrewError> {
-    check_inputs(w.as_slice(), "planar wrench")?;
-    check_inputs(t.as_slice(), "planar twist")?;
+    check_finite(w.as_slice(), "planar wrench")?;
+    check_finite(t.as_slice(), "planar twist")?;
     let p = pairing(w, t);
-    check_inputs(&[p], "pairing (overflow)")?;
+    check_finite(&[p], "pairing (overflow)")?;
     Ok(p)
 }
 
@@ -213,9 +194,11 @@ pub fn try_pairing(w: &PlanarWrench, t: &PlanarTwist) -> Result<f64, ScrewError>
 /// assert!(try_line(&Vector2::new(f64::MAX, f64::MAX), 1.0).is_err()); // the moment overflows
 /// ```
 pub fn try_line(b: &Vector2<f64>, theta: f64) -> Result<PlanarWrench, ScrewError> {
-    check_inputs(b.as_slice(), "line point")?;
-    check_inputs(&[theta], "line angle")?;
-    finite_result(line(b, theta), "line (overflow)")
+    check_finite(b.as_slice(), "line point")?;
+    check_finite(&[theta], "line angle")?;
+    let s = line(b, theta);
+    check_finite(s.as_slice(), "line (overflow)")?;
+    Ok(s)
 }
 
 /// [`displacement_frame_change`], checked.
@@ -229,7 +212,7 @@ pub fn try_line(b: &Vector2<f64>, theta: f64) -> Result<PlanarWrench, ScrewError
 /// assert!(try_displacement_frame_change(f64::NAN, 0.0, 0.0).is_err());
 /// ```
 pub fn try_displacement_frame_change(a: f64, b: f64, phi: f64) -> Result<Matrix3<f64>, ScrewError> {
-    check_inputs(&[a, b, phi], "frame change (a, b, phi)")?;
+    check_finite(&[a, b, phi], "frame change (a, b, phi)")?;
     Ok(displacement_frame_change(a, b, phi))
 }
 
@@ -244,7 +227,7 @@ pub fn try_displacement_frame_change(a: f64, b: f64, phi: f64) -> Result<Matrix3
 /// assert!(try_wrench_frame_change(0.0, f64::INFINITY, 0.0).is_err());
 /// ```
 pub fn try_wrench_frame_change(a: f64, b: f64, phi: f64) -> Result<Matrix3<f64>, ScrewError> {
-    check_inputs(&[a, b, phi], "frame change (a, b, phi)")?;
+    check_finite(&[a, b, phi], "frame change (a, b, phi)")?;
     Ok(wrench_frame_change(a, b, phi))
 }
 
@@ -267,12 +250,11 @@ pub fn try_stiffness_in_frame(
     b: f64,
     phi: f64,
 ) -> Result<Matrix3<f64>, ScrewError> {
-    check_inputs(k.as_slice(), "planar stiffness")?;
-    check_inputs(&[a, b, phi], "frame change (a, b, phi)")?;
-    finite_result(
-        stiffness_in_frame(k, a, b, phi),
-        "stiffness in frame (overflow)",
-    )
+    check_finite(k.as_slice(), "planar stiffness")?;
+    check_finite(&[a, b, phi], "frame change (a, b, phi)")?;
+    let k2 = stiffness_in_frame(k, a, b, phi);
+    check_finite(k2.as_slice(), "stiffness in frame (overflow)")?;
+    Ok(k2)
 }
 
 /// [`revolute_column`], checked.
@@ -287,6 +269,6 @@ pub fn try_stiffness_in_frame(
 /// assert!(try_revolute_column(&Vector2::new(f64::NAN, 2.0)).is_err());
 /// ```
 pub fn try_revolute_column(joint: &Vector2<f64>) -> Result<PlanarTwist, ScrewError> {
-    check_inputs(joint.as_slice(), "joint position")?;
+    check_finite(joint.as_slice(), "joint position")?;
     Ok(revolute_column(joint))
 }
