@@ -191,7 +191,7 @@ pub fn try_pairing(w: &PlanarWrench, t: &PlanarTwist) -> Result<f64, ScrewError>
 /// let b = Vector2::new(0.0, 1.0);
 /// assert_eq!(try_line(&b, 0.0).unwrap(), line(&b, 0.0));
 /// assert!(try_line(&b, f64::INFINITY).is_err());
-/// assert!(try_line(&Vector2::new(f64::MAX, f64::MAX), 1.0).is_err()); // the moment overflows
+/// assert!(try_line(&Vector2::new(f64::MAX, -f64::MAX), 1.0).is_err()); // the moment overflows
 /// ```
 pub fn try_line(b: &Vector2<f64>, theta: f64) -> Result<PlanarWrench, ScrewError> {
     check_finite(b.as_slice(), "line point")?;
