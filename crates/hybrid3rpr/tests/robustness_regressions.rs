@@ -180,3 +180,28 @@ fn projected_step_overflow_is_a_typed_error() {
         }
     }
 }
+
+/// Found by `scripts/fuzz.sh 25 424242` (`forward_kinematics`): the direct kinematics was not scale-invariant,
+/// and a badly scaled wrist gave 7 "regular" modes. Written in micrometres, in metres and in units of `10^±100`
+/// the example wrist now has the same modes, and never more than 6 regular ones.
+#[test]
+fn forward_kinematics_in_any_unit_has_at_most_six_regular_modes() {
+    let w = Wrist3RPR::example();
+    let l = w
+        .inverse_kinematics(&PlanarPose::new(0.01, -0.11, 0.1))
+        .unwrap()
+        .lengths;
+    let n = w.forward_kinematics(&l).unwrap().len();
+    for f in [1e-100, 1e-8, 1e-6, 1.0, 1e3, 1e100] {
+        let s = Wrist3RPR::new(
+            w.base_points().map(|p| p * f),
+            w.platform_points().map(|p| p * f),
+            (*w.spring_constants() / f).into(),
+            (*w.rest_lengths() * f).into(),
+        )
+        .unwrap();
+        let modes = s.forward_kinematics(&(l * f)).unwrap();
+        assert_eq!(modes.len(), n, "f = {f:e}");
+        assert!(modes.iter().filter(|m| !m.is_singular()).count() <= 6);
+    }
+}

@@ -224,3 +224,17 @@ fn try_with_tool_refuses_an_overflowing_tip() {
         Err(ScrewError::NonFinite { what: "tool pose" })
     ));
 }
+
+/// Found by the planar non-finite tests: `planar::line_through` of two finite points `f64::MAX` apart returned
+/// `Ok` with an infinite length (and `|d|²` overflowed well before that); now `hypot` and a typed overflow error.
+#[test]
+fn planar_line_through_far_points_is_finite_or_a_typed_error() {
+    use screw_core::nalgebra::Vector2;
+    use screw_core::planar::line_through;
+    assert!(matches!(
+        line_through(&Vector2::new(-f64::MAX, 0.0), &Vector2::new(f64::MAX, 0.0)),
+        Err(ScrewError::NonFinite { .. })
+    ));
+    let (s, l) = line_through(&Vector2::new(0.0, 0.0), &Vector2::new(3e200, 4e200)).unwrap();
+    assert!((l / 5e200 - 1.0).abs() < 1e-15 && s.iter().all(|x| x.is_finite()));
+}
