@@ -77,6 +77,8 @@ from .errors import (
     SingularMatrixError,
     SingularPostureError,
     UrdfError,
+    UrdfNonFiniteError,
+    UrdfNumberError,
 )
 
 __version__: str = _native.__version__
@@ -130,6 +132,8 @@ __all__ = [
     "SingularPostureError",
     "SingularMatrixError",
     "UrdfError",
+    "UrdfNumberError",
+    "UrdfNonFiniteError",
     "ConvergenceError",
     "InternalError",
 ]
