@@ -390,7 +390,9 @@ pub struct PreloadedSynthesis {
 /// let puma = SerialChain::from_dh(&d, &a, &alpha).unwrap();
 /// let q = [0.0f64, 15.0, -40.0, 30.0, 44.0, 66.0].map(f64::to_radians);
 /// let kp = JointStiffness::diagonal(&[550.0, 470.0, 630.0, 770.0, 660.0, 530.0]).unwrap();
-/// let w0 = Wrench::new(Vector3::new(0.0, 0.0, -50.0), Vector3::zeros(), Point3::origin());
+/// // 50 N straight down at the tool point (a force through P: no couple).
+/// let p = Point3::from(puma.base_from_tip(&q).unwrap().translation.vector);
+/// let w0 = Wrench::new(Vector3::new(0.0, 0.0, -50.0), Vector3::zeros(), p);
 /// let s = synthesize_preloaded(&puma, &q, &kp, &Target::local(2e-3, 1.7e-3), Arrangement::Parallel,
 ///                              &w0, &SynthesisParams::default(), &LoadedParams::default()).unwrap();
 /// assert!(s.target_residual < 1e-9 && s.stable && s.conservative);
