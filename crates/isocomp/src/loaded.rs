@@ -80,7 +80,7 @@ pub enum LoadedError {
         /// The value given.
         value: f64,
     },
-    /// The loaded tangent `k − G` is singular (condition number above [`LoadedParams::max_cond`]): the arm
+    /// The loaded tangent `k − G` is singular (1-norm condition number above [`LoadedParams::max_cond`]): the arm
     /// buckles under the load, or `k` itself has a null direction.
     #[error("the loaded tangent k - G is singular (buckling under the load): cond = {cond:.3e}, smallest singular value {min_singular_value:.3e}")]
     Buckling {
@@ -116,8 +116,8 @@ pub enum LoadedError {
 pub struct LoadedParams {
     /// The tool point in tip-frame coordinates (the tip origin by default), where the load is applied.
     pub tool_point: Point3<f64>,
-    /// `k − G` with a 2-norm condition number above this counts as singular ([`LoadedError::Buckling`]).
-    /// Default `1e12`.
+    /// `k − G` with a condition number `‖k − G‖₁ ‖(k − G)⁻¹‖₁` above this counts as singular
+    /// ([`LoadedError::Buckling`], which reports the 2-norm condition number). Default `1e12`.
     pub max_cond: f64,
 }
 
@@ -438,11 +438,12 @@ pub fn synthesize_preloaded(
             })?;
             let cc = total_inv - kp_inv;
             let c_c: Matrix6<f64> = &j * &cc * j.transpose();
-            let k_c =
-                cartesian_inverse(&Compliance::new(c_c, point)).ok_or(IsotropyError::Singular {
+            let k_c = cartesian_inverse(&Compliance::new(c_c, point)).ok_or_else(|| {
+                IsotropyError::Singular {
                     what: "C_c = J c_c,joint J^T under the preload",
                     cond: crate::mapping::cond6(&c_c),
-                })?;
+                }
+            })?;
             (j.transpose() * k_c.matrix * &j, Some(cc))
         }
     };
@@ -561,26 +562,38 @@ fn geometric_at(
     Ok((j, point, wrench, geometric))
 }
 
-/// [`LoadedError::Buckling`] unless `cond(t) ≤ max_cond`.
+/// [`LoadedError::Buckling`] unless `‖t‖₁ ‖t⁻¹‖₁ ≤ max_cond` (an LU inverse: cheap for the joint counts of
+/// arms); the 2-norm condition number and smallest singular value are computed for the error only.
 fn check_tangent(t: &DMatrix<f64>, max_cond: f64) -> Result<(), LoadedError> {
+    let cond1 = t
+        .clone()
+        .try_inverse()
+        .filter(|i| i.iter().all(|x| x.is_finite()))
+        .map_or(f64::INFINITY, |i| {
+            norm1(t.as_slice(), t.nrows()) * norm1(i.as_slice(), t.nrows())
+        });
+    if cond1 <= max_cond {
+        return Ok(());
+    }
     let s = t.singular_values();
     let max = s.iter().copied().fold(0.0f64, f64::max);
     let min = s.iter().copied().fold(f64::INFINITY, f64::min);
-    let cond = if min > 0.0 { max / min } else { f64::INFINITY };
-    if cond.is_finite() && cond <= max_cond {
-        Ok(())
-    } else {
-        Err(LoadedError::Buckling {
-            cond,
-            min_singular_value: min,
-        })
-    }
+    Err(LoadedError::Buckling {
+        cond: if min > 0.0 { max / min } else { f64::INFINITY },
+        min_singular_value: min,
+    })
 }
 
-/// `C⁻¹` when `C` has full rank 6 (condition number below `1e12`).
+/// The 1-norm (largest column sum of magnitudes) of a column-major matrix with `rows` rows.
+fn norm1(data: &[f64], rows: usize) -> f64 {
+    data.chunks(rows.max(1))
+        .map(|c| c.iter().map(|x| x.abs()).sum::<f64>())
+        .fold(0.0, f64::max)
+}
+
+/// `C⁻¹` when `C` has full rank 6 (1-norm condition number at most `1e12`).
 fn cartesian_inverse(c: &Compliance) -> Option<Stiffness> {
-    (crate::mapping::cond6(&c.matrix) <= 1e12)
-        .then(|| c.try_inverse())
-        .flatten()
+    c.try_inverse()
         .filter(|k| k.matrix.iter().all(|x| x.is_finite()))
+        .filter(|k| norm1(c.matrix.as_slice(), 6) * norm1(k.matrix.as_slice(), 6) <= 1e12)
 }
