@@ -188,7 +188,7 @@ def test_batches_are_the_loop(puma):
 
 
 def test_preloaded_puma_settles_and_is_isotropic_at_50_newtons(puma):
-    """The issue's acceptance numbers, with the nonlinear equilibrium solver."""
+    """50 N down, 0.2 N probes: settles at q to 1e-9 rad, angle ≤ 0.15°, ratio within 0.3 % of c_d (equilibrium)."""
     c = preload.controls(puma.arm, puma.q, puma.kp, puma.cd, puma.cr, PUSH)
     aware = c["aware"]
     e1 = preload.isotropy_errors(puma.arm, aware["q_e"], aware["total"], PUSH, puma.cd, df=0.2)
