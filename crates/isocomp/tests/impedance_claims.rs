@@ -50,9 +50,13 @@ fn fd_gradient(c: &SpatialCompliance, h_r: &Isometry3<f64>, h_v: &Isometry3<f64>
     })
 }
 
-/// Second-difference Hessian of `U(H_r exp(x))` at `x = 0`.
-fn fd_hessian(c: &SpatialCompliance, h_r: &Isometry3<f64>, h_v: &Isometry3<f64>) -> Matrix6<f64> {
-    let h = 1e-4;
+/// Second-difference Hessian of `U(H_r exp(x))` at `x = 0` with step `h`.
+fn fd_hessian_step(
+    c: &SpatialCompliance,
+    h_r: &Isometry3<f64>,
+    h_v: &Isometry3<f64>,
+    h: f64,
+) -> Matrix6<f64> {
     Matrix6::from_fn(|i, j| {
         let (ei, ej) = (Vector6::ith(i, h), Vector6::ith(j, h));
         (u_at(c, h_r, h_v, &(ei + ej))
@@ -61,6 +65,26 @@ fn fd_hessian(c: &SpatialCompliance, h_r: &Isometry3<f64>, h_v: &Isometry3<f64>)
             + u_at(c, h_r, h_v, &(-ei - ej)))
             / (4.0 * h * h)
     })
+}
+
+/// Second-difference Hessian of `U(H_r exp(x))` at `x = 0`.
+fn fd_hessian(c: &SpatialCompliance, h_r: &Isometry3<f64>, h_v: &Isometry3<f64>) -> Matrix6<f64> {
+    fd_hessian_step(c, h_r, h_v, FD_STEP)
+}
+
+const FD_STEP: f64 = 1e-4;
+
+/// The error of [`fd_hessian`] as measured, not guessed: the truncation error of a central second difference
+/// is `c h² + O(h⁴)`, so `‖H(2h) − H(h)‖ ≈ 3 c h²` bounds it; the rounding error is at most
+/// `4 ε |U|_max / (4 h²)` per entry, `|U|_max` the size of the terms of `U` (`½ Δpᵀ K Δp` and `Σ λ_i`).
+fn fd_hessian_error(c: &SpatialCompliance, h_r: &Isometry3<f64>, h_v: &Isometry3<f64>) -> f64 {
+    let truncation = (fd_hessian_step(c, h_r, h_v, 2.0 * FD_STEP) - fd_hessian(c, h_r, h_v)).norm();
+    let dp = h_r.translation.vector - h_v.translation.vector;
+    let scale = 0.5 * dp.norm_squared() * c.translational_stiffness().norm()
+        + c.co_stiffnesses().sum()
+        + 1.0;
+    let rounding = 6.0 * 4.0 * f64::EPSILON * scale / (FD_STEP * FD_STEP);
+    truncation + rounding
 }
 
 fn rotation() -> impl Strategy<Value = Rotation3<f64>> {
@@ -158,7 +182,8 @@ proptest! {
         prop_assert!((k - fd).norm() < 1e-5 * (1.0 + k.norm()), "analytic {k} vs fd {fd}");
         let hess = fd_hessian(&c, &h_r, &h_v);
         let sym = c.hessian(&h_r, &h_v).unwrap();
-        prop_assert!((hess - sym).norm() < 1e-3 * (1.0 + sym.norm()), "analytic {sym} vs fd {hess}");
+        let bound = fd_hessian_error(&c, &h_r, &h_v);
+        prop_assert!((hess - sym).norm() <= bound, "analytic {sym} vs fd {hess}: beyond the FD error {bound:e}");
     }
 
     /// Claim 2: the four points of eq. 23 have zero wrench, their FD Hessians have 6, 5, 4, 3 positive
@@ -173,7 +198,8 @@ proptest! {
             prop_assert!(c.body_wrench(h_c, &h_v).unwrap().to_vector().norm() < 1e-9);
             let hess = fd_hessian(&c, h_c, &h_v);
             let analytic = c.body_stiffness(h_c, &h_v).unwrap();
-            prop_assert!((hess - analytic).norm() < 1e-3 * (1.0 + analytic.norm()));
+            let bound = fd_hessian_error(&c, h_c, &h_v);
+            prop_assert!((hess - analytic).norm() <= bound, "fd {hess} vs {analytic}: beyond {bound:e}");
             indices.push(positive_count(&hess));
         }
         prop_assert_eq!(indices[0], 6, "H_v is the minimum");
@@ -196,7 +222,8 @@ proptest! {
         expected.fixed_view_mut::<3, 3>(3, 3).copy_from(
             &(r_v * Matrix3::from_diagonal(&c.effective_rotational_stiffnesses()) * r_v.transpose()),
         );
-        prop_assert!((world - expected).norm() < 1e-3 * (1.0 + expected.norm()), "fd {world} vs eq. 54 {expected}");
+        let bound = fd_hessian_error(&c, &h_v, &h_v);
+        prop_assert!((world - expected).norm() <= bound, "fd {world} vs eq. 54 {expected}: beyond {bound:e}");
         let analytic = c.stiffness(&h_v, &h_v).unwrap();
         prop_assert!((analytic.matrix - expected).norm() < 1e-9 * expected.norm());
     }

@@ -121,6 +121,24 @@ pub enum ImpedanceError {
         /// Its condition number (infinite if exactly singular).
         cond: f64,
     },
+    /// A scalar parameter lies outside its admissible interval.
+    #[error("{what} = {value} must lie in [{min}, {max}]")]
+    OutOfRange {
+        /// Which parameter.
+        what: &'static str,
+        /// The value given.
+        value: f64,
+        /// The smallest admissible value.
+        min: f64,
+        /// The largest admissible value.
+        max: f64,
+    },
+    /// Inertia-aware damping was configured but no joint-space inertia `M(q)` was passed to the tick.
+    #[error("{what} needs the joint-space inertia M(q)")]
+    InertiaRequired {
+        /// What needed it.
+        what: &'static str,
+    },
     /// The serial-chain computation (forward kinematics, Jacobian) rejected its input.
     #[error("kinematics: {0}")]
     Kinematics(#[from] ScrewError),

@@ -1,4 +1,4 @@
-//! Spatial impedance control (Fasse & Broenink 1997, seed 001).
+//! Spatial impedance control (Fasse & Broenink 1997), and what a real arm needs around it.
 //!
 //! Impedance is described by *spatially affine* families: non-spatial parameters (stiffnesses, co-stiffnesses,
 //! damping coefficients) are chosen once per task phase, spatial ones (principal directions `R_t`, the virtual
@@ -11,6 +11,9 @@
 //! | control laws `τ_comp`, `τ_damp`, `τ_ff`, eq. 41 | eq. 31–41 | [`ImpedanceController`], [`ControlWorkspace`] |
 //! | stiffness at any configuration, critical points | eq. 22–23, 52–56, Claim 2 | [`SpatialCompliance::body_stiffness`], [`SpatialCompliance::critical_points`] |
 //! | centre of compliance | §VI | [`centre_of_compliance`] |
+//! | null space for `n > 6`, inertia-aware damping | Khatib 1987; Albu-Schäffer et al. 2003 | [`ArmImpedanceController`], [`task_space_inertia`], [`damping_double_diagonalization`] |
+//! | orientation errors compared | eq. 32 vs quaternion / log-map errors | [`OrientationLaw`] |
+//! | passive variable stiffness | SPD interpolation; Ferraguti et al. 2013 | [`spd_interpolate`], [`SpatialCompliance::interpolate`], [`EnergyTank`] |
 //!
 //! ## Conventions
 //! The paper writes body quantities angular-first (`[δθ_b; δp_b]`, eq. 52); everything here is linear-first
@@ -33,13 +36,29 @@
 //! # Ok::<(), isocomp::impedance::ImpedanceError>(())
 //! ```
 
+mod arm;
 mod centre;
 mod compliance;
 mod control;
 mod damping;
 mod error;
 mod frames;
+mod inertia;
 mod linearization;
+mod orientation;
+mod spd;
+mod variable;
+
+pub use arm::{
+    null_space_projector, ArmImpedanceController, ArmTickReport, ArmWorkspace, NullSpaceTask,
+};
+pub use inertia::{
+    damping_constant_ratio, damping_double_diagonalization, task_space_inertia, DampingDesign,
+    TaskDamping, DEFAULT_REGULARISATION,
+};
+pub use orientation::{hemisphere_safe, quaternion_error, OrientationErrorKind, OrientationLaw};
+pub use spd::{spd_function, spd_interpolate, SpdInterpolation, SPD_SYMMETRY_TOLERANCE};
+pub use variable::EnergyTank;
 
 pub use centre::{
     centre_of_compliance, CentreOfCompliance, SINGULARITY_TOLERANCE, SYMMETRY_TOLERANCE,
