@@ -1,4 +1,4 @@
-"""Spatial impedance control (Fasse & Broenink 1997, seed 001), on top of ``isocomp::impedance``.
+"""Spatial impedance control (Fasse & Broenink 1997), on top of ``isocomp::impedance``.
 
 Spatially affine families of compliance and damping: the *non-spatial* parameters (translational stiffnesses
 ``gamma_t``, orientational co-stiffnesses ``lambda_o``, damping coefficients) are chosen once per task phase;
@@ -24,6 +24,25 @@ array([3., 4., 5.])
 Classes and functions: :class:`SpatialCompliance` (eq. 15–18, linearisation eq. 52–56, critical points
 eq. 23), :class:`SpatialDamping` (eq. 24–29), :class:`ImpedanceController` (eq. 31–41 for a
 :class:`~kinestat.SerialChain`), :func:`centre_of_compliance` (§VI), helpers :func:`pose` and :func:`se3_exp`.
+
+For real arms: :class:`ArmImpedanceController` (null space for ``n > 6`` with the kinematic or the dynamically
+consistent pseudo-inverse, damping designed from the task-space inertia ``Λ = (J M⁻¹ Jᵀ)⁻¹`` given the user's
+``M(q)``), :func:`task_space_inertia`, :func:`null_space_projector`, :func:`damping_double_diagonalization`,
+:func:`damping_constant_ratio`; the orientation laws compared (:func:`orientation_torque`,
+:func:`orientation_stiffness`: the geometric spring, the quaternion vector part, the rotation vector;
+:func:`quaternion_error` hemisphere-safe); passive variable stiffness (:func:`spd_interpolate`,
+:meth:`SpatialCompliance.interpolate`, :class:`EnergyTank`). The MuJoCo runs on the Panda are in
+:mod:`kinestat.impedance_sim` (``kinestat impedance --robot panda --plot run.png``).
+
+>>> K = np.diag([800.0, 800.0, 800.0, 40.0, 40.0, 40.0])
+>>> L = np.diag([3.0, 3.0, 3.0, 0.1, 0.1, 0.1])
+>>> d = damping_double_diagonalization(K, L, 1.0)
+>>> round(float(d["matrix"][0, 0]), 6) == round(2.0 * (800.0 * 3.0) ** 0.5, 6)   # 2ζ√(k m), not 2ζ√k
+True
+>>> R = se3_exp([0, 0, 0, 0, 0, np.radians(150)])[:3, :3]
+>>> [round(float(np.linalg.norm(orientation_torque(law, R, np.eye(3), s))), 3) for law, s in
+...  [("geometric", [1.0, 1.0, 1.0]), ("quaternion", 2 * np.eye(3)), ("rotation-vector", 2 * np.eye(3))]]
+[1.0, 3.864, 5.236]
 """
 
 from __future__ import annotations
@@ -38,12 +57,38 @@ import numpy as np
 import numpy.typing as npt
 
 from . import _native
-from ._native import ImpedanceController, SpatialCompliance, SpatialDamping
+from ._native import (
+    ArmImpedanceController,
+    EnergyTank,
+    ImpedanceController,
+    SpatialCompliance,
+    SpatialDamping,
+    damping_constant_ratio,
+    damping_double_diagonalization,
+    matched_orientation_stiffness,
+    null_space_projector,
+    orientation_stiffness,
+    orientation_torque,
+    quaternion_error,
+    spd_interpolate,
+    task_space_inertia,
+)
 
 __all__ = [
     "SpatialCompliance",
     "SpatialDamping",
     "ImpedanceController",
+    "ArmImpedanceController",
+    "EnergyTank",
+    "task_space_inertia",
+    "null_space_projector",
+    "damping_double_diagonalization",
+    "damping_constant_ratio",
+    "orientation_torque",
+    "orientation_stiffness",
+    "matched_orientation_stiffness",
+    "quaternion_error",
+    "spd_interpolate",
     "CentreOfCompliance",
     "centre_of_compliance",
     "pose",
@@ -176,7 +221,8 @@ def _morse_report(c: SpatialCompliance, H_v: npt.NDArray[np.float64]) -> Dict[st
 
 
 def main(argv: List[str]) -> int:
-    """Entry point of ``kinestat impedance``: the linearisation of a spatial compliance (Claim 2).
+    """Entry point of ``kinestat impedance``: the linearisation of a spatial compliance (Claim 2), or with
+    ``--robot panda`` the closed-loop MuJoCo runs of :func:`kinestat.impedance_sim.main`.
 
     ``kinestat impedance --gamma 1000 1000 500 --lambda 3 2 1 [--json]`` prints the effective rotational
     stiffnesses ``λ2+λ3, λ3+λ1, λ1+λ2``, the Morse index (positive Hessian eigenvalues) at each of the four
@@ -195,6 +241,10 @@ def main(argv: List[str]) -> int:
       0.0  0.0  0.0  0.0  0.0  5.0
     0
     """
+    if any(a == "--robot" or a.startswith("--robot=") for a in argv):
+        from . import impedance_sim
+
+        return impedance_sim.main(argv)
     parser = argparse.ArgumentParser(
         prog="kinestat impedance",
         description="Linearisation of a spatial compliance (Fasse & Broenink 1997, Claim 2).",

@@ -102,13 +102,35 @@ pub fn impedance_error(e: ImpedanceError) -> PyErr {
             msg,
             &[("what", what.into()), ("cond", Field::Float(cond))],
         ),
+        ImpedanceError::OutOfRange {
+            what,
+            value,
+            min,
+            max,
+        } => raise(
+            ErrorClass::InvalidInput,
+            "OutOfRange",
+            msg,
+            &[
+                ("what", what.into()),
+                ("value", value.into()),
+                ("min", min.into()),
+                ("max", max.into()),
+            ],
+        ),
+        ImpedanceError::InertiaRequired { what } => raise(
+            ErrorClass::InvalidInput,
+            "InertiaRequired",
+            msg,
+            &[("what", what.into())],
+        ),
         ImpedanceError::Kinematics(e) => screw_error(e),
         // `ImpedanceError` is non-exhaustive: a later variant still reaches Python as a KinestatError.
         _ => raise(ErrorClass::Kinestat, "ImpedanceError", msg, &[]),
     }
 }
 
-trait OrRaiseImpedance<T> {
+pub(crate) trait OrRaiseImpedance<T> {
     fn or_raise(self) -> PyResult<T>;
 }
 
@@ -127,7 +149,7 @@ fn wrench_to_py<'py>(py: Python<'py>, w: &Wrench) -> Bound<'py, PyArray1<f64>> {
 }
 
 /// A body twist `[v_b; ω_b]` (6,), or zero for `None`.
-fn body_twist(obj: Option<&Bound<'_, PyAny>>, what: &str) -> PyResult<Twist> {
+pub(crate) fn body_twist(obj: Option<&Bound<'_, PyAny>>, what: &str) -> PyResult<Twist> {
     match obj {
         None => Ok(Twist::zero(Point3::origin())),
         Some(o) if o.is_none() => Ok(Twist::zero(Point3::origin())),
@@ -329,6 +351,26 @@ impl PySpatialCompliance {
         Ok(PyArray3::from_owned_array(py, a))
     }
 
+    /// The stored energy `V = U + λ1 + λ2 + λ3 ≥ 0` (zero at `H_r = H_v`), J: what a stiffness change at
+    /// fixed poses adds or removes (the request to an `EnergyTank`).
+    #[pyo3(signature = (H_r, H_v))]
+    #[allow(non_snake_case)]
+    fn stored_energy(&self, H_r: &Bound<'_, PyAny>, H_v: &Bound<'_, PyAny>) -> PyResult<f64> {
+        self.inner
+            .stored_energy(&isometry(H_r, "H_r")?, &isometry(H_v, "H_v")?)
+            .or_raise()
+    }
+
+    /// The compliance a fraction `s ∈ [0, 1]` of the way to `other`: `K_t` along the SPD path `method`
+    /// (`"log-euclidean"` or `"affine-invariant"`), the effective rotational stiffnesses geometrically.
+    #[pyo3(signature = (other, s, method="log-euclidean"))]
+    fn interpolate(&self, other: &PySpatialCompliance, s: f64, method: &str) -> PyResult<Self> {
+        let m = crate::impedance_arms::spd_method(method)?;
+        Ok(Self {
+            inner: self.inner.interpolate(&other.inner, s, m).or_raise()?,
+        })
+    }
+
     fn __repr__(&self) -> String {
         let g = self.inner.translational_stiffnesses();
         let l = self.inner.co_stiffnesses();
@@ -495,7 +537,7 @@ impl PySpatialDamping {
 /// or `joint_damping` an n×n symmetric positive definite `B_j` (eq. 41); `γ = force_feedback_scale > 0`.
 #[pyclass(name = "ImpedanceController", module = "kinestat._native", frozen)]
 pub struct PyImpedanceController {
-    inner: ImpedanceController,
+    pub(crate) inner: ImpedanceController,
 }
 
 impl PyImpedanceController {
@@ -515,7 +557,7 @@ impl PyImpedanceController {
     }
 }
 
-fn sensed(obj: Option<&Bound<'_, PyAny>>) -> PyResult<Wrench> {
+pub(crate) fn sensed(obj: Option<&Bound<'_, PyAny>>) -> PyResult<Wrench> {
     match obj {
         Some(o) if !o.is_none() => Ok(Wrench::from_vector(
             &vector6(o, "sensed_wrench")?,
@@ -721,5 +763,6 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PySpatialDamping>()?;
     m.add_class::<PyImpedanceController>()?;
     m.add_function(wrap_pyfunction!(centre_of_compliance, m)?)?;
+    crate::impedance_arms::register(m)?;
     Ok(())
 }

@@ -12,6 +12,7 @@ pub mod errors;
 pub mod examples;
 pub mod hybrid;
 pub mod impedance;
+pub mod impedance_arms;
 pub mod isocomp;
 pub mod screw;
 

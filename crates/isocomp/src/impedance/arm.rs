@@ -158,7 +158,8 @@ impl ArmWorkspace {
         &self.null_torque
     }
 
-    /// The (regularised) task-space inertia `Λ` of the last tick; `(J Jᵀ + P)⁻¹` when no `M` was given.
+    /// The (regularised) task-space inertia `Λ` of the last tick (computed when [`TaskDamping`] is set; zero
+    /// otherwise).
     pub fn task_inertia(&self) -> &Matrix6<f64> {
         &self.lambda
     }
@@ -360,6 +361,7 @@ impl ArmImpedanceController {
         let mut task_damping_wrench = Wrench::zero(Point3::from(p_r));
         ws.null_torque.fill(0.0);
         ws.damping.fill(0.0);
+        ws.lambda.fill(0.0);
         let needs_lambda = self.null_space.is_some() || self.task_damping.is_some();
         if !needs_lambda {
             return Ok(ArmTickReport {
@@ -374,8 +376,9 @@ impl ArmImpedanceController {
         }
         let a = j_times(j, &ws.x);
         let chol = regularised_factor(&a, self.regularisation)?;
-        ws.lambda = chol.inverse();
         if let Some(td) = &self.task_damping {
+            // Λ itself is needed only by the damping design; the null space solves with the factor.
+            ws.lambda = chol.inverse();
             let h_v = &input.virtual_frame.pose;
             let r_v = rotation_matrix(h_v);
             let roots = self.roots(&r_v);

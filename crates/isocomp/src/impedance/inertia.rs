@@ -81,11 +81,14 @@ pub(crate) fn j_times(j: &[f64], x: &DMatrix<f64>) -> Matrix6<f64> {
     let mut a = Matrix6::zeros();
     for c in 0..6 {
         let xc = &x.as_slice()[c * n..(c + 1) * n];
-        for (k, col) in j.chunks_exact(6).enumerate() {
-            let s = xc[k];
-            for r in 0..6 {
-                a[(r, c)] += col[r] * s;
+        let mut acc = [0.0f64; 6];
+        for (col, &s) in j.chunks_exact(6).zip(xc) {
+            for (r, ar) in acc.iter_mut().enumerate() {
+                *ar += col[r] * s;
             }
+        }
+        for (r, ar) in acc.iter().enumerate() {
+            a[(r, c)] = *ar;
         }
     }
     (a + a.transpose()) * 0.5
@@ -168,13 +171,78 @@ pub(crate) fn regularisation_diagonal(a: &Matrix6<f64>, regularisation: f64) -> 
     Vector6::new(rv, rv, rv, rw, rw, rw)
 }
 
+/// The Cholesky factor `L` (`A = L Lᵀ`) of a 6×6 symmetric positive definite matrix, unrolled with constant
+/// bounds (the tick's hot path; nalgebra's generic factorisation costs several times more at this size).
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Cholesky6 {
+    l: [[f64; 6]; 6],
+}
+
+impl Cholesky6 {
+    /// `None` unless `a` is numerically positive definite (a non-positive or non-finite pivot).
+    #[inline(always)]
+    pub(crate) fn new(a: &Matrix6<f64>) -> Option<Self> {
+        let mut l = [[0.0f64; 6]; 6];
+        for j in 0..6 {
+            let mut d = a[(j, j)];
+            for k in 0..j {
+                d -= l[j][k] * l[j][k];
+            }
+            if !(d > 0.0) || !d.is_finite() {
+                return None;
+            }
+            let djj = d.sqrt();
+            l[j][j] = djj;
+            for i in j + 1..6 {
+                let mut s = a[(i, j)];
+                for k in 0..j {
+                    s -= l[i][k] * l[j][k];
+                }
+                l[i][j] = s / djj;
+            }
+        }
+        Some(Self { l })
+    }
+
+    /// `A⁻¹ b`.
+    #[inline(always)]
+    pub(crate) fn solve(&self, b: &Vector6<f64>) -> Vector6<f64> {
+        let l = &self.l;
+        let mut y = [0.0f64; 6];
+        for i in 0..6 {
+            let mut s = b[i];
+            for k in 0..i {
+                s -= l[i][k] * y[k];
+            }
+            y[i] = s / l[i][i];
+        }
+        for i in (0..6).rev() {
+            let mut s = y[i];
+            for k in i + 1..6 {
+                s -= l[k][i] * y[k];
+            }
+            y[i] = s / l[i][i];
+        }
+        Vector6::from(y)
+    }
+
+    /// `A⁻¹` (symmetrised).
+    pub(crate) fn inverse(&self) -> Matrix6<f64> {
+        let mut inv = Matrix6::zeros();
+        for c in 0..6 {
+            inv.set_column(c, &self.solve(&Vector6::ith(c, 1.0)));
+        }
+        (inv + inv.transpose()) * 0.5
+    }
+}
+
 /// `J M⁻¹ Jᵀ + P` factorised (see the module docs).
 pub(crate) fn regularised_factor(
     a: &Matrix6<f64>,
     regularisation: f64,
-) -> Result<Cholesky<f64, nalgebra::U6>, ImpedanceError> {
+) -> Result<Cholesky6, ImpedanceError> {
     let reg = a + Matrix6::from_diagonal(&regularisation_diagonal(a, regularisation));
-    reg.cholesky().ok_or_else(|| ImpedanceError::Singular {
+    Cholesky6::new(&reg).ok_or_else(|| ImpedanceError::Singular {
         what: "J M⁻¹ Jᵀ",
         cond: condition(&reg),
     })

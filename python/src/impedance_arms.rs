@@ -1,0 +1,579 @@
+//! Bindings of the real-arm parts of `isocomp::impedance`: the controller with null space and inertia-aware
+//! damping, task-space inertia and damping design, the orientation laws compared, SPD interpolation and the
+//! energy tank. `kinestat/impedance.py` re-exports them as `ks.impedance.*`.
+//!
+//! Twists and wrenches are linear-first (6,), matrices float64 numpy arrays; `M` is the joint-space inertia
+//! from the user's dynamics library (Pinocchio's `crba`, MuJoCo's `mj_fullM`).
+
+use crate::convert::{
+    dmatrix, isometry, matrix3, matrix6, matrix_to_py, rotation3, vector, vector3, vector_to_py,
+};
+use crate::errors::invalid_input;
+use crate::impedance::{body_twist, sensed, OrRaiseImpedance, PyImpedanceController};
+use isocomp::impedance::{
+    damping_constant_ratio, damping_double_diagonalization, null_space_projector, quaternion_error,
+    spd_interpolate, task_space_inertia, ArmImpedanceController, ArmWorkspace, ControlInput,
+    EnergyTank, MovingFrame, NullSpaceTask, OrientationErrorKind, OrientationLaw, SpdInterpolation,
+    TaskDamping, DEFAULT_REGULARISATION,
+};
+use nalgebra::{DMatrix, Matrix3, Matrix6, Matrix6xX, Quaternion, UnitQuaternion, Vector6};
+use numpy::{PyArray1, PyArray2};
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+use std::sync::Mutex;
+
+/// `"log-euclidean"` / `"affine-invariant"` → the Rust enum.
+pub(crate) fn spd_method(method: &str) -> PyResult<SpdInterpolation> {
+    match method {
+        "log-euclidean" => Ok(SpdInterpolation::LogEuclidean),
+        "affine-invariant" => Ok(SpdInterpolation::AffineInvariant),
+        other => Err(invalid_input(
+            "method",
+            format!("method must be 'log-euclidean' or 'affine-invariant', got {other:?}"),
+        )),
+    }
+}
+
+fn jacobian(obj: &Bound<'_, PyAny>) -> PyResult<Matrix6xX<f64>> {
+    let j = dmatrix(obj, "J", Some(6), None)?;
+    Ok(Matrix6xX::from_column_slice(j.as_slice()))
+}
+
+fn optional_matrix(
+    obj: Option<&Bound<'_, PyAny>>,
+    what: &str,
+    n: usize,
+) -> PyResult<Option<DMatrix<f64>>> {
+    match obj {
+        Some(o) if !o.is_none() => Ok(Some(dmatrix(o, what, Some(n), Some(n))?)),
+        _ => Ok(None),
+    }
+}
+
+/// The spatial impedance controller for a real arm: eq. 41 of Fasse & Broenink 1997 (an `ImpedanceController`),
+/// inertia-aware damping and a null-space task.
+///
+/// `ArmImpedanceController(controller, null_space_stiffness=None, null_space_damping=None, rest=None,
+/// task_damping=None, damping_ratio=1.0, regularisation=1e-4)`: the null-space task
+/// `τ_0 = −K_n (q − q_rest) − D_n q̇` (diagonal, (n,) each; `rest` defaults to zeros) projected with
+/// `I − Jᵀ J^{#ᵀ}` (kinematic without `M`, dynamically consistent with it); `task_damping` `"double"` (double
+/// diagonalisation, `damping_ratio` a float or (6,) per principal direction in ascending frequency) or
+/// `"constant"` (`D = ζ (Λ^½ K^½ + K^½ Λ^½)`), which then needs `M` at every call.
+#[pyclass(name = "ArmImpedanceController", module = "kinestat._native", frozen)]
+pub struct PyArmImpedanceController {
+    inner: ArmImpedanceController,
+    ws: Mutex<ArmWorkspace>,
+}
+
+#[pymethods]
+impl PyArmImpedanceController {
+    #[new]
+    #[pyo3(signature = (controller, null_space_stiffness=None, null_space_damping=None, rest=None, task_damping=None, damping_ratio=None, regularisation=DEFAULT_REGULARISATION))]
+    #[allow(clippy::too_many_arguments)]
+    fn new(
+        controller: &PyImpedanceController,
+        null_space_stiffness: Option<&Bound<'_, PyAny>>,
+        null_space_damping: Option<&Bound<'_, PyAny>>,
+        rest: Option<&Bound<'_, PyAny>>,
+        task_damping: Option<&str>,
+        damping_ratio: Option<&Bound<'_, PyAny>>,
+        regularisation: f64,
+    ) -> PyResult<Self> {
+        let n = controller.inner.chain().dof();
+        let (ks, ds, r) = (
+            null_space_stiffness.filter(|b| !b.is_none()),
+            null_space_damping.filter(|b| !b.is_none()),
+            rest.filter(|b| !b.is_none()),
+        );
+        let ns = if ks.is_some() || ds.is_some() {
+            let get = |o: Option<&Bound<'_, PyAny>>, what: &str| -> PyResult<Vec<f64>> {
+                match o {
+                    Some(o) => vector(o, what, Some(n)),
+                    None => Ok(vec![0.0; n]),
+                }
+            };
+            Some(
+                NullSpaceTask::new(
+                    get(r, "rest")?,
+                    get(ks, "null_space_stiffness")?,
+                    get(ds, "null_space_damping")?,
+                )
+                .or_raise()?,
+            )
+        } else {
+            None
+        };
+        let zeta = |z: Option<&Bound<'_, PyAny>>| -> PyResult<Vector6<f64>> {
+            match z.filter(|b| !b.is_none()) {
+                None => Ok(Vector6::repeat(1.0)),
+                Some(o) => match o.extract::<f64>() {
+                    Ok(x) => Ok(Vector6::repeat(x)),
+                    Err(_) => crate::convert::vector6(o, "damping_ratio"),
+                },
+            }
+        };
+        let td = match task_damping {
+            None => None,
+            Some("double") => Some(TaskDamping::DoubleDiagonalization(zeta(damping_ratio)?)),
+            Some("constant") => {
+                let z = match damping_ratio.filter(|b| !b.is_none()) {
+                    None => 1.0,
+                    Some(o) => o.extract::<f64>().map_err(|_| {
+                        invalid_input(
+                            "damping_ratio",
+                            "task_damping='constant' takes one damping ratio (a float)",
+                        )
+                    })?,
+                };
+                Some(TaskDamping::ConstantRatio(z))
+            }
+            Some(other) => {
+                return Err(invalid_input(
+                    "task_damping",
+                    format!("task_damping must be None, 'double' or 'constant', got {other:?}"),
+                ))
+            }
+        };
+        let inner = ArmImpedanceController::new(controller.inner.clone(), ns, td, regularisation)
+            .or_raise()?;
+        let ws = Mutex::new(inner.workspace());
+        Ok(Self { inner, ws })
+    }
+
+    /// The number of joints.
+    #[getter]
+    fn dof(&self) -> usize {
+        self.inner.controller().chain().dof()
+    }
+
+    /// The relative regularisation `ρ_rel` of `J M⁻¹ Jᵀ`.
+    #[getter]
+    fn regularisation(&self) -> f64 {
+        self.inner.regularisation()
+    }
+
+    /// One tick: `τ = τ_41 − Jᵀ D(q)(V_r − V_v) + (I − Jᵀ J^{#ᵀ}) τ_0`, shape (n,). `M` (n×n) is the
+    /// joint-space inertia `M(q)`; without it the null space uses the kinematic pseudo-inverse.
+    #[pyo3(signature = (q, qdot, H_v, v_v=None, M=None, sensed_wrench=None, gravity=None, friction=None))]
+    #[allow(non_snake_case, clippy::too_many_arguments)]
+    fn torque<'py>(
+        &self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+        qdot: &Bound<'py, PyAny>,
+        H_v: &Bound<'py, PyAny>,
+        v_v: Option<&Bound<'py, PyAny>>,
+        M: Option<&Bound<'py, PyAny>>,
+        sensed_wrench: Option<&Bound<'py, PyAny>>,
+        gravity: Option<&Bound<'py, PyAny>>,
+        friction: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let d = self.tick(py, q, qdot, H_v, v_v, M, sensed_wrench, gravity, friction)?;
+        Ok(d.get_item("tau")?
+            .expect("set by tick")
+            .cast_into::<PyArray1<f64>>()?)
+    }
+
+    /// The tick with what it computed: a dict of `tau` (n,), `null_space_torque` (n,), `task_inertia` (6×6),
+    /// `task_damping` (6×6), `jacobian` (6×n), `tool_pose` (4×4), `tool_velocity` (6,) and
+    /// `task_damping_wrench` (6,) (world axes at the tool point).
+    #[pyo3(signature = (q, qdot, H_v, v_v=None, M=None, sensed_wrench=None, gravity=None, friction=None))]
+    #[allow(non_snake_case, clippy::too_many_arguments)]
+    fn tick<'py>(
+        &self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+        qdot: &Bound<'py, PyAny>,
+        H_v: &Bound<'py, PyAny>,
+        v_v: Option<&Bound<'py, PyAny>>,
+        M: Option<&Bound<'py, PyAny>>,
+        sensed_wrench: Option<&Bound<'py, PyAny>>,
+        gravity: Option<&Bound<'py, PyAny>>,
+        friction: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        let n = self.dof();
+        let q = vector(q, "q", Some(n))?;
+        let qdot = vector(qdot, "qdot", Some(n))?;
+        let virt = MovingFrame::new(isometry(H_v, "H_v")?, body_twist(v_v, "v_v")?);
+        let m = optional_matrix(M, "M", n)?;
+        let opt = |o: Option<&Bound<'py, PyAny>>, what: &str| -> PyResult<Option<Vec<f64>>> {
+            match o {
+                Some(o) if !o.is_none() => Ok(Some(vector(o, what, Some(n))?)),
+                _ => Ok(None),
+            }
+        };
+        let grav = opt(gravity, "gravity")?;
+        let fric = opt(friction, "friction")?;
+        let input = ControlInput {
+            q: &q,
+            qdot: &qdot,
+            virtual_frame: virt,
+            sensed_wrench: sensed(sensed_wrench)?,
+            gravity_compensation: grav.as_deref(),
+            friction_compensation: fric.as_deref(),
+        };
+        let mut tau = vec![0.0; n];
+        let mut ws = self.ws.lock().unwrap_or_else(|e| e.into_inner());
+        let report = self
+            .inner
+            .torque_into(&input, m.as_ref(), &mut ws, &mut tau)
+            .or_raise()?;
+        let d = PyDict::new(py);
+        d.set_item("tau", vector_to_py(py, &tau))?;
+        d.set_item(
+            "null_space_torque",
+            vector_to_py(py, ws.null_space_torque().as_slice()),
+        )?;
+        d.set_item("task_inertia", matrix_to_py(py, ws.task_inertia()))?;
+        d.set_item("task_damping", matrix_to_py(py, ws.task_damping()))?;
+        d.set_item("jacobian", matrix_to_py(py, ws.jacobian()))?;
+        d.set_item(
+            "tool_pose",
+            matrix_to_py(py, &report.base.world_from_tool.to_homogeneous()),
+        )?;
+        d.set_item(
+            "tool_velocity",
+            vector_to_py(py, report.base.tool_velocity.to_vector().as_slice()),
+        )?;
+        d.set_item(
+            "task_damping_wrench",
+            vector_to_py(py, report.task_damping_wrench.to_vector().as_slice()),
+        )?;
+        Ok(d)
+    }
+
+    /// The damping design at `q` for `H_v` and `M`: a dict of `matrix` (6×6), `natural_frequencies` (6,,
+    /// ascending, rad/s) and `modes` (6×6, mass-normalised principal directions as columns).
+    #[pyo3(signature = (q, H_v, M))]
+    #[allow(non_snake_case)]
+    fn damping_design<'py>(
+        &self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+        H_v: &Bound<'py, PyAny>,
+        M: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        let n = self.dof();
+        let q = vector(q, "q", Some(n))?;
+        let m = dmatrix(M, "M", Some(n), Some(n))?;
+        let d = self
+            .inner
+            .damping_design(&q, &isometry(H_v, "H_v")?, &m)
+            .or_raise()?;
+        design_dict(py, &d)
+    }
+
+    fn __repr__(&self) -> String {
+        let td = match self.inner.task_damping() {
+            None => "None".to_owned(),
+            Some(TaskDamping::DoubleDiagonalization(z)) => format!("'double' {:?}", z.as_slice()),
+            Some(TaskDamping::ConstantRatio(z)) => format!("'constant' {z:?}"),
+            Some(_) => "?".to_owned(),
+        };
+        format!(
+            "ArmImpedanceController(dof={}, null_space={}, task_damping={td}, regularisation={:?})",
+            self.dof(),
+            self.inner.null_space().is_some(),
+            self.inner.regularisation()
+        )
+    }
+}
+
+fn design_dict<'py>(
+    py: Python<'py>,
+    d: &isocomp::impedance::DampingDesign,
+) -> PyResult<Bound<'py, PyDict>> {
+    let out = PyDict::new(py);
+    out.set_item("matrix", matrix_to_py(py, &d.matrix))?;
+    out.set_item(
+        "natural_frequencies",
+        vector_to_py(py, d.natural_frequencies.as_slice()),
+    )?;
+    out.set_item("modes", matrix_to_py(py, &d.modes))?;
+    Ok(out)
+}
+
+/// The task-space inertia `Λ = (J M⁻¹ Jᵀ + P)⁻¹` (6×6) of a 6×n Jacobian `J` and the n×n inertia `M`, with the
+/// singularity-robust regularisation `P = ρ_rel blockdiag(tr(A_v)/3 I, tr(A_ω)/3 I)` (`0` for the raw inverse).
+#[pyfunction]
+#[pyo3(name = "task_space_inertia", signature = (J, M, regularisation=DEFAULT_REGULARISATION))]
+#[allow(non_snake_case)]
+fn task_space_inertia_py<'py>(
+    py: Python<'py>,
+    J: &Bound<'py, PyAny>,
+    M: &Bound<'py, PyAny>,
+    regularisation: f64,
+) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let j = jacobian(J)?;
+    let m = dmatrix(M, "M", Some(j.ncols()), Some(j.ncols()))?;
+    Ok(matrix_to_py(
+        py,
+        &task_space_inertia(&j, &m, regularisation).or_raise()?,
+    ))
+}
+
+/// The null-space projector `I − Jᵀ J^{#ᵀ}` (n×n): kinematic for `M=None`, dynamically consistent otherwise.
+#[pyfunction]
+#[pyo3(name = "null_space_projector", signature = (J, M=None, regularisation=0.0))]
+#[allow(non_snake_case)]
+fn null_space_projector_py<'py>(
+    py: Python<'py>,
+    J: &Bound<'py, PyAny>,
+    M: Option<&Bound<'py, PyAny>>,
+    regularisation: f64,
+) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let j = jacobian(J)?;
+    let m = optional_matrix(M, "M", j.ncols())?;
+    Ok(matrix_to_py(
+        py,
+        &null_space_projector(&j, m.as_ref(), regularisation).or_raise()?,
+    ))
+}
+
+/// Damping by double diagonalisation of `(K, Λ)` (6×6 each): a dict of `matrix`, `natural_frequencies`,
+/// `modes`; `zeta` a float or (6,) per principal direction in ascending frequency.
+#[pyfunction]
+#[pyo3(name = "damping_double_diagonalization", signature = (K, Lambda, zeta=None))]
+#[allow(non_snake_case)]
+fn damping_double_diagonalization_py<'py>(
+    py: Python<'py>,
+    K: &Bound<'py, PyAny>,
+    Lambda: &Bound<'py, PyAny>,
+    zeta: Option<&Bound<'py, PyAny>>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let z = match zeta.filter(|b| !b.is_none()) {
+        None => Vector6::repeat(1.0),
+        Some(o) => match o.extract::<f64>() {
+            Ok(x) => Vector6::repeat(x),
+            Err(_) => crate::convert::vector6(o, "zeta")?,
+        },
+    };
+    let d = damping_double_diagonalization(&matrix6(K, "K")?, &matrix6(Lambda, "Lambda")?, &z)
+        .or_raise()?;
+    design_dict(py, &d)
+}
+
+/// Damping with one ratio, `D = ζ (Λ^½ K^½ + K^½ Λ^½)` (6×6).
+#[pyfunction]
+#[pyo3(name = "damping_constant_ratio", signature = (K, Lambda, zeta=1.0))]
+#[allow(non_snake_case)]
+fn damping_constant_ratio_py<'py>(
+    py: Python<'py>,
+    K: &Bound<'py, PyAny>,
+    Lambda: &Bound<'py, PyAny>,
+    zeta: f64,
+) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let d: Matrix6<f64> =
+        damping_constant_ratio(&matrix6(K, "K")?, &matrix6(Lambda, "Lambda")?, zeta).or_raise()?;
+    Ok(matrix_to_py(py, &d))
+}
+
+fn orientation_law(law: &str, stiffness: &Bound<'_, PyAny>) -> PyResult<OrientationLaw> {
+    match law {
+        "geometric" => OrientationLaw::geometric(vector3(stiffness, "stiffness")?).or_raise(),
+        "quaternion" => {
+            OrientationLaw::quaternion_vector(matrix3(stiffness, "stiffness")?).or_raise()
+        }
+        "rotation-vector" => {
+            OrientationLaw::rotation_vector(matrix3(stiffness, "stiffness")?).or_raise()
+        }
+        other => Err(invalid_input(
+            "law",
+            format!("law must be 'geometric', 'quaternion' or 'rotation-vector', got {other:?}"),
+        )),
+    }
+}
+
+/// The restoring torque (3,) on the end-effector, world axes, of the rotational spring `law`: `"geometric"`
+/// (Fasse & Broenink, `stiffness` the co-stiffnesses `λ_o` (3,)), `"quaternion"` (`2 K R_r vec(q_r⁻¹ q_v)`,
+/// hemisphere-safe) or `"rotation-vector"` (`K R_r log(R_rᵀ R_v)`), `K` (3×3, base axes).
+#[pyfunction]
+#[pyo3(signature = (law, R_r, R_v, stiffness))]
+#[allow(non_snake_case)]
+fn orientation_torque<'py>(
+    py: Python<'py>,
+    law: &str,
+    R_r: &Bound<'py, PyAny>,
+    R_v: &Bound<'py, PyAny>,
+    stiffness: &Bound<'py, PyAny>,
+) -> PyResult<Bound<'py, PyArray1<f64>>> {
+    let l = orientation_law(law, stiffness)?;
+    let t = l
+        .restoring_torque(&rotation3(R_r, "R_r")?, &rotation3(R_v, "R_v")?)
+        .or_raise()?;
+    Ok(vector_to_py(py, t.as_slice()))
+}
+
+/// The rotational stiffness `−∂τ/∂δ` (3×3, world axes) of `law` at `R_r` (see `orientation_torque`).
+#[pyfunction]
+#[pyo3(signature = (law, R_r, R_v, stiffness))]
+#[allow(non_snake_case)]
+fn orientation_stiffness<'py>(
+    py: Python<'py>,
+    law: &str,
+    R_r: &Bound<'py, PyAny>,
+    R_v: &Bound<'py, PyAny>,
+    stiffness: &Bound<'py, PyAny>,
+) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let l = orientation_law(law, stiffness)?;
+    let k: Matrix3<f64> = l
+        .stiffness(&rotation3(R_r, "R_r")?, &rotation3(R_v, "R_v")?)
+        .or_raise()?;
+    Ok(matrix_to_py(py, &k))
+}
+
+/// The base-axes stiffness `R_v diag(λ2+λ3, λ3+λ1, λ1+λ2) R_vᵀ` (3×3) that gives the quaternion and
+/// rotation-vector laws the small-angle stiffness of the geometric spring `λ_o` at `R_v`.
+#[pyfunction]
+#[pyo3(signature = (lambda_o, R_v))]
+#[allow(non_snake_case)]
+fn matched_orientation_stiffness<'py>(
+    py: Python<'py>,
+    lambda_o: &Bound<'py, PyAny>,
+    R_v: &Bound<'py, PyAny>,
+) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    match OrientationLaw::matched(
+        OrientationErrorKind::RotationVector,
+        vector3(lambda_o, "lambda_o")?,
+        &rotation3(R_v, "R_v")?,
+    )
+    .or_raise()?
+    {
+        OrientationLaw::RotationVector(k) => Ok(matrix_to_py(py, &k)),
+        _ => unreachable!("matched returns the kind asked for"),
+    }
+}
+
+/// The error quaternion `q_r⁻¹ q_v` as `[w, x, y, z]` with `w ≥ 0` (hemisphere-safe), from unit quaternions
+/// `[w, x, y, z]` (normalised here; zero or non-finite ones are refused).
+#[pyfunction]
+#[pyo3(name = "quaternion_error", signature = (q_r, q_v))]
+fn quaternion_error_py<'py>(
+    py: Python<'py>,
+    q_r: &Bound<'py, PyAny>,
+    q_v: &Bound<'py, PyAny>,
+) -> PyResult<Bound<'py, PyArray1<f64>>> {
+    let unit = |o: &Bound<'py, PyAny>, what: &str| -> PyResult<UnitQuaternion<f64>> {
+        let v = vector(o, what, Some(4))?;
+        let q = Quaternion::new(v[0], v[1], v[2], v[3]);
+        if q.norm() < 1e-12 {
+            return Err(invalid_input(
+                what,
+                format!("{what} is the zero quaternion"),
+            ));
+        }
+        Ok(UnitQuaternion::from_quaternion(q))
+    };
+    let e = quaternion_error(&unit(q_r, "q_r")?, &unit(q_v, "q_v")?);
+    Ok(vector_to_py(py, &[e.w, e.i, e.j, e.k]))
+}
+
+/// The SPD matrix a fraction `s ∈ [0, 1]` of the way from `K0` to `K1` (both 3×3 or both 6×6) along
+/// `method`: `"log-euclidean"` or `"affine-invariant"`.
+#[pyfunction]
+#[pyo3(name = "spd_interpolate", signature = (K0, K1, s, method="affine-invariant"))]
+#[allow(non_snake_case)]
+fn spd_interpolate_py<'py>(
+    py: Python<'py>,
+    K0: &Bound<'py, PyAny>,
+    K1: &Bound<'py, PyAny>,
+    s: f64,
+    method: &str,
+) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let m = spd_method(method)?;
+    let a = dmatrix(K0, "K0", None, None)?;
+    match (a.nrows(), a.ncols()) {
+        (3, 3) => {
+            let k = spd_interpolate(&matrix3(K0, "K0")?, &matrix3(K1, "K1")?, s, m).or_raise()?;
+            Ok(matrix_to_py(py, &k))
+        }
+        (6, 6) => {
+            let k = spd_interpolate(&matrix6(K0, "K0")?, &matrix6(K1, "K1")?, s, m).or_raise()?;
+            Ok(matrix_to_py(py, &k))
+        }
+        (r, _) => Err(crate::errors::core_dimension_mismatch(
+            format!(
+                "K0: expected a 3×3 or 6×6 matrix, found {}×{}",
+                a.nrows(),
+                a.ncols()
+            ),
+            "K0",
+            if r <= 3 { 3 } else { 6 },
+            r,
+        )),
+    }
+}
+
+/// An energy tank bounding the energy that stiffness changes inject (Ferraguti et al. 2013).
+///
+/// `EnergyTank(energy, min=0.0, max=inf)`: `request(delta)` grants a change `delta` [J] of stored spring
+/// energy when the tank can pay it without going below `min` (returns `True` and pays, or absorbs a negative
+/// `delta` up to `max`), else returns `False`; `dissipated(e)` refills with energy the damper removed.
+#[pyclass(name = "EnergyTank", module = "kinestat._native")]
+pub struct PyEnergyTank {
+    inner: EnergyTank,
+}
+
+#[pymethods]
+impl PyEnergyTank {
+    #[new]
+    #[pyo3(signature = (energy, min=0.0, max=f64::MAX))]
+    fn new(energy: f64, min: f64, max: f64) -> PyResult<Self> {
+        Ok(Self {
+            inner: EnergyTank::new(energy, min, max).or_raise()?,
+        })
+    }
+
+    /// The energy in the tank, J.
+    #[getter]
+    fn energy(&self) -> f64 {
+        self.inner.energy()
+    }
+
+    /// `T_min`.
+    #[getter]
+    fn min(&self) -> f64 {
+        self.inner.min()
+    }
+
+    /// `T_max`.
+    #[getter]
+    fn max(&self) -> f64 {
+        self.inner.max()
+    }
+
+    /// Ask for a change `delta` of stored energy: `True` when granted (and paid / absorbed).
+    fn request(&mut self, delta: f64) -> bool {
+        self.inner.request(delta)
+    }
+
+    /// Refill with `energy` (J, ignored unless finite and positive) dissipated by the damper.
+    fn dissipated(&mut self, energy: f64) {
+        self.inner.dissipated(energy)
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "EnergyTank(energy={:?}, min={:?}, max={:?})",
+            self.inner.energy(),
+            self.inner.min(),
+            self.inner.max()
+        )
+    }
+}
+
+/// Add the real-arm impedance classes and functions to the native module.
+pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<PyArmImpedanceController>()?;
+    m.add_class::<PyEnergyTank>()?;
+    m.add_function(wrap_pyfunction!(task_space_inertia_py, m)?)?;
+    m.add_function(wrap_pyfunction!(null_space_projector_py, m)?)?;
+    m.add_function(wrap_pyfunction!(damping_double_diagonalization_py, m)?)?;
+    m.add_function(wrap_pyfunction!(damping_constant_ratio_py, m)?)?;
+    m.add_function(wrap_pyfunction!(orientation_torque, m)?)?;
+    m.add_function(wrap_pyfunction!(orientation_stiffness, m)?)?;
+    m.add_function(wrap_pyfunction!(matched_orientation_stiffness, m)?)?;
+    m.add_function(wrap_pyfunction!(quaternion_error_py, m)?)?;
+    m.add_function(wrap_pyfunction!(spd_interpolate_py, m)?)?;
+    Ok(())
+}
