@@ -57,6 +57,15 @@ def fd_hessian(c, H_r, H_v, h=1e-4):
     return H
 
 
+def fd_hessian_error(c, H_r, H_v, h=1e-4):
+    """The error of ``fd_hessian`` as measured: truncation ``≈ |H(2h) − H(h)|`` (it is ``c h²``), plus rounding
+    ``4 ε |U|_max / (4 h²)`` per entry with ``|U|_max`` the size of the terms of ``U``."""
+    truncation = np.abs(fd_hessian(c, H_r, H_v, 2 * h) - fd_hessian(c, H_r, H_v, h)).max()
+    dp = H_r[:3, 3] - H_v[:3, 3]
+    scale = 0.5 * dp @ dp * np.abs(c.K_t).max() * 3 + float(np.sum(c.lambda_o)) + 1.0
+    return truncation + 4.0 * np.finfo(float).eps * scale / (h * h)
+
+
 @SETTINGS
 @given(compliances, poses, poses, poses)
 def test_claim1_spatial_affinity(c, H_r, H_v, sigma):
@@ -82,7 +91,7 @@ def test_claim2_critical_points(c, H_v):
     for H in c.critical_points(H_v):
         assert np.linalg.norm(c.body_wrench(H, H_v)) < 1e-9
         hess = fd_hessian(c, H, H_v)
-        np.testing.assert_allclose(hess, c.body_stiffness(H, H_v), atol=1e-3 * (1 + np.abs(hess).max()))
+        np.testing.assert_allclose(hess, c.body_stiffness(H, H_v), rtol=0, atol=fd_hessian_error(c, H, H_v))
         indices.append(int(np.sum(np.linalg.eigvalsh(hess) > 0)))
     assert indices[0] == 6 and sorted(indices) == [3, 4, 5, 6]
     R_v = H_v[:3, :3]
