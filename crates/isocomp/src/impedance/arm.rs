@@ -27,9 +27,9 @@
 use super::control::{ControlInput, ControlWorkspace, ImpedanceController, TickReport};
 use super::frames::{all_finite, rotation_matrix};
 use super::inertia::{
-    check_inertia, check_rho, constant_ratio_kernel, double_diagonalization_kernel, j_times,
-    regularised_factor, solve_with_inertia, transpose_into, DampingDesign, StiffnessRoots,
-    TaskDamping,
+    check_inertia, check_rho, constant_ratio_kernel, double_diagonalization_kernel,
+    double_diagonalization_with, j_times, regularised_factor, solve_with_inertia, transpose_into,
+    DampingDesign, StiffnessRoots, TaskDamping,
 };
 use super::ImpedanceError;
 use nalgebra::{DMatrix, DVector, Isometry3, Matrix3, Matrix6, Matrix6xX, Point3, Vector6};
@@ -384,7 +384,7 @@ impl ArmImpedanceController {
             let roots = self.roots(&r_v);
             ws.damping = match td {
                 TaskDamping::DoubleDiagonalization(z) => {
-                    double_diagonalization_kernel(&roots, &ws.lambda, z).matrix
+                    double_diagonalization_with(&roots, &ws.lambda, z, false).matrix
                 }
                 TaskDamping::ConstantRatio(z) => constant_ratio_kernel(&roots, &ws.lambda, *z),
             };

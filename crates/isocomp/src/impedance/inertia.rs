@@ -178,6 +178,8 @@ pub(crate) struct Cholesky6 {
     l: [[f64; 6]; 6],
 }
 
+// Triangular index loops read as the formulas; iterator forms would hide the bounds.
+#[allow(clippy::needless_range_loop)]
 impl Cholesky6 {
     /// `None` unless `a` is numerically positive definite (a non-positive or non-finite pivot).
     #[inline(always)]
@@ -188,7 +190,7 @@ impl Cholesky6 {
             for k in 0..j {
                 d -= l[j][k] * l[j][k];
             }
-            if !(d > 0.0) || !d.is_finite() {
+            if d.is_nan() || d <= 0.0 || d.is_infinite() {
                 return None;
             }
             let djj = d.sqrt();
@@ -350,6 +352,17 @@ pub(crate) fn double_diagonalization_kernel(
     lambda: &Matrix6<f64>,
     zeta: &Vector6<f64>,
 ) -> DampingDesign {
+    double_diagonalization_with(roots, lambda, zeta, true)
+}
+
+/// [`double_diagonalization_kernel`]; `with_modes = false` leaves `modes` zero (the tick needs only `D`).
+#[inline(always)]
+pub(crate) fn double_diagonalization_with(
+    roots: &StiffnessRoots,
+    lambda: &Matrix6<f64>,
+    zeta: &Vector6<f64>,
+    with_modes: bool,
+) -> DampingDesign {
     let b = roots.inv_half * lambda * roots.inv_half;
     let eig = SymmetricEigen::new((b + b.transpose()) * 0.5);
     // Ascending frequency = descending μ.
@@ -365,7 +378,9 @@ pub(crate) fn double_diagonalization_kernel(
         v.set_column(k, &col);
         scale[k] = 2.0 * zeta[k] * mu.sqrt();
         freq[k] = 1.0 / mu.sqrt();
-        modes.set_column(k, &(roots.inv_half * col / mu.sqrt()));
+        if with_modes {
+            modes.set_column(k, &(roots.inv_half * col / mu.sqrt()));
+        }
     }
     let d = roots.half * v * Matrix6::from_diagonal(&scale) * v.transpose() * roots.half;
     DampingDesign {

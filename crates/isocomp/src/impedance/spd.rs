@@ -78,7 +78,7 @@ where
     }
     let eig = SymmetricEigen::<f64, Const<D>>::new((a + a.transpose()) * 0.5);
     let min = eig.eigenvalues.min();
-    if !(min > 0.0) {
+    if min.is_nan() || min <= 0.0 {
         return Err(ImpedanceError::NotPositiveDefinite {
             what,
             min_eigenvalue: min,
