@@ -90,9 +90,18 @@ class ImpedanceSetup:
         scale: float = 1.0,
         task_damping: Optional[str] = "double",
     ) -> ArmImpedanceController:
-        """The controller: eq. 41 without its own damping, inertia-aware damping, the null-space task."""
+        """The controller: eq. 41 without its own damping, inertia-aware damping, the null-space task.
+        ``task_damping=None``: no ``M`` needed; eq. 41 then damps with a spatial damping ``2√(k · 2 kg)``
+        (the unit-mass rule with a guessed mass, as controllers without a dynamics model do)."""
         n = self.arm.dof
-        base = ImpedanceController(self.arm, self.compliance(scale))
+        if task_damping is None:
+            from ._native import SpatialDamping
+
+            b_t = 2.0 * math.sqrt(self.k_t * scale * 2.0)
+            d = SpatialDamping(np.eye(3), [b_t] * 3, [0.5, 0.5, 0.5])
+            base = ImpedanceController(self.arm, self.compliance(scale), damping=d)
+        else:
+            base = ImpedanceController(self.arm, self.compliance(scale))
         return ArmImpedanceController(
             base,
             null_space_stiffness=np.full(n, float(null_space_stiffness)),
@@ -146,7 +155,10 @@ class _Model:
         self.mj.mj_forward(self.m, self.d)
 
     def inertia(self) -> F64:
-        self.mj.mj_fullM(self.m, self.M, self.d.qM)
+        try:  # MuJoCo ≥ 3.3: mj_fullM(m, d, dst)
+            self.mj.mj_fullM(self.m, self.d, self.M)
+        except TypeError:  # pragma: no cover - older MuJoCo: mj_fullM(m, dst, qM)
+            self.mj.mj_fullM(self.m, self.M, self.d.qM)
         return self.M
 
     def tool_pose(self) -> F64:
@@ -166,6 +178,7 @@ def _simulate(
     q_start: Optional[F64] = None,
     on_tick: Any = None,
     stride: int = 5,
+    pass_inertia: bool = True,
 ) -> RunResult:
     """Run ``duration`` s; ``push(t) -> (3,)`` N at the tool (world axes), ``H_v_of_t(t) -> (H_v, v_v)``."""
     md = _Model(setup)
@@ -184,7 +197,7 @@ def _simulate(
         t = d.time
         q = setup.q0 + d.qpos
         H_v, v_v = H_v_of_t(t)
-        M = md.inertia()
+        M = md.inertia() if pass_inertia else None
         info = state["ctl"].tick(q, d.qvel, H_v, v_v=v_v, M=M)
         if on_tick is not None:
             on_tick(t, q, H_v, info, state)
@@ -219,17 +232,23 @@ def run_hold(
     force: float = 10.0,
     push_window: Sequence[float] = (0.2, 1.2),
     duration: float = 2.0,
+    inertia: bool = True,
 ) -> RunResult:
     """Hold the nominal tool pose; a ``force`` N push along ``y`` at the tool during ``push_window``.
+
+    ``inertia=True``: the dynamically consistent null space and the inertia-aware damping (``M`` passed);
+    ``False``: the kinematic null space and a spatial damping (no ``M``), as controllers without a dynamics
+    model run.
 
     ``summary``: ``tool_error_under_push`` (m, mean over the last 0.2 s of the push), ``elbow_drift_max`` (m),
     ``elbow_drift_final`` (m, after the push, the arm settled).
     """
     H_v = setup.arm.fk(setup.q0)
     zero6 = np.zeros(6)
-    ctl = setup.controller(null_space_stiffness)
-    name = f"hold, null-space stiffness {null_space_stiffness:g} N·m/rad"
-    r = _simulate(name, setup, ctl, duration, _push(force, *push_window), lambda t: (H_v, zero6))
+    ctl = setup.controller(null_space_stiffness, task_damping="double" if inertia else None)
+    name = f"hold{'' if inertia else ' (no M)'}, null-space stiffness {null_space_stiffness:g} N·m/rad"
+    r = _simulate(name, setup, ctl, duration, _push(force, *push_window), lambda t: (H_v, zero6),
+                  pass_inertia=inertia)
     t0, t1 = push_window
     sel = (r.t > t1 - 0.2) & (r.t < t1)
     r.summary = {
@@ -265,6 +284,8 @@ def run_trajectory(
     r.summary = {
         "tool_error_rms": float(np.sqrt(np.mean(r.tool_error**2))),
         "elbow_drift_max": float(r.elbow_drift.max()),
+        # The circle closes at t = period: what is left at the elbow is self-motion, not the tool's path.
+        "elbow_drift_final": float(r.elbow_drift[-1]),
     }
     return r
 
@@ -278,17 +299,18 @@ def run_stiffness_change(
     duration: float = 2.0,
     tank_energy: float = 0.02,
     use_tank: bool = True,
+    tank_max: float = 1.0,
 ) -> RunResult:
     """Stiffen from ``soft``× to ``stiff``× the setup's compliance during ``t_change`` while a constant push
     holds the tool away from ``H_v``; the schedule is :meth:`SpatialCompliance.interpolate` (affine-invariant)
     and every step of it must be paid for by the tank (``use_tank=False``: paid by nobody, the energy is
     injected). ``summary``: ``tank_min`` (J), ``injected`` (J, the stored energy the schedule added),
-    ``scale_reached``.
+    ``scale_reached``, ``t_reached`` (s, when the schedule completed; NaN if it did not).
     """
     H_v = setup.arm.fk(setup.q0)
     zero6 = np.zeros(6)
     c0, c1 = setup.compliance(soft), setup.compliance(stiff)
-    tank = EnergyTank(tank_energy, 0.0, 1.0)
+    tank = EnergyTank(tank_energy, 0.0, tank_max)
     dt = setup.timestep
     ctl0 = setup.controller(50.0, scale=soft)
     progress = {"s": 0.0, "c": c0, "injected": 0.0}
@@ -311,7 +333,7 @@ def run_stiffness_change(
                 state["ctl"] = ArmImpedanceController(
                     base, null_space_stiffness=np.full(n, 50.0), null_space_damping=np.full(n, 5.0),
                     rest=setup.q0, task_damping="double", damping_ratio=1.0)
-        state["extra"] = (tank.energy(), progress["c"].stored_energy(info["tool_pose"], Hv),
+        state["extra"] = (tank.energy, progress["c"].stored_energy(info["tool_pose"], Hv),
                           soft + (stiff - soft) * progress["s"])
 
     r = _simulate("stiffness change" + (" with tank" if use_tank else " without tank"), setup, ctl0,
@@ -321,6 +343,7 @@ def run_stiffness_change(
         "tank_min": float(r.tank.min()),
         "injected": float(progress["injected"]),
         "scale_reached": float(r.scale[-1]),
+        "t_reached": float(r.t[np.argmax(r.scale >= stiff - 1e-12)]) if r.scale[-1] >= stiff - 1e-12 else float("nan"),
     }
     return r
 
@@ -462,6 +485,7 @@ def main(argv: Optional[List[str]] = None) -> int:
     jobs = [
         ("hold_without_null_space", lambda: run_hold(setup, 0.0)),
         ("hold_with_null_space", lambda: run_hold(setup, args.null_space_stiffness)),
+        ("circle_without_null_space", lambda: run_trajectory(setup, 0.0)),
         ("circle", lambda: run_trajectory(setup, args.null_space_stiffness)),
         ("stiffness_change", lambda: run_stiffness_change(setup)),
         ("damping", lambda: damping_ratios(setup)),
@@ -476,7 +500,8 @@ def main(argv: Optional[List[str]] = None) -> int:
     sel = [int(np.argmin(abs(orient["angle_deg"] - a))) for a in (30, 90, 150)]
     report["orientation"] = {k: orient[k][sel].tolist() for k in orient}
     if args.plot:
-        runs = [results[k] for k in ("hold_without_null_space", "hold_with_null_space", "stiffness_change")]
+        runs = [results[k] for k in ("hold_without_null_space", "hold_with_null_space", "circle_without_null_space",
+                                     "circle", "stiffness_change")]
         plot_runs(runs, args.plot, orient)
     if args.json:
         print(json.dumps(report, indent=2))
@@ -487,9 +512,10 @@ def main(argv: Optional[List[str]] = None) -> int:
           f"{h1['elbow_drift_final'] * 1e3:.3f} mm with {args.null_space_stiffness:g} N·m/rad")
     print(f"  elbow drift, largest:       {h0['elbow_drift_max'] * 1e3:.3f} mm / {h1['elbow_drift_max'] * 1e3:.3f} mm")
     print(f"  tool error under the push:  {h1['tool_error_under_push'] * 1e3:.2f} mm (10 N / K_t = {10.0 / setup.k_t * 1e3:.2f} mm)")
-    c = report["circle"]
-    print(f"slow circle (r = 5 cm, 4 s): rms tool error {c['tool_error_rms'] * 1e3:.2f} mm, "
-          f"elbow drift ≤ {c['elbow_drift_max'] * 1e3:.2f} mm")
+    c, c0 = report["circle"], report["circle_without_null_space"]
+    print(f"slow circle (r = 5 cm, 4 s): rms tool error {c['tool_error_rms'] * 1e3:.2f} mm; elbow drift once the "
+          f"circle closes {c0['elbow_drift_final'] * 1e3:.3f} mm without null-space stiffness, "
+          f"{c['elbow_drift_final'] * 1e3:.3f} mm with")
     s = report["stiffness_change"]
     print(f"stiffness change 0.4× → 1.6× through the tank: reached {s['scale_reached']:.2f}×, "
           f"tank ≥ {s['tank_min']:.4f} J, stored energy paid {s['injected']:.4f} J")

@@ -199,13 +199,18 @@ def holds(setup):
 
 def test_elbow_stays_with_null_space_stiffness(holds, setup):
     without, with_ = holds
-    print(f"elbow drift after a 10 N push: without {without.summary['elbow_drift_final'] * 1e3:.3f} mm, "
-          f"with 50 N·m/rad {with_.summary['elbow_drift_final'] * 1e3:.3f} mm")
+    print(f"elbow after a 10 N push: without {without.summary['elbow_drift_final'] * 1e3:.4f} mm, "
+          f"with 50 N·m/rad {with_.summary['elbow_drift_final'] * 1e3:.4f} mm")
     assert with_.summary["elbow_drift_final"] <= 1e-3
-    assert with_.summary["elbow_drift_final"] < without.summary["elbow_drift_final"]
     # The tool: 10 N / K_y under the push, back at H_v after it.
     assert abs(with_.summary["tool_error_under_push"] - 10.0 / (0.9 * setup.k_t)) < 0.15 * 10.0 / (0.9 * setup.k_t)
     assert with_.summary["tool_error_final"] < 1e-3
+    # A slow circle: the self-motion it excites stays with the null-space spring, drifts without it.
+    c0, c1 = isim.run_trajectory(setup, 0.0), isim.run_trajectory(setup, 50.0)
+    print(f"elbow once the circle closes: without {c0.summary['elbow_drift_final'] * 1e3:.3f} mm, "
+          f"with {c1.summary['elbow_drift_final'] * 1e3:.3f} mm")
+    assert c1.summary["elbow_drift_final"] <= 1e-3
+    assert c1.summary["elbow_drift_final"] < 0.5 * c0.summary["elbow_drift_final"]
 
 
 def test_damping_ratios_within_ten_percent(setup):
@@ -215,12 +220,14 @@ def test_damping_ratios_within_ten_percent(setup):
 
 
 def test_stiffness_change_through_the_tank(setup):
-    r = isim.run_stiffness_change(setup)
-    assert r.tank is not None and r.tank.min() >= 0.0
     free = isim.run_stiffness_change(setup, use_tank=False)
-    # Without the tank the schedule injects the full stiffening energy; with it, only what the tank holds.
     assert free.summary["scale_reached"] == pytest.approx(1.6)
-    assert r.summary["injected"] < free.summary["injected"]
+    assert free.summary["t_reached"] == pytest.approx(0.9, abs=0.01)
+    # A small tank pays the stiffening only as fast as the damper refills it: the schedule waits.
+    small = isim.run_stiffness_change(setup, tank_energy=0.0, tank_max=0.005)
+    assert small.tank is not None and small.tank.min() >= 0.0 and small.tank.max() <= 0.005 + 1e-12
+    assert not (small.summary["t_reached"] <= free.summary["t_reached"] + 0.01)
+    print("schedule completed at", free.summary["t_reached"], "s without tank,", small.summary["t_reached"], "s with")
 
 
 def test_closed_loop_energy_never_increases(setup):

@@ -96,6 +96,14 @@ pub fn quaternion_error(
     }
 }
 
+/// [`quaternion_error`] of two rotation matrices.
+fn error_of(r_r: &Rotation3<f64>, r_v: &Rotation3<f64>) -> UnitQuaternion<f64> {
+    quaternion_error(
+        &UnitQuaternion::from_rotation_matrix(r_r),
+        &UnitQuaternion::from_rotation_matrix(r_v),
+    )
+}
+
 /// `β(θ) = 1/θ² − cot(θ/2)/(2θ)`, with its series below `1e-4` (finite on `[0, π]`).
 fn beta(theta: f64) -> f64 {
     if theta < 1e-4 {
@@ -209,10 +217,7 @@ impl OrientationLaw {
                 })
             }
             Self::QuaternionVector(k) => {
-                let e = quaternion_error(
-                    &UnitQuaternion::from_rotation_matrix(r_r),
-                    &UnitQuaternion::from_rotation_matrix(r_v),
-                );
+                let e = error_of(r_r, r_v);
                 k * (r_r * e.vector()) * 2.0
             }
             Self::RotationVector(k) => k * (r_r * (r_r.inverse() * r_v).scaled_axis()),
@@ -250,10 +255,7 @@ impl OrientationLaw {
                 })
             }
             Self::QuaternionVector(k) => {
-                let e = quaternion_error(
-                    &UnitQuaternion::from_rotation_matrix(r_r),
-                    &UnitQuaternion::from_rotation_matrix(r_v),
-                );
+                let e = error_of(r_r, r_v);
                 k * (Matrix3::identity() * e.w + skew(&(r_r * e.vector())))
             }
             Self::RotationVector(k) => {
