@@ -247,7 +247,7 @@ def run_hold(
     zero6 = np.zeros(6)
     ctl = setup.controller(null_space_stiffness, task_damping="double" if inertia else None)
     name = f"hold{'' if inertia else ' (no M)'}, null-space stiffness {null_space_stiffness:g} N·m/rad"
-    r = _simulate(name, setup, ctl, duration, _push(force, *push_window), lambda t: (H_v, zero6),
+    r = _simulate(name, setup, ctl, duration, _push(force, push_window[0], push_window[1]), lambda t: (H_v, zero6),
                   pass_inertia=inertia)
     t0, t1 = push_window
     sel = (r.t > t1 - 0.2) & (r.t < t1)
@@ -313,7 +313,7 @@ def run_stiffness_change(
     tank = EnergyTank(tank_energy, 0.0, tank_max)
     dt = setup.timestep
     ctl0 = setup.controller(50.0, scale=soft)
-    progress = {"s": 0.0, "c": c0, "injected": 0.0}
+    progress: Dict[str, Any] = {"s": 0.0, "c": c0, "injected": 0.0}
 
     def on_tick(t: float, q: F64, Hv: F64, info: Dict[str, Any], state: Dict[str, Any]) -> None:
         # The damper's dissipation refills the tank.

@@ -14,7 +14,7 @@ use isocomp::impedance::{
     damping_constant_ratio, damping_double_diagonalization, null_space_projector, quaternion_error,
     spd_interpolate, task_space_inertia, ArmImpedanceController, ArmWorkspace, ControlInput,
     EnergyTank, MovingFrame, NullSpaceTask, OrientationErrorKind, OrientationLaw, SpdInterpolation,
-    TaskDamping, DEFAULT_REGULARISATION,
+    TaskDamping,
 };
 use nalgebra::{DMatrix, Matrix3, Matrix6, Matrix6xX, Quaternion, UnitQuaternion, Vector6};
 use numpy::{PyArray1, PyArray2};
@@ -68,7 +68,7 @@ pub struct PyArmImpedanceController {
 #[pymethods]
 impl PyArmImpedanceController {
     #[new]
-    #[pyo3(signature = (controller, null_space_stiffness=None, null_space_damping=None, rest=None, task_damping=None, damping_ratio=None, regularisation=DEFAULT_REGULARISATION))]
+    #[pyo3(signature = (controller, null_space_stiffness=None, null_space_damping=None, rest=None, task_damping=None, damping_ratio=None, regularisation=1e-4))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         controller: &PyImpedanceController,
@@ -296,7 +296,7 @@ fn design_dict<'py>(
 /// The task-space inertia `Λ = (J M⁻¹ Jᵀ + P)⁻¹` (6×6) of a 6×n Jacobian `J` and the n×n inertia `M`, with the
 /// singularity-robust regularisation `P = ρ_rel blockdiag(tr(A_v)/3 I, tr(A_ω)/3 I)` (`0` for the raw inverse).
 #[pyfunction]
-#[pyo3(name = "task_space_inertia", signature = (J, M, regularisation=DEFAULT_REGULARISATION))]
+#[pyo3(name = "task_space_inertia", signature = (J, M, regularisation=1e-4))]
 #[allow(non_snake_case)]
 fn task_space_inertia_py<'py>(
     py: Python<'py>,
