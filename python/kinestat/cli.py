@@ -24,7 +24,7 @@ commands:
   synth       control-stiffness synthesis for isotropic compliance (seed 000); default: the PUMA example
   simulate    closed-loop simulations
   hybrid      3-RPR wrist: rigidity, hybrid force/position control (seed 002)
-  impedance   spatial impedance control (seed 001)
+  impedance   spatial impedance control (Fasse & Broenink 1997); --robot panda: closed loop in MuJoCo
 
 Run `kinestat <command> --help` for the options of a command.
 """

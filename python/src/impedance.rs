@@ -1,4 +1,4 @@
-//! Bindings of `isocomp::impedance` (Fasse & Broenink 1997, seed 001): the spatial compliance and damping
+//! Bindings of `isocomp::impedance` (Fasse & Broenink 1997): the spatial compliance and damping
 //! families, the control laws of eq. 31–41 for a `SerialChain`, and the centre of compliance (§VI).
 //!
 //! Poses are 4×4 homogeneous float64 arrays (`world_from_frame`), rotations 3×3, twists and wrenches (6,)
