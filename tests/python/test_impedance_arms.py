@@ -203,7 +203,7 @@ def test_elbow_stays_with_null_space_stiffness(holds, setup):
           f"with 50 N·m/rad {with_.summary['elbow_drift_final'] * 1e3:.4f} mm")
     assert with_.summary["elbow_drift_final"] <= 1e-3
     # The tool: 10 N / K_y under the push, back at H_v after it.
-    assert abs(with_.summary["tool_error_under_push"] - 10.0 / (0.9 * setup.k_t)) < 0.15 * 10.0 / (0.9 * setup.k_t)
+    assert abs(with_.summary["tool_error_under_push"] - 10.0 / setup.k_t) < 0.02 * 10.0 / setup.k_t
     assert with_.summary["tool_error_final"] < 1e-3
     # A slow circle: the self-motion it excites stays with the null-space spring, drifts without it.
     c0, c1 = isim.run_trajectory(setup, 0.0), isim.run_trajectory(setup, 50.0)
