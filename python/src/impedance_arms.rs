@@ -169,6 +169,7 @@ impl PyArmImpedanceController {
         friction: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
         let d = self.tick(py, q, qdot, H_v, v_v, M, sensed_wrench, gravity, friction)?;
+        // Invariant: `tick` always sets "tau" (a float64 array) before returning Ok.
         Ok(d.get_item("tau")?
             .expect("set by tick")
             .cast_into::<PyArray1<f64>>()?)
