@@ -450,13 +450,14 @@ impl ArmImpedanceController {
 /// As [`task_space_inertia`](super::task_space_inertia).
 ///
 /// ```
-/// use nalgebra::{DMatrix, Matrix6xX};
+/// use nalgebra::Point3;
 /// use isocomp::impedance::null_space_projector;
-/// let j = Matrix6xX::from_fn(7, |r, c| ((r * 7 + c) as f64 * 0.37).sin());
+/// let panda = isocomp::examples::panda();
+/// let j = panda.arm.jacobian(&panda.q, &Point3::origin())?;
 /// let n = null_space_projector(&j, None, 0.0)?;
 /// assert!((&n * &n - &n).norm() < 1e-9); // a projector
 /// assert!((&j * n.transpose()).norm() < 1e-9 * j.norm()); // J Nᵀ = 0: no tool wrench from N τ
-/// # Ok::<(), isocomp::impedance::ImpedanceError>(())
+/// # Ok::<(), Box<dyn std::error::Error>>(())
 /// ```
 pub fn null_space_projector(
     j: &Matrix6xX<f64>,
