@@ -14,6 +14,7 @@ pub mod errors;
 pub mod examples;
 pub mod hybrid;
 pub mod impedance;
+pub mod impedance_arms;
 pub mod isocomp;
 pub mod lie;
 pub mod loaded;
