@@ -169,10 +169,10 @@ impl PyArmImpedanceController {
         friction: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
         let d = self.tick(py, q, qdot, H_v, v_v, M, sensed_wrench, gravity, friction)?;
-        // Invariant: `tick` always sets "tau" (a float64 array) before returning Ok.
-        Ok(d.get_item("tau")?
-            .expect("set by tick")
-            .cast_into::<PyArray1<f64>>()?)
+        let tau = d
+            .get_item("tau")?
+            .ok_or_else(|| crate::errors::internal("the tick returned no \"tau\""))?;
+        Ok(tau.cast_into::<PyArray1<f64>>()?)
     }
 
     /// The tick with what it computed: a dict of `tau` (n,), `null_space_torque` (n,), `task_inertia` (6×6),
