@@ -32,6 +32,23 @@ fn vec3(scale: f64) -> impl Strategy<Value = Vector3<f64>> {
     prop::array::uniform3(-scale..scale).prop_map(Vector3::from)
 }
 
+/// The controller of `k` and `contact`. A decomposition that is not unique is reported, not computed: a rejected
+/// case (counted, so that a generator that only produced these would fail the test), and only above the
+/// documented threshold; any other error fails the test.
+fn controller(k: &Matrix3<f64>, contact: &ContactModel) -> Result<HybridController, TestCaseError> {
+    match HybridController::new(k, contact) {
+        Ok(c) => Ok(c),
+        Err(HybridError::Singular { cond, .. }) => {
+            prop_assert!(
+                cond > hybrid3rpr::SINGULAR_COND || cond.is_nan(),
+                "refused below the threshold: cond {cond:e}"
+            );
+            Err(TestCaseError::reject("singular decomposition"))
+        }
+        Err(e) => Err(TestCaseError::fail(format!("{e}"))),
+    }
+}
+
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(128))]
 
@@ -86,17 +103,7 @@ proptest! {
         let work = base.compose(&rel);
         let k_ground = w.rigidity_in(&base, &work).unwrap();
         let contact = models(Vector2::new(px, 0.0), angle).swap_remove(contact_ix).1;
-        let ctl = match HybridController::new(&k_ground, &contact) {
-            Ok(c) => c,
-            // A decomposition that is not unique is reported, not computed: a rejected case (counted, so that a
-            // generator that only produced these would fail the test), and only above the documented threshold.
-            Err(HybridError::Singular { cond, .. }) => {
-                prop_assert!(cond > hybrid3rpr::SINGULAR_COND || cond.is_nan(), "refused below the threshold: cond {cond:e}");
-                prop_assume!(false);
-                unreachable!()
-            }
-            Err(e) => return Err(TestCaseError::fail(format!("{e}"))),
-        };
+        let ctl = controller(&k_ground, &contact)?;
         let (nt, nw) = (contact.dim_t(), contact.dim_w());
         // μ in newtons, ε in metres/radians, scaled to small increments.
         let mu: Vec<f64> = coords.iter().take(nw).map(|v| v * 1.0).collect();
@@ -133,16 +140,7 @@ proptest! {
     ) {
         let k = w.rigidity(&rel).unwrap();
         let contact = models(Vector2::new(0.02, -0.2), 0.3).swap_remove(contact_ix).1;
-        let ctl = match HybridController::new(&k, &contact) {
-            Ok(c) => c,
-            // As above: only a genuine singular decomposition is a rejected case; any other error fails.
-            Err(HybridError::Singular { cond, .. }) => {
-                prop_assert!(cond > hybrid3rpr::SINGULAR_COND || cond.is_nan(), "refused below the threshold: cond {cond:e}");
-                prop_assume!(false);
-                unreachable!()
-            }
-            Err(e) => return Err(TestCaseError::fail(format!("{e}"))),
-        };
+        let ctl = controller(&k, &contact)?;
         // δD_G → (ε, μ) → δD_G.
         // Round-off of the round trip grows with the conditioning of K (each K⁻¹ application) times that of
         // A = [T | −K⁻¹W] (the coordinates can be much larger than δD_G): ~ε cond(K) cond(A), both ≤ SINGULAR_COND.

@@ -486,7 +486,10 @@ fn batch_reports_per_posture_and_checks_its_shape() {
         }
         let j: Vec<f64> = single.j.transpose().as_slice().to_vec();
         for (a, b) in out.jacobian[36 * i..36 * i + 36].iter().zip(&j) {
-            assert!((a - b).abs() <= 64.0 * f64::EPSILON * single.j.amax(), "{a} vs {b}");
+            assert!(
+                (a - b).abs() <= 64.0 * f64::EPSILON * single.j.amax(),
+                "{a} vs {b}"
+            );
         }
     }
     assert!(!out.ok[8] && out.kc_joint[36 * 8].is_nan());

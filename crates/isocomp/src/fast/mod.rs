@@ -66,8 +66,8 @@ pub(crate) struct Out6 {
     pub j: Matrix6<f64>,
     /// `P` in base coordinates.
     pub point: Point3<f64>,
-    /// The target resolved at `P`.
-    pub target: ResolvedTarget,
+    /// The screw kinds' target resolved at `P` (`None` for the local kind: [`Engine6::target_at`]).
+    pub screw_target: Option<ResolvedTarget>,
     /// Passive Cartesian compliance `C_p = J k_p⁻¹ Jᵀ`.
     pub c_p: Compliance,
     /// Passive Cartesian stiffness `K_p = C_p⁻¹ = J⁻ᵀ k_p J⁻¹`.
@@ -193,6 +193,21 @@ impl Engine6 {
         screw_core::lanes::on_widest_target(Run(self, arm, q, lean))
     }
 
+    /// The target of a result at its point: the screw kinds' as resolved, the local one (resolved once) moved
+    /// to `P`.
+    pub(crate) fn target_at(&self, o: &Out6) -> Result<ResolvedTarget, IsotropyError> {
+        match (o.screw_target, &self.local_target) {
+            (Some(t), _) => Ok(t),
+            (None, Some(t)) => Ok(ResolvedTarget {
+                stiffness: Stiffness::new(t.stiffness.matrix, o.point),
+                compliance: Compliance::new(t.compliance.matrix, o.point),
+                ..*t
+            }),
+            // Not reachable (`new` sets one of them); the general resolution gives the same value.
+            (None, None) => resolve_target(&self.target, o.point, &self.params),
+        }
+    }
+
     /// One posture of `arm` (6 joints, checked by the caller): FK and `J` at the tool point, then
     /// [`Engine6::run_jacobian`].
     #[inline(always)]
@@ -256,13 +271,11 @@ impl Engine6 {
                 max_cond: self.params.max_cond,
             });
         }
-        let target = match &self.local_target {
-            Some(t) => ResolvedTarget {
-                stiffness: Stiffness::new(t.stiffness.matrix, point),
-                compliance: Compliance::new(t.compliance.matrix, point),
-                ..*t
-            },
-            None => resolve_target(&self.target, point, &self.params)?,
+        // The screw kinds' target depends on P; the local one was resolved once ([`Engine6::target_at`]).
+        // `screw` is `Some` exactly when `local_stiffness` is `None` (both set by `new`).
+        let screw = match self.local_target {
+            Some(_) => None,
+            None => Some(resolve_target(&self.target, point, &self.params)?),
         };
         // K_p = Xᵀ k_p X = Σ_i (√k_i X_i)ᵀ(√k_i X_i) over the rows X_i: symmetric by construction.
         let k_p = match &self.kp {
@@ -284,7 +297,7 @@ impl Engine6 {
                         sum_outer_one(&j_rows, &sqrt_d),
                     ),
                     None => {
-                        let kt = target.stiffness.matrix;
+                        let kt = screw.map_or_else(Matrix6::zeros, |t| t.stiffness.matrix);
                         // The screw kinds' target need not be symmetric: the dense product.
                         (kt, rows_of(&j.tr_mul(&(kt * j))))
                     }
@@ -303,7 +316,10 @@ impl Engine6 {
             Arrangement::Serial => {
                 let c_c = match self.local_stiffness {
                     Some((d, _)) => diagonal_minus(&d.map(|x| 1.0 / x), &c_p),
-                    None => rows_of(&(target.compliance.matrix - from_rows(&c_p))),
+                    None => rows_of(
+                        &(screw.map_or_else(Matrix6::zeros, |t| t.compliance.matrix)
+                            - from_rows(&c_p)),
+                    ),
                 };
                 let (k_c, cc_pivots_ok) = inv6(&c_c);
                 let cc_cond_f = if cc_pivots_ok {
@@ -341,7 +357,7 @@ impl Engine6 {
         Ok(Out6 {
             j,
             point,
-            target,
+            screw_target: screw,
             c_p: Compliance::new(from_rows(&c_p), point),
             k_p: Stiffness::new(from_rows(&k_p), point),
             k_c: Stiffness::new(from_rows(&k_c), point),

@@ -103,7 +103,12 @@ impl Synthesis {
     /// assert!(cond <= s.cond && s.cond <= 6.0 * cond);
     /// ```
     pub fn jacobian_cond(&self) -> f64 {
-        jacobian_cond(&self.j)
+        if self.j.ncols() == 6 {
+            // The same Gram matrix, eigen-solver and threshold on stack storage.
+            crate::fast::exact_jacobian_cond(&Matrix6::from_fn(|r, c| self.j[(r, c)]))
+        } else {
+            jacobian_cond(&self.j)
+        }
     }
 
     /// The realisation of the control in joint space and the compliance the arm then shows.
@@ -222,6 +227,7 @@ impl Synthesis {
     /// The result of the six-joint engine, with the passive joint stiffness `kp_joint`.
     pub(crate) fn from_six(
         o: &Out6,
+        target: ResolvedTarget,
         kp_joint: DMatrix<f64>,
         kind: IsotropyKind,
         arrangement: Arrangement,
@@ -229,7 +235,7 @@ impl Synthesis {
         Self {
             j: Matrix6xX::from_fn(6, |r, c| o.j[(r, c)]),
             point: o.point,
-            target: o.target,
+            target,
             c_p: o.c_p,
             k_p: o.k_p,
             k_c: o.k_c,
@@ -246,18 +252,19 @@ impl Synthesis {
     pub(crate) fn write_six(
         &mut self,
         o: &Out6,
+        target: ResolvedTarget,
         kp_joint: &DMatrix<f64>,
         kind: IsotropyKind,
         arrangement: Arrangement,
     ) {
         if self.j.ncols() != 6 || self.kc_joint.shape() != (6, 6) || self.kp_joint.shape() != (6, 6)
         {
-            *self = Self::from_six(o, kp_joint.clone(), kind, arrangement);
+            *self = Self::from_six(o, target, kp_joint.clone(), kind, arrangement);
             return;
         }
         self.j.copy_from(&o.j);
         self.point = o.point;
-        self.target = o.target;
+        self.target = target;
         self.c_p = o.c_p;
         self.k_p = o.k_p;
         self.k_c = o.k_c;

@@ -93,6 +93,7 @@ impl Core {
                 let o = e.run_on_widest_target(arm, q, false)?;
                 Ok(Synthesis::from_six(
                     &o,
+                    e.target_at(&o)?,
                     self.kp_joint.clone(),
                     self.target.kind,
                     self.arrangement,
@@ -117,6 +118,7 @@ impl Core {
                 let o = e.run_jacobian(Matrix6::from_fn(|r, c| j[(r, c)]), point, false)?;
                 Ok(Synthesis::from_six(
                     &o,
+                    e.target_at(&o)?,
                     self.kp_joint.clone(),
                     self.target.kind,
                     self.arrangement,
@@ -312,6 +314,7 @@ impl Synthesizer {
                 let o = e.run_on_widest_target(&self.arm, q, false)?;
                 out.write_six(
                     &o,
+                    e.target_at(&o)?,
                     &self.core.kp_joint,
                     self.core.target.kind,
                     self.core.arrangement,

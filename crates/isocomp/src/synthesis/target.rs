@@ -277,6 +277,21 @@ pub fn resolve_target(
             what: "screw target (overflow)",
         });
     }
+    // The closed forms are exact inverses, but a task axis very far from P against its pitch (found by the
+    // Python robustness draws: |f| = 1e-131 N, λ = 1e131 m) makes the blocks so ill-conditioned that in f64
+    // K_target C_target is not I: the target itself is then not representable, and a synthesis from it would
+    // silently realise another compliance. Refused, with the bound ‖K‖_F ‖C‖_F of the blocks' condition.
+    let id = Matrix3::identity();
+    let mismatch = (k_tt * c_tt - id).amax().max((k_rr * c_rr - id).amax());
+    if mismatch.is_nan() || mismatch > TARGET_INVERSE_TOL {
+        return Err(IsotropyError::Singular {
+            what: "screw target (K_target C_target != I: extreme pitch or axis offset)",
+            cond: match (k_tt.norm() * c_tt.norm()).max(k_rr.norm() * c_rr.norm()) {
+                c if c.is_nan() => f64::INFINITY,
+                c => c,
+            },
+        });
+    }
     Ok(ResolvedTarget {
         stiffness: Stiffness::new(k, point),
         compliance: Compliance::new(c, point),
@@ -288,9 +303,28 @@ pub fn resolve_target(
     })
 }
 
+/// Largest entry of `K_target C_target − I` (per 3×3 block) accepted for a screw target.
+const TARGET_INVERSE_TOL: f64 = 1e-8;
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn unrepresentable_screw_target_is_refused() {
+        // |f| = 1e-131 N against |m| = 1 N m: pitch 1.2e131 m, axis 1e131 m away from P.
+        let w = Wrench::new(
+            Vector3::new(0.0, 8.359711814724833e-132, 1.6469422290271415e-264),
+            Vector3::new(0.0, 1.0, 0.0),
+            Point3::origin(),
+        );
+        let t = Target::screw_a(2e-3, 1.7e-3, w);
+        let e = resolve_target(&t, Point3::origin(), &SynthesisParams::default()).unwrap_err();
+        assert!(
+            matches!(e, IsotropyError::Singular { what, cond } if what.starts_with("screw target") && cond > 1e100),
+            "{e:?}"
+        );
+    }
 
     #[test]
     fn closed_form_inverse() {
