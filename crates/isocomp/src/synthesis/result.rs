@@ -233,7 +233,7 @@ impl Synthesis {
         arrangement: Arrangement,
     ) -> Self {
         Self {
-            j: Matrix6xX::from_fn(6, |r, c| o.j[(r, c)]),
+            j: Matrix6xX::from_column_slice(o.j.as_slice()),
             point: o.point,
             target,
             c_p: o.c_p,
@@ -241,7 +241,7 @@ impl Synthesis {
             k_c: o.k_c,
             c_c: o.c_c,
             kp_joint,
-            kc_joint: DMatrix::from_fn(6, 6, |r, c| o.kc_joint[(r, c)]),
+            kc_joint: DMatrix::from_column_slice(6, 6, o.kc_joint.as_slice()),
             cond: o.cond_frobenius,
             kind,
             arrangement,
@@ -262,15 +262,20 @@ impl Synthesis {
             *self = Self::from_six(o, target, kp_joint.clone(), kind, arrangement);
             return;
         }
-        self.j.copy_from(&o.j);
+        // Both column-major with 36 entries: slice copies (the generic `copy_from` walks entry by entry).
+        self.j.as_mut_slice().copy_from_slice(o.j.as_slice());
         self.point = o.point;
         self.target = target;
         self.c_p = o.c_p;
         self.k_p = o.k_p;
         self.k_c = o.k_c;
         self.c_c = o.c_c;
-        self.kp_joint.copy_from(kp_joint);
-        self.kc_joint.copy_from(&o.kc_joint);
+        self.kp_joint
+            .as_mut_slice()
+            .copy_from_slice(kp_joint.as_slice());
+        self.kc_joint
+            .as_mut_slice()
+            .copy_from_slice(o.kc_joint.as_slice());
         self.cond = o.cond_frobenius;
         self.kind = kind;
         self.arrangement = arrangement;
