@@ -674,6 +674,10 @@ fn fast_synthesizer(
     max_cond: f64,
 ) -> PyResult<isocomp::synthesis::Synthesizer> {
     let arrangement = parse_arrangement(arrangement)?;
+    // FastSynthesizer keeps its 6-DoF contract (isocomp's Synthesizer also takes other joint counts).
+    if chain.dof() != 6 {
+        return Err(dimension("arm joints", &[Some(6)], &[chain.dof()]));
+    }
     let kp = joint_stiffness(kp, chain.dof())?;
     let tool_point = tool_point
         .map(|p| point3(p, "tool_point"))

@@ -18,7 +18,7 @@ import pytest
 import kinestat as ks
 
 hypothesis = pytest.importorskip("hypothesis")
-from hypothesis import HealthCheck, given, settings  # noqa: E402
+from hypothesis import HealthCheck, assume, given, settings  # noqa: E402
 from hypothesis import strategies as st  # noqa: E402
 
 SETTINGS = settings(
@@ -310,8 +310,19 @@ def test_synthesis_hostile_inputs(q, kp, cd, cr, kind, arrangement, wrench):
 def test_synthesis_near_the_paper_posture(dq, scale, data):
     kind = data.draw(st.sampled_from(list(ks.KINDS)))
     arrangement = data.draw(st.sampled_from(list(ks.ARRANGEMENTS)))
-    wrench = data.draw(vec(6, st.floats(-2.0, 2.0))) if kind != "local" else None
+    if kind == "screw-b":
+        # Screw-B needs the task wrench's axis through the tool point P (the wrench is referred to P): m = λ f,
+        # with a force and a pitch away from the documented refusals (zero force, zero pitch).
+        f = np.array(data.draw(vec(3, st.floats(-2.0, 2.0))))
+        assume(np.linalg.norm(f) > 0.1)
+        lam = data.draw(st.floats(0.01, 0.5)) * data.draw(st.sampled_from([-1.0, 1.0]))
+        wrench = np.r_[f, lam * f]
+    else:
+        wrench = data.draw(vec(6, st.floats(-2.0, 2.0))) if kind != "local" else None
     res = call(ks.synthesize, PUMA.arm, PUMA.q + dq, PUMA.kp * scale, PUMA.cd, PUMA.cr, kind, arrangement, wrench)
+    if kind == "screw-b" and arrangement == "parallel":
+        # Parallel screw-B near the paper's posture has no reason to be refused: the draw reaches the numerics.
+        assert not isinstance(res, BaseException), res
     if not isinstance(res, BaseException):
         assert res.report["target_residual"] < 1e-6, res.report["target_residual"]
 
@@ -467,8 +478,13 @@ def test_near_singular_accuracy_and_refusal(capsys):
             rows.append((q5_deg, cond, res.report["jacobian_cond"]) + errs)
             # The error grows like eps * cond(J)^2 (C_p = J k^-1 J^T squares the conditioning).
             assert errs[0] <= 1e2 * 2.2e-16 * cond**2 + 1e-14, (q5_deg, cond, errs)
-            # ks's own cond(J) (from the eigenvalues of J Jᵀ) agrees with the reference to eps * cond^2.
-            assert abs(res.report["jacobian_cond"] / cond - 1) <= 1e2 * 2.2e-16 * cond**2 + 1e-12
+            # ks's own cond(J) (from the eigenvalues of J Jᵀ) agrees with the reference to eps * cond^2; beyond
+            # cond(J) ≈ 1/sqrt(eps) the Gram matrix saturates and it is inf, although the six-joint kernels (one LU
+            # of J, error eps * cond) still synthesise within the bound above.
+            if cond < 6.7e7:
+                assert abs(res.report["jacobian_cond"] / cond - 1) <= 1e2 * 2.2e-16 * cond**2 + 1e-12
+            else:
+                assert res.report["jacobian_cond"] == math.inf
         default = call(ks.synthesize, PUMA.arm, q, PUMA.kp, PUMA.cd, PUMA.cr)
         if cond <= 1e4 * 0.99:
             assert not isinstance(default, BaseException), (cond, default)

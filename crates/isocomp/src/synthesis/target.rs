@@ -278,18 +278,17 @@ pub fn resolve_target(
         });
     }
     // The closed forms are exact inverses, but a task axis very far from P against its pitch (found by the
-    // Python robustness draws: |f| = 1e-131 N, λ = 1e131 m) makes the blocks so ill-conditioned that in f64
-    // K_target C_target is not I: the target itself is then not representable, and a synthesis from it would
-    // silently realise another compliance. Refused, with the bound ‖K‖_F ‖C‖_F of the blocks' condition.
+    // Python robustness draws: |f| = 1e-131 N, λ = 1e131 m) makes the blocks so ill-conditioned that the target
+    // cannot be realised in f64: K_target C_target is not I, or cond(K_target) is beyond what J (Jᵀ K_target J)⁻¹
+    // Jᵀ can reproduce, and a synthesis from it would silently realise another compliance (report residual
+    // 1.0). Refused, with the bound ‖K‖_F ‖C‖_F of the blocks' condition numbers.
     let id = Matrix3::identity();
     let mismatch = (k_tt * c_tt - id).amax().max((k_rr * c_rr - id).amax());
-    if mismatch.is_nan() || mismatch > TARGET_INVERSE_TOL {
+    let cond = (k_tt.norm() * c_tt.norm()).max(k_rr.norm() * c_rr.norm());
+    if mismatch.is_nan() || mismatch > TARGET_INVERSE_TOL || !(cond <= TARGET_MAX_COND) {
         return Err(IsotropyError::Singular {
-            what: "screw target (K_target C_target != I: extreme pitch or axis offset)",
-            cond: match (k_tt.norm() * c_tt.norm()).max(k_rr.norm() * c_rr.norm()) {
-                c if c.is_nan() => f64::INFINITY,
-                c => c,
-            },
+            what: "screw target (ill-conditioned: extreme pitch or axis offset)",
+            cond: if cond.is_nan() { f64::INFINITY } else { cond },
         });
     }
     Ok(ResolvedTarget {
@@ -305,6 +304,11 @@ pub fn resolve_target(
 
 /// Largest entry of `K_target C_target − I` (per 3×3 block) accepted for a screw target.
 const TARGET_INVERSE_TOL: f64 = 1e-8;
+
+/// Largest condition bound `‖K‖_F ‖C‖_F` of a screw target's blocks accepted: `1e12`, so that the target's own
+/// rounding (`ε cond ≈ 2e-4` at the bound) cannot swamp the realised compliance. The targets of sensible task
+/// screws are far below (`(ν² + |r|²)/ν²` and `(λ² + |p|²)/λ²`: below 1e3 for |p|, |r| ≤ 0.3 m, |λ| ≥ 0.01 m).
+const TARGET_MAX_COND: f64 = 1e12;
 
 #[cfg(test)]
 mod tests {
