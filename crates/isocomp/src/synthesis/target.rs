@@ -285,7 +285,8 @@ pub fn resolve_target(
     let id = Matrix3::identity();
     let mismatch = (k_tt * c_tt - id).amax().max((k_rr * c_rr - id).amax());
     let cond = (k_tt.norm() * c_tt.norm()).max(k_rr.norm() * c_rr.norm());
-    if mismatch.is_nan() || mismatch > TARGET_INVERSE_TOL || !(cond <= TARGET_MAX_COND) {
+    if mismatch.is_nan() || mismatch > TARGET_INVERSE_TOL || cond.is_nan() || cond > TARGET_MAX_COND
+    {
         return Err(IsotropyError::Singular {
             what: "screw target (ill-conditioned: extreme pitch or axis offset)",
             cond: if cond.is_nan() { f64::INFINITY } else { cond },
