@@ -10,6 +10,7 @@ pub mod examples;
 pub mod fast;
 pub mod impedance;
 pub mod mapping;
+pub mod sweep;
 pub mod synthesis;
 
 pub use error::IsotropyError;

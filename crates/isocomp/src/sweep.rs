@@ -1,0 +1,712 @@
+//! Workspace-study metrics over many postures: the fast batch synthesis ([`crate::fast`]) per chunk of postures
+//! on the rayon pool, and per posture, in the same parallel pass, the numbers a designer maps over the workspace.
+//!
+//! Per posture `q` (Jacobian `J` at the tool point `P`, linear-first, base axes; seed notation of Verotti et al.
+//! 2016 §10):
+//!
+//! ```text
+//! cond              σ_max(J) / σ_min(J)                      (∞ when σ_min = 0)
+//! sigma_min         σ_min(J)
+//! manipulability    √det(J Jᵀ) = ∏ σ_i(J)                    (Yoshikawa's measure)
+//! feasible          the synthesis accepted q and stability_margin > 0 (the controlled arm is stable)
+//! stability_margin  λ_min(sym(k_total)),  sym(M) = (M + Mᵀ)/2          (NaN where the synthesis refused q)
+//!                   parallel: k_total = k_p + k_c;  serial (n = 6): k_total = (k_p⁻¹ + k_c⁻¹)⁻¹
+//!                   (the springs in series; for n ≠ 6 the general synthesis's total joint stiffness)
+//! kc_max            max_ij |k_c[i, j]|, k_c = Jᵀ K_c J (eq. 70)     (NaN where refused)
+//! passive_angle     max over unit f of ∠(A f, f) in degrees, A the translational 3×3 block of C_p = J k_p⁻¹ Jᵀ
+//!                   = asin((a₁ − a₃)/(a₁ + a₃)),  a₁ ≥ a₃ the extreme eigenvalues of A      (NaN where refused)
+//! ```
+//!
+//! The kinematic metrics (`cond`, `sigma_min`, `manipulability`) come from the singular values of `J` (a
+//! backward-stable SVD: relative error `O(ε cond)`), and are defined at every finite posture, refused or not.
+//!
+//! # The passive angle
+//! For symmetric positive-definite `A` with eigenvalues `a₁ ≥ a₂ ≥ a₃ > 0`, the cosine of the angle between the
+//! displacement `A f` and the force `f` is `fᵀ A f / (‖A f‖ ‖f‖)`. Its minimum over `f` is the Kantorovich bound
+//! `2√(a₁a₃)/(a₁ + a₃)`, attained at `f = √a₃ e₁ + √a₁ e₃` (normalised; `e_i` the eigenvectors):
+//! there `fᵀ A f = 2 a₁a₃/(a₁+a₃)` and `‖A f‖² = a₁a₃` for `‖f‖ = 1`. Since
+//! `(a₁ + a₃)² − 4 a₁a₃ = (a₁ − a₃)²`, the worst angle is `acos(2√(a₁a₃)/(a₁+a₃)) = asin((a₁ − a₃)/(a₁ + a₃))`;
+//! the arcsine form keeps full relative precision near isotropy (`a₁ ≈ a₃`), where the arccosine of a number
+//! close to 1 loses half the digits. It is 0 for an isotropic `A` (`A = c_d I`, the passive arm already
+//! translationally isotropic) and tends to 90° as `A` becomes singular.
+//!
+//! # Bit-identity across chunkings
+//! The batch computes packs of four postures; a posture's bits depend on its pack (its pack-mates decide whether
+//! the pack path or the scalar path runs, and with fused multiply-adds the two differ in the last bits). Callers
+//! that split a sweep into chunks whose starts are multiples of [`SWEEP_ALIGN`] get the bits of one big call;
+//! [`Sweep::reproducible`] gives the single call's bits on every CPU, whatever the chunking.
+//!
+//! ```
+//! use isocomp::mapping::JointStiffness;
+//! use isocomp::sweep::{Sweep, SweepOutputs};
+//! use isocomp::synthesis::{Arrangement, SynthesisParams, Target};
+//! let d = [0.0, 0.0, 0.15, 0.4318, 0.0, 0.0];
+//! let a = [0.0, 0.4318, 0.0203, 0.0, 0.0, 0.2];
+//! let alpha = [90.0f64, 0.0, -90.0, 90.0, -90.0, 0.0].map(f64::to_radians);
+//! let puma = screw_core::SerialChain::from_dh(&d, &a, &alpha).unwrap();
+//! let kp = JointStiffness::diagonal(&[550.0, 470.0, 630.0, 770.0, 660.0, 530.0]).unwrap();
+//! let sweep = Sweep::new(&puma, &kp, &Target::local(2e-3, 1.7e-3), Arrangement::Parallel,
+//!                        &SynthesisParams::default()).unwrap();
+//! let mut qs = [0.0f64, 15.0, -40.0, 30.0, 44.0, 66.0].map(f64::to_radians).to_vec();
+//! qs.extend_from_slice(&[0.0; 6]); // q = 0: wrist singular, refused
+//! let (mut kc_max, mut feasible, mut cond) = (vec![0.0; 2], vec![false; 2], vec![0.0; 2]);
+//! sweep.run_into(&qs, SweepOutputs { kc_max: &mut kc_max, feasible: &mut feasible, cond: &mut cond,
+//!                                    ..SweepOutputs::default() }).unwrap();
+//! assert!(feasible[0] && !feasible[1]);
+//! assert!(kc_max[0] >= 163.36);                    // at least |k_c[3, 3]| of eq. 89
+//! assert!(kc_max[1].is_nan() && cond[1] > 1e12);   // refused: NaN; its cond is still defined
+//! ```
+
+use crate::fast::{BatchOutputs, Synthesizer6};
+use crate::mapping::JointStiffness;
+use crate::synthesis::{synthesize, Arrangement, SynthesisParams, Target};
+use crate::IsotropyError;
+use nalgebra::{DMatrix, Matrix3, Matrix6, Matrix6xX, Point3};
+use rayon::prelude::*;
+use screw_core::SerialChain;
+
+/// Postures per rayon task of [`Sweep::run_into`] (a multiple of the batch's four-posture packs).
+pub const SWEEP_CHUNK: usize = 256;
+
+/// Chunk starts that are multiples of this keep the bits of one big call (see the module docs).
+pub const SWEEP_ALIGN: usize = 4;
+
+/// One metric of a sweep, named as in the Python `ks.sweep` data variables.
+///
+/// ```
+/// use isocomp::sweep::Metric;
+/// assert_eq!(Metric::from_name("kc_max"), Some(Metric::KcMax));
+/// assert_eq!(Metric::PassiveAngle.name(), "passive_angle");
+/// assert_eq!(Metric::ALL.len(), 7);
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Metric {
+    /// `cond₂(J)` at the tool point.
+    Cond,
+    /// The smallest singular value of `J`.
+    SigmaMin,
+    /// `√det(J Jᵀ)`.
+    Manipulability,
+    /// Accepted by the synthesis and [`Metric::StabilityMargin`] `> 0`.
+    Feasible,
+    /// `λ_min(sym(k_total))`: parallel `k_total = k_p + k_c`, serial `(k_p⁻¹ + k_c⁻¹)⁻¹`.
+    StabilityMargin,
+    /// `max |k_c[i, j]|`.
+    KcMax,
+    /// The passive arm's worst force–displacement angle at the tool, degrees.
+    PassiveAngle,
+}
+
+impl Metric {
+    /// Every metric, in output order.
+    pub const ALL: [Metric; 7] = [
+        Metric::Cond,
+        Metric::SigmaMin,
+        Metric::Manipulability,
+        Metric::Feasible,
+        Metric::StabilityMargin,
+        Metric::KcMax,
+        Metric::PassiveAngle,
+    ];
+
+    /// The metric's name (`"cond"`, `"sigma_min"`, `"manipulability"`, `"feasible"`, `"stability_margin"`,
+    /// `"kc_max"`, `"passive_angle"`).
+    ///
+    /// ```
+    /// assert_eq!(isocomp::sweep::Metric::SigmaMin.name(), "sigma_min");
+    /// ```
+    pub fn name(self) -> &'static str {
+        match self {
+            Metric::Cond => "cond",
+            Metric::SigmaMin => "sigma_min",
+            Metric::Manipulability => "manipulability",
+            Metric::Feasible => "feasible",
+            Metric::StabilityMargin => "stability_margin",
+            Metric::KcMax => "kc_max",
+            Metric::PassiveAngle => "passive_angle",
+        }
+    }
+
+    /// The metric named `name` ([`Metric::name`]), `None` for an unknown name.
+    ///
+    /// ```
+    /// assert_eq!(isocomp::sweep::Metric::from_name("speed"), None);
+    /// ```
+    pub fn from_name(name: &str) -> Option<Self> {
+        Metric::ALL.into_iter().find(|m| m.name() == name)
+    }
+}
+
+/// The output buffers of [`Sweep::run_into`]: each is empty (not wanted, not computed) or has one entry per
+/// posture. NaN marks a synthesis metric where the synthesis refused the posture (`feasible` is `false` there).
+///
+/// ```
+/// use isocomp::sweep::SweepOutputs;
+/// let mut cond = vec![0.0; 10];
+/// let out = SweepOutputs { cond: &mut cond, ..SweepOutputs::default() };
+/// assert!(out.kc_max.is_empty() && out.cond.len() == 10);
+/// ```
+#[derive(Debug, Default)]
+pub struct SweepOutputs<'a> {
+    /// `cond₂(J)`.
+    pub cond: &'a mut [f64],
+    /// `σ_min(J)`.
+    pub sigma_min: &'a mut [f64],
+    /// `√det(J Jᵀ)`.
+    pub manipulability: &'a mut [f64],
+    /// Accepted and stable.
+    pub feasible: &'a mut [bool],
+    /// `λ_min(sym(k_total))` (parallel `k_p + k_c`, serial `(k_p⁻¹ + k_c⁻¹)⁻¹`).
+    pub stability_margin: &'a mut [f64],
+    /// `max |k_c[i, j]|`.
+    pub kc_max: &'a mut [f64],
+    /// The passive worst angle, degrees.
+    pub passive_angle: &'a mut [f64],
+}
+
+/// Which metric groups a run needs.
+#[derive(Debug, Clone, Copy)]
+struct Wants {
+    kinematic: bool,
+    stability: bool,
+    kc_max: bool,
+    passive: bool,
+}
+
+/// One posture's metrics.
+#[derive(Debug, Clone, Copy)]
+struct Row {
+    cond: f64,
+    sigma_min: f64,
+    manipulability: f64,
+    feasible: bool,
+    stability_margin: f64,
+    kc_max: f64,
+    passive_angle: f64,
+}
+
+impl Row {
+    const NAN: Row = Row {
+        cond: f64::NAN,
+        sigma_min: f64::NAN,
+        manipulability: f64::NAN,
+        feasible: false,
+        stability_margin: f64::NAN,
+        kc_max: f64::NAN,
+        passive_angle: f64::NAN,
+    };
+}
+
+/// How the synthesis runs.
+#[derive(Debug, Clone)]
+// Built once per sweep: inline storage is the point.
+#[allow(clippy::large_enum_variant)]
+enum Engine {
+    /// 6 joints: the fixed-size batch of [`crate::fast`].
+    Fast(Synthesizer6),
+    /// Any other `n ≥ 6`: [`synthesize`] per posture.
+    General {
+        kp: JointStiffness,
+        target: Target,
+        arrangement: Arrangement,
+        params: SynthesisParams,
+    },
+}
+
+/// An arm, its passive stiffness, a target and the synthesis parameters, validated once; then
+/// [`Sweep::run_into`] over any number of postures. Six-joint arms run the fast batch
+/// ([`Synthesizer6::synthesize_batch_into`]); other `n ≥ 6` the general [`synthesize`] per posture (slower,
+/// same metrics).
+///
+/// ```
+/// use isocomp::mapping::JointStiffness;
+/// use isocomp::sweep::{Sweep, SweepOutputs};
+/// use isocomp::synthesis::{Arrangement, SynthesisParams, Target};
+/// let arm7 = screw_core::SerialChain::from_dh(&[0.3, 0.0, 0.4, 0.0, 0.4, 0.0, 0.1], &[0.0; 7],
+///     &[-1.5708, 1.5708, 1.5708, -1.5708, -1.5708, 1.5708, 0.0]).unwrap();
+/// let kp = JointStiffness::diagonal(&[500.0; 7]).unwrap();
+/// let s = Sweep::new(&arm7, &kp, &Target::local(5e-3, 5e-3), Arrangement::Parallel,
+///                    &SynthesisParams::default()).unwrap();
+/// assert_eq!(s.dof(), 7);
+/// let mut m = vec![0.0; 1];
+/// s.run_into(&[0.1, 0.5, 0.2, -1.2, 0.3, 0.9, 0.1], SweepOutputs { manipulability: &mut m,
+///            ..SweepOutputs::default() }).unwrap();
+/// assert!(m[0] > 0.0);
+/// ```
+#[derive(Debug, Clone)]
+pub struct Sweep {
+    arm: SerialChain,
+    engine: Engine,
+    /// `k_p` as a dense `n × n` matrix (for `sym(k_p + k_c)`).
+    kp: DMatrix<f64>,
+    /// 6 joints, serial arrangement: `k_p⁻¹`, for the series total `(k_p⁻¹ + k_c⁻¹)⁻¹`.
+    kp_inv6: Option<Matrix6<f64>>,
+    /// The tool point in the last link's frame (the Jacobian's reference point).
+    tool_point: Point3<f64>,
+    reproducible: bool,
+}
+
+impl Sweep {
+    /// Validate the inputs once (as [`Synthesizer6::new`] for 6 joints; for other `n`, the checks
+    /// [`synthesize`] makes before it looks at a posture).
+    ///
+    /// # Errors
+    /// [`IsotropyError::TooFewJoints`] for `n < 6`; [`IsotropyError::DimensionMismatch`] for a `k_p` of another
+    /// size; the errors of [`JointStiffness::validate`]; [`IsotropyError::NonPositive`] for `max_cond`,
+    /// `max_cc_cond`; [`IsotropyError::NonFinite`] for the tool point; for the local kind the errors of
+    /// [`crate::synthesis::resolve_target`].
+    pub fn new(
+        arm: &SerialChain,
+        kp: &JointStiffness,
+        target: &Target,
+        arrangement: Arrangement,
+        params: &SynthesisParams,
+    ) -> Result<Self, IsotropyError> {
+        let n = arm.dof();
+        if n < 6 {
+            return Err(IsotropyError::TooFewJoints { n });
+        }
+        let engine = if n == 6 {
+            Engine::Fast(Synthesizer6::new(arm, kp, target, arrangement, params)?)
+        } else {
+            if kp.dim() != n {
+                return Err(IsotropyError::DimensionMismatch {
+                    what: "passive joint stiffness",
+                    expected: n,
+                    found: kp.dim(),
+                });
+            }
+            kp.validate()?;
+            for (what, value) in [
+                ("max_cond", params.max_cond),
+                ("max_cc_cond", params.max_cc_cond),
+            ] {
+                if value.is_nan() || value <= 0.0 {
+                    return Err(IsotropyError::NonPositive { what, value });
+                }
+            }
+            if !target.tool_point.coords.iter().all(|x| x.is_finite()) {
+                return Err(IsotropyError::NonFinite { what: "tool point" });
+            }
+            if target.kind == crate::synthesis::IsotropyKind::Local {
+                crate::synthesis::resolve_target(target, target.tool_point, params)?;
+            }
+            Engine::General {
+                kp: kp.clone(),
+                target: *target,
+                arrangement,
+                params: *params,
+            }
+        };
+        let k = kp.to_matrix();
+        let kp_inv6 = match (&engine, arrangement) {
+            (Engine::Fast(_), Arrangement::Serial) => Some(
+                Matrix6::from_fn(|r, c| k[(r, c)])
+                    .cholesky()
+                    .map(|c| c.inverse())
+                    .filter(|m| m.iter().all(|x| x.is_finite()))
+                    .ok_or(IsotropyError::NotPositiveDefinite {
+                        what: "joint stiffness",
+                    })?,
+            ),
+            _ => None,
+        };
+        Ok(Self {
+            arm: arm.clone(),
+            engine,
+            kp: k,
+            kp_inv6,
+            tool_point: target.tool_point,
+            reproducible: false,
+        })
+    }
+
+    /// The same sweep with every 6-joint synthesis result bit-for-bit that of [`Synthesizer6::synthesize`], on
+    /// every CPU and for any chunking ([`Synthesizer6::synthesize_batch_into_reproducible`]; about a third
+    /// slower where the CPU has FMA). Arms of other sizes are reproducible either way.
+    ///
+    /// ```
+    /// # use isocomp::mapping::JointStiffness;
+    /// # use isocomp::sweep::Sweep;
+    /// # use isocomp::synthesis::{Arrangement, SynthesisParams, Target};
+    /// # let arm = screw_core::SerialChain::from_dh(&[0.0; 6], &[0.3, 0.2, 0.1, 0.05, 0.0, 0.1],
+    /// #     &[1.0, 1.2, -0.7, 1.5, -1.5, 0.0]).unwrap();
+    /// # let kp = JointStiffness::diagonal(&[100.0; 6]).unwrap();
+    /// let s = Sweep::new(&arm, &kp, &Target::local(1e-2, 1e-2), Arrangement::Parallel,
+    ///                    &SynthesisParams::default()).unwrap().reproducible(true);
+    /// assert!(s.is_reproducible());
+    /// ```
+    pub fn reproducible(mut self, on: bool) -> Self {
+        self.reproducible = on;
+        self
+    }
+
+    /// Whether [`Sweep::reproducible`] is on.
+    ///
+    /// ```
+    /// # use isocomp::mapping::JointStiffness;
+    /// # use isocomp::sweep::Sweep;
+    /// # use isocomp::synthesis::{Arrangement, SynthesisParams, Target};
+    /// # let arm = screw_core::SerialChain::from_dh(&[0.0; 6], &[0.3, 0.2, 0.1, 0.05, 0.0, 0.1],
+    /// #     &[1.0, 1.2, -0.7, 1.5, -1.5, 0.0]).unwrap();
+    /// # let kp = JointStiffness::diagonal(&[100.0; 6]).unwrap();
+    /// let s = Sweep::new(&arm, &kp, &Target::local(1e-2, 1e-2), Arrangement::Serial,
+    ///                    &SynthesisParams::default()).unwrap();
+    /// assert!(!s.is_reproducible());
+    /// ```
+    pub fn is_reproducible(&self) -> bool {
+        self.reproducible
+    }
+
+    /// The number of joints `n` (postures are `n` coordinates each).
+    ///
+    /// ```
+    /// # use isocomp::mapping::JointStiffness;
+    /// # use isocomp::sweep::Sweep;
+    /// # use isocomp::synthesis::{Arrangement, SynthesisParams, Target};
+    /// # let arm = screw_core::SerialChain::from_dh(&[0.0; 6], &[0.3, 0.2, 0.1, 0.05, 0.0, 0.1],
+    /// #     &[1.0, 1.2, -0.7, 1.5, -1.5, 0.0]).unwrap();
+    /// # let kp = JointStiffness::diagonal(&[100.0; 6]).unwrap();
+    /// let s = Sweep::new(&arm, &kp, &Target::local(1e-2, 1e-2), Arrangement::Serial,
+    ///                    &SynthesisParams::default()).unwrap();
+    /// assert_eq!(s.dof(), 6);
+    /// ```
+    pub fn dof(&self) -> usize {
+        self.arm.dof()
+    }
+
+    /// The metrics of `N` postures (`qs` row-major `N × n`) into the wanted outputs, on the rayon pool, in
+    /// chunks of [`SWEEP_CHUNK`] postures; per chunk one call of the batch synthesis and then the metrics of its
+    /// postures, from the batch's `J`, `C_p` and `k_c` (each only when a wanted metric needs it). Nothing is
+    /// allocated per posture on the 6-joint path (scratch buffers per rayon task).
+    ///
+    /// # Errors
+    /// [`IsotropyError::DimensionMismatch`] when `qs.len()` is not a multiple of `n` or a non-empty output does
+    /// not have `N` entries; [`IsotropyError::NonFinite`] for a non-finite posture coordinate.
+    pub fn run_into(&self, qs: &[f64], out: SweepOutputs<'_>) -> Result<(), IsotropyError> {
+        let n = self.dof();
+        if qs.len() % n != 0 {
+            return Err(IsotropyError::DimensionMismatch {
+                what: "postures (N x n, row-major)",
+                expected: qs.len().div_ceil(n) * n,
+                found: qs.len(),
+            });
+        }
+        if !qs.iter().all(|x| x.is_finite()) {
+            return Err(IsotropyError::NonFinite { what: "postures" });
+        }
+        let count = qs.len() / n;
+        let SweepOutputs {
+            cond,
+            sigma_min,
+            manipulability,
+            feasible,
+            stability_margin,
+            kc_max,
+            passive_angle,
+        } = out;
+        let floats: [(&'static str, &mut [f64]); 6] = [
+            ("sweep output cond (N)", cond),
+            ("sweep output sigma_min (N)", sigma_min),
+            ("sweep output manipulability (N)", manipulability),
+            ("sweep output stability_margin (N)", stability_margin),
+            ("sweep output kc_max (N)", kc_max),
+            ("sweep output passive_angle (N)", passive_angle),
+        ];
+        for (what, o) in &floats {
+            if !o.is_empty() && o.len() != count {
+                return Err(IsotropyError::DimensionMismatch {
+                    what,
+                    expected: count,
+                    found: o.len(),
+                });
+            }
+        }
+        if !feasible.is_empty() && feasible.len() != count {
+            return Err(IsotropyError::DimensionMismatch {
+                what: "sweep output feasible (N)",
+                expected: count,
+                found: feasible.len(),
+            });
+        }
+        let wants = Wants {
+            kinematic: floats[..3].iter().any(|(_, o)| !o.is_empty()),
+            stability: !feasible.is_empty() || !floats[3].1.is_empty(),
+            kc_max: !floats[4].1.is_empty(),
+            passive: !floats[5].1.is_empty(),
+        };
+        if count == 0 {
+            return Ok(());
+        }
+        let chunks = count.div_ceil(SWEEP_CHUNK);
+        let [o_cond, o_smin, o_manip, o_margin, o_kc, o_angle] =
+            floats.map(|(_, o)| split_chunks(o, chunks));
+        let o_feasible = split_chunks(feasible, chunks);
+        qs.par_chunks(n * SWEEP_CHUNK)
+            .zip(o_cond)
+            .zip(o_smin)
+            .zip(o_manip)
+            .zip(o_feasible)
+            .zip(o_margin)
+            .zip(o_kc)
+            .zip(o_angle)
+            .for_each_init(
+                || Scratch::new(n),
+                |scratch, (((((((q, cond), smin), manip), feas), margin), kc), angle)| {
+                    let mut outs = ChunkOut {
+                        cond,
+                        sigma_min: smin,
+                        manipulability: manip,
+                        feasible: feas,
+                        stability_margin: margin,
+                        kc_max: kc,
+                        passive_angle: angle,
+                    };
+                    self.chunk(q, wants, scratch, &mut outs);
+                },
+            );
+        Ok(())
+    }
+
+    /// One chunk of postures (at most [`SWEEP_CHUNK`]).
+    fn chunk(&self, q: &[f64], wants: Wants, s: &mut Scratch, out: &mut ChunkOut<'_>) {
+        let n = self.dof();
+        let count = q.len() / n;
+        match &self.engine {
+            Engine::Fast(synth) => {
+                let m = 36 * count;
+                let need_kcj = wants.stability || wants.kc_max;
+                let outputs = BatchOutputs {
+                    jacobian: if wants.kinematic {
+                        &mut s.j[..m]
+                    } else {
+                        &mut []
+                    },
+                    c_p: if wants.passive {
+                        &mut s.c_p[..m]
+                    } else {
+                        &mut []
+                    },
+                    kc_joint: if need_kcj { &mut s.kcj[..m] } else { &mut [] },
+                    ..BatchOutputs::default()
+                };
+                let status = &mut s.status[..count];
+                let done = if self.reproducible {
+                    synth.synthesize_batch_into_reproducible(q, outputs, status)
+                } else {
+                    synth.synthesize_batch_into(q, outputs, status)
+                };
+                // The buffers were sized for this chunk above: the batch cannot refuse them.
+                debug_assert!(done.is_ok());
+                for i in 0..count {
+                    let ok = s.status[i].is_ok();
+                    let mut row = Row::NAN;
+                    if wants.kinematic {
+                        let j = Matrix6::from_row_slice(&s.j[36 * i..36 * i + 36]);
+                        let j = if ok {
+                            Some(j)
+                        } else {
+                            // A refused posture's J is NaN in the batch output: recompute it (rare).
+                            let mut j = Matrix6::zeros();
+                            self.arm
+                                .jacobian_into(&q[6 * i..6 * i + 6], &self.tool_point, &mut j)
+                                .ok()
+                                .map(|_| j)
+                        };
+                        if let Some(j) = j {
+                            (row.cond, row.sigma_min, row.manipulability) =
+                                kinematic(j.singular_values().as_slice());
+                        }
+                    }
+                    if ok {
+                        let kcj = &s.kcj[36 * i..36 * i + 36];
+                        if wants.stability {
+                            let kc = Matrix6::from_row_slice(kcj);
+                            let total = match self.kp_inv6 {
+                                None => Some(Matrix6::from_fn(|r, c| self.kp[(r, c)]) + kc),
+                                Some(kp_inv) => {
+                                    kc.try_inverse().and_then(|cc| (kp_inv + cc).try_inverse())
+                                }
+                            };
+                            row.stability_margin =
+                                total.map_or(f64::NAN, |t| sym_min_eigenvalue(&t));
+                            row.feasible = row.stability_margin > 0.0;
+                        }
+                        if wants.kc_max {
+                            row.kc_max = abs_max(kcj);
+                        }
+                        if wants.passive {
+                            let c = &s.c_p[36 * i..36 * i + 36];
+                            row.passive_angle = passive_angle(&translational_block(c, 6));
+                        }
+                    }
+                    out.put(i, &row);
+                }
+                for st in s.status[..count].iter_mut() {
+                    *st = Ok(0.0);
+                }
+            }
+            Engine::General {
+                kp,
+                target,
+                arrangement,
+                params,
+            } => {
+                for i in 0..count {
+                    let qi = &q[n * i..n * i + n];
+                    let r = synthesize(&self.arm, qi, kp, target, *arrangement, params);
+                    let mut row = Row::NAN;
+                    if wants.kinematic {
+                        let j = match &r {
+                            Ok(syn) => Some(syn.j.clone()),
+                            Err(_) => {
+                                let mut j = Matrix6xX::zeros(n);
+                                self.arm
+                                    .jacobian_into(qi, &self.tool_point, &mut j)
+                                    .ok()
+                                    .map(|_| j)
+                            }
+                        };
+                        if let Some(j) = j {
+                            (row.cond, row.sigma_min, row.manipulability) =
+                                kinematic(j.singular_values().as_slice());
+                        }
+                    }
+                    if let Ok(syn) = &r {
+                        if wants.stability {
+                            // The general synthesis's total joint stiffness (parallel k_p + k_c; serial
+                            // the series total of its module docs).
+                            row.stability_margin = sym_min_eigenvalue(&syn.total_joint);
+                            row.feasible = row.stability_margin > 0.0;
+                        }
+                        if wants.kc_max {
+                            row.kc_max = abs_max(syn.kc_joint.as_slice());
+                        }
+                        if wants.passive {
+                            let c = syn.c_p.matrix.transpose();
+                            row.passive_angle =
+                                passive_angle(&translational_block(c.as_slice(), 6));
+                        }
+                    }
+                    out.put(i, &row);
+                }
+            }
+        }
+    }
+}
+
+/// `o` in chunks of [`SWEEP_CHUNK`] (`chunks` of `None` when `o` is empty: not wanted).
+fn split_chunks<T>(o: &mut [T], chunks: usize) -> Vec<Option<&mut [T]>> {
+    if o.is_empty() {
+        (0..chunks).map(|_| None).collect()
+    } else {
+        o.chunks_mut(SWEEP_CHUNK).map(Some).collect()
+    }
+}
+
+/// Per-task scratch of [`Sweep::run_into`]: the batch outputs of one chunk.
+struct Scratch {
+    j: Vec<f64>,
+    c_p: Vec<f64>,
+    kcj: Vec<f64>,
+    status: Vec<Result<f64, IsotropyError>>,
+}
+
+impl Scratch {
+    fn new(n: usize) -> Self {
+        // The general path (n ≠ 6) needs none of the batch buffers.
+        let m = if n == 6 { 36 * SWEEP_CHUNK } else { 0 };
+        Self {
+            j: vec![0.0; m],
+            c_p: vec![0.0; m],
+            kcj: vec![0.0; m],
+            status: vec![Ok(0.0); if n == 6 { SWEEP_CHUNK } else { 0 }],
+        }
+    }
+}
+
+/// One chunk's output slices (`None`: not wanted).
+struct ChunkOut<'a> {
+    cond: Option<&'a mut [f64]>,
+    sigma_min: Option<&'a mut [f64]>,
+    manipulability: Option<&'a mut [f64]>,
+    feasible: Option<&'a mut [bool]>,
+    stability_margin: Option<&'a mut [f64]>,
+    kc_max: Option<&'a mut [f64]>,
+    passive_angle: Option<&'a mut [f64]>,
+}
+
+impl ChunkOut<'_> {
+    /// Posture `i`'s row into the wanted outputs.
+    #[inline]
+    fn put(&mut self, i: usize, r: &Row) {
+        fn set<T: Copy>(o: &mut Option<&mut [T]>, i: usize, v: T) {
+            if let Some(slot) = o.as_deref_mut().and_then(|o| o.get_mut(i)) {
+                *slot = v;
+            }
+        }
+        set(&mut self.cond, i, r.cond);
+        set(&mut self.sigma_min, i, r.sigma_min);
+        set(&mut self.manipulability, i, r.manipulability);
+        set(&mut self.feasible, i, r.feasible);
+        set(&mut self.stability_margin, i, r.stability_margin);
+        set(&mut self.kc_max, i, r.kc_max);
+        set(&mut self.passive_angle, i, r.passive_angle);
+    }
+}
+
+/// `(cond, σ_min, ∏σ)` from the singular values of `J` (any order).
+fn kinematic(sv: &[f64]) -> (f64, f64, f64) {
+    let max = sv.iter().fold(0.0f64, |m, &x| m.max(x));
+    let min = sv.iter().fold(f64::INFINITY, |m, &x| m.min(x));
+    let cond = if min > 0.0 { max / min } else { f64::INFINITY };
+    (cond, min, sv.iter().product())
+}
+
+/// `λ_min((M + Mᵀ)/2)` of a square matrix (NaN if `M` is not finite).
+fn sym_min_eigenvalue<D: nalgebra::Dim, S: nalgebra::Storage<f64, D, D>>(
+    m: &nalgebra::Matrix<f64, D, D, S>,
+) -> f64
+where
+    nalgebra::DefaultAllocator: nalgebra::allocator::Allocator<D, D>
+        + nalgebra::allocator::Allocator<D>
+        + nalgebra::allocator::Allocator<nalgebra::DimDiff<D, nalgebra::U1>>,
+    D: nalgebra::DimSub<nalgebra::U1>,
+{
+    if !m.iter().all(|x| x.is_finite()) {
+        return f64::NAN;
+    }
+    let sym = m * 0.5 + m.transpose() * 0.5;
+    sym.symmetric_eigenvalues().min()
+}
+
+/// `max |m_ij|`.
+fn abs_max(m: &[f64]) -> f64 {
+    m.iter().fold(0.0f64, |a, &x| a.max(x.abs()))
+}
+
+/// The top-left 3×3 block of a row-major `n × n` matrix.
+fn translational_block(m: &[f64], n: usize) -> Matrix3<f64> {
+    Matrix3::from_fn(|r, c| m[r * n + c])
+}
+
+/// The worst angle in degrees between `A f` and `f` over unit `f`, `asin((a₁ − a₃)/(a₁ + a₃))` (see the module
+/// docs); NaN unless `A` is positive definite.
+///
+/// ```
+/// use isocomp::sweep::passive_angle;
+/// use nalgebra::Matrix3;
+/// assert_eq!(passive_angle(&(Matrix3::identity() * 2e-3)), 0.0);
+/// let a = Matrix3::from_diagonal(&nalgebra::Vector3::new(3.0, 2.0, 1.0));
+/// assert!((passive_angle(&a) - 30.0).abs() < 1e-12); // asin(2/4)
+/// assert!(passive_angle(&-a).is_nan());
+/// ```
+pub fn passive_angle(a: &Matrix3<f64>) -> f64 {
+    let sym = a * 0.5 + a.transpose() * 0.5;
+    let ev = sym.symmetric_eigenvalues();
+    let (a1, a3) = (ev.max(), ev.min());
+    if !(a3 > 0.0 && a1.is_finite()) {
+        return f64::NAN;
+    }
+    ((a1 - a3) / (a1 + a3)).asin().to_degrees()
+}
