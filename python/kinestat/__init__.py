@@ -12,7 +12,8 @@ array([0., 2., 0.])
 0.5
 
 Subpackages: :mod:`kinestat.examples` (the papers' worked examples), :mod:`kinestat.impedance`,
-:mod:`kinestat.hybrid`, :mod:`kinestat.sim` (imported on first use), :mod:`kinestat.plot` (needs matplotlib).
+:mod:`kinestat.hybrid`, :mod:`kinestat.sim` (imported on first use), :mod:`kinestat.plot` (needs matplotlib);
+workspace studies :func:`kinestat.sweep` (``kinestat[sweep]``: xarray, dask, zarr, imported only when used).
 """
 
 from __future__ import annotations
@@ -28,6 +29,7 @@ from ._native import (
     adjoint_dual,
     compliance_at,
     reciprocal_product,
+    SweepKernel,
     screw_of_twist,
     screw_of_wrench,
     skew,
@@ -50,6 +52,7 @@ from .synthesis import (
     FastSynthesizer,
     FastBatchResult,
 )
+from .sweep import Grid, Samples, grid, samples, sweep
 from .errors import (
     ConvergenceError,
     DegenerateGeometryError,
@@ -87,6 +90,12 @@ __all__ = [
     "FastSynthesizer",
     "FastBatchResult",
     "classify",
+    "sweep",
+    "grid",
+    "samples",
+    "Grid",
+    "Samples",
+    "SweepKernel",
     "SynthesisResult",
     "BatchResult",
     "Classification",

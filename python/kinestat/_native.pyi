@@ -327,3 +327,28 @@ def hybrid_step(
 ) -> dict[str, _F64Array]: ...
 def hybrid_decompose(K: _ArrayLike, contact: ContactModel, delta_D_G: _ArrayLike) -> dict[str, _F64Array]: ...
 def hybrid_press_and_slide(contact: str = "frictionless-point", cycles: int = 25, gain: float = 1.0) -> dict[str, Any]: ...
+
+# isocomp::sweep (python/src/sweep.rs, used by kinestat.sweep)
+class SweepKernel:
+    def __new__(
+        cls,
+        arm: SerialChain,
+        kp: _ArrayLike,
+        cd: float,
+        cr: float,
+        kind: str = "local",
+        arrangement: str = "parallel",
+        tool_point: Optional[_ArrayLike] = None,
+        max_cond: float = 1e4,
+        wrench: Optional[_ArrayLike] = None,
+        wrench_point: Optional[_ArrayLike] = None,
+        twist_axis_offset: Optional[_ArrayLike] = None,
+        reproducible: bool = False,
+    ) -> SweepKernel: ...
+    @property
+    def dof(self) -> int: ...
+    @property
+    def reproducible(self) -> bool: ...
+    @staticmethod
+    def metric_names() -> list[str]: ...
+    def run(self, qs: _ArrayLike, metrics: Optional[Sequence[str]] = None) -> dict[str, Any]: ...

@@ -125,7 +125,7 @@ fn arrangement_name(a: Arrangement) -> &'static str {
     }
 }
 
-fn parse_kind(s: &str) -> PyResult<IsotropyKind> {
+pub(crate) fn parse_kind(s: &str) -> PyResult<IsotropyKind> {
     match s.to_ascii_lowercase().replace('_', "-").as_str() {
         "local" => Ok(IsotropyKind::Local),
         "screw" => Ok(IsotropyKind::Screw),
@@ -138,7 +138,7 @@ fn parse_kind(s: &str) -> PyResult<IsotropyKind> {
     }
 }
 
-fn parse_arrangement(s: &str) -> PyResult<Arrangement> {
+pub(crate) fn parse_arrangement(s: &str) -> PyResult<Arrangement> {
     match s.to_ascii_lowercase().as_str() {
         "parallel" => Ok(Arrangement::Parallel),
         "serial" | "series" => Ok(Arrangement::Serial),
@@ -150,7 +150,7 @@ fn parse_arrangement(s: &str) -> PyResult<Arrangement> {
 }
 
 /// `kp` as a joint stiffness: `(n,)` → `diag(kp)`, `(n, n)` → a full (symmetric positive-definite) matrix.
-fn joint_stiffness(obj: &Bound<'_, PyAny>, n: usize) -> PyResult<JointStiffness> {
+pub(crate) fn joint_stiffness(obj: &Bound<'_, PyAny>, n: usize) -> PyResult<JointStiffness> {
     let ndim = as_f64_array(obj, "kp")?.ndim();
     if ndim == 2 {
         JointStiffness::full(dmatrix(obj, "kp", Some(n), Some(n))?).or_raise()

@@ -14,6 +14,7 @@ pub mod hybrid;
 pub mod impedance;
 pub mod isocomp;
 pub mod screw;
+pub mod sweep;
 
 /// The native module: every area registers its own classes and functions.
 #[pymodule]
@@ -25,5 +26,6 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     impedance::register(m)?;
     hybrid::register(m)?;
     examples::register(m)?;
+    sweep::register(m)?;
     Ok(())
 }
