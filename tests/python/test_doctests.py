@@ -14,6 +14,7 @@ MODULES = [
     "kinestat.synthesis",
     "kinestat.cli",
     "kinestat.plot",
+    "kinestat.sweep",
 ]
 
 
@@ -21,6 +22,8 @@ MODULES = [
 def test_docstring_examples(name):
     if name == "kinestat.plot":
         pytest.importorskip("matplotlib")
+    if name == "kinestat.sweep":
+        pytest.importorskip("xarray")
     module = importlib.import_module(name)
     finder = doctest.DocTestFinder(exclude_empty=True)
     runner = doctest.DocTestRunner(optionflags=doctest.ELLIPSIS | doctest.NORMALIZE_WHITESPACE)

@@ -693,6 +693,12 @@ fn translational_block(m: &[f64], n: usize) -> Matrix3<f64> {
 /// The worst angle in degrees between `A f` and `f` over unit `f`, `asin((a₁ − a₃)/(a₁ + a₃))` (see the module
 /// docs); NaN unless `A` is positive definite.
 ///
+/// The extreme eigenvalues of the symmetric part come in closed form (the trigonometric solution of the
+/// characteristic cubic): with `q = tr A / 3`, `B = A − q I`, `p = ‖B‖_F / √6` and `cos 3φ = det(B / p) / 2`,
+/// `a₁ − a₃ = 2√3 p sin(φ + π/3)` and `a₁ + a₃ = 2q + 2p cos(φ + π/3)`, so the spread is never formed by
+/// cancellation. Near a double eigenvalue (`|cos 3φ| > 1 − 1e-6`, where the arccosine loses half the digits)
+/// the iterative eigen-solver takes over.
+///
 /// ```
 /// use isocomp::sweep::passive_angle;
 /// use nalgebra::Matrix3;
@@ -703,10 +709,235 @@ fn translational_block(m: &[f64], n: usize) -> Matrix3<f64> {
 /// ```
 pub fn passive_angle(a: &Matrix3<f64>) -> f64 {
     let sym = a * 0.5 + a.transpose() * 0.5;
-    let ev = sym.symmetric_eigenvalues();
-    let (a1, a3) = (ev.max(), ev.min());
-    if !(a3 > 0.0 && a1.is_finite()) {
+    if !sym.iter().all(|x| x.is_finite()) {
         return f64::NAN;
     }
-    ((a1 - a3) / (a1 + a3)).asin().to_degrees()
+    let q = sym.trace() / 3.0;
+    let b = sym - Matrix3::identity() * q;
+    let p = (b.norm_squared() / 6.0).sqrt();
+    if p == 0.0 {
+        return if q > 0.0 { 0.0 } else { f64::NAN };
+    }
+    let r = ((b / p).determinant() * 0.5).clamp(-1.0, 1.0);
+    if 1.0 - r.abs() < 1e-6 {
+        // A double eigenvalue: acos near ±1 would cost half the digits of φ. The iterative solver (rare).
+        let ev = sym.symmetric_eigenvalues();
+        let (a1, a3) = (ev.max(), ev.min());
+        return if a3 > 0.0 {
+            ((a1 - a3) / (a1 + a3)).asin().to_degrees()
+        } else {
+            f64::NAN
+        };
+    }
+    let phi = r.acos() / 3.0;
+    let t = phi + std::f64::consts::FRAC_PI_3;
+    let spread = 2.0 * 3f64.sqrt() * p * t.sin();
+    let sum = 2.0 * q + 2.0 * p * t.cos();
+    // a₃ = (sum − spread) / 2 must be positive.
+    if !(sum - spread > 0.0) {
+        return f64::NAN;
+    }
+    (spread / sum).min(1.0).asin().to_degrees()
+}
+
+/// `λ_min((M + Mᵀ)/2)` of a 6×6 matrix (NaN if `M` is not finite), about ten times faster than a full
+/// eigen-decomposition: Householder reduction to a tridiagonal `T`, then Laguerre's iteration on
+/// `det(T − λ I)` from Gershgorin's lower bound. For a polynomial with real roots, Laguerre's iterates from
+/// the left of every root increase monotonically to the smallest one, cubically for a simple root (and in one
+/// step when all roots coincide); the determinant and its derivatives come from the `LDLᵀ` pivots of
+/// `T − λ I`, `d_k = α_k − λ − e_{k−1}² / d_{k−1}`, which stay positive below `λ_min` (Sturm).
+fn sym_min_eigenvalue6(m: &Matrix6<f64>) -> f64 {
+    let s = m.amax();
+    if !s.is_finite() {
+        return f64::NAN;
+    }
+    if s == 0.0 {
+        return 0.0;
+    }
+    // Scaled to entries ≤ 1: no overflow in the squares and pivots below.
+    let mut a = [[0.0f64; 6]; 6];
+    for (r, row) in a.iter_mut().enumerate() {
+        for (c, x) in row.iter_mut().enumerate() {
+            *x = 0.5 * (m[(r, c)] / s) + 0.5 * (m[(c, r)] / s);
+        }
+    }
+    let (alpha, e) = tridiagonal6(a);
+    let e2 = e.map(|x| x * x);
+    let mut lam = (0..6)
+        .map(|k| {
+            let left = if k > 0 { e[k - 1].abs() } else { 0.0 };
+            let right = if k < 5 { e[k].abs() } else { 0.0 };
+            alpha[k] - left - right
+        })
+        .fold(f64::INFINITY, f64::min)
+        - 1e-3;
+    let n = 6.0;
+    for _ in 0..100 {
+        let (mut d, mut d1, mut d2) = (alpha[0] - lam, -1.0f64, 0.0f64);
+        if d <= 0.0 {
+            break;
+        }
+        let (mut g, mut h) = (d1 / d, (d1 / d) * (d1 / d));
+        let mut below = true;
+        for k in 1..6 {
+            let (dp, dp1, dp2) = (d, d1, d2);
+            let inv = 1.0 / dp;
+            d = alpha[k] - lam - e2[k - 1] * inv;
+            d1 = -1.0 + e2[k - 1] * dp1 * inv * inv;
+            d2 = e2[k - 1] * (dp2 * inv * inv - 2.0 * dp1 * dp1 * inv * inv * inv);
+            if !(d > 0.0) {
+                below = false;
+                break;
+            }
+            let gk = d1 / d;
+            g += gk;
+            h += gk * gk - d2 / d;
+        }
+        if !below {
+            // Rounding put λ at (or a hair past) λ_min: it is λ_min to working precision.
+            break;
+        }
+        let disc = ((n - 1.0) * (n * h - g * g)).max(0.0);
+        let step = n / (g.abs() + disc.sqrt());
+        if !step.is_finite() {
+            break;
+        }
+        lam += step;
+        if step <= 4.0 * f64::EPSILON * lam.abs().max(1.0) {
+            break;
+        }
+    }
+    lam * s
+}
+
+/// Householder reduction of a symmetric 6×6 matrix to tridiagonal form: the diagonal `α` and the
+/// off-diagonal `e` (`T = Qᵀ A Q`, same eigenvalues).
+fn tridiagonal6(mut a: [[f64; 6]; 6]) -> ([f64; 6], [f64; 5]) {
+    let mut e = [0.0f64; 5];
+    for k in 0..4 {
+        // Reflect a[k+1.., k] onto its first axis.
+        let norm = (k + 1..6).map(|i| a[i][k] * a[i][k]).sum::<f64>().sqrt();
+        if norm == 0.0 {
+            e[k] = 0.0;
+            continue;
+        }
+        let alpha = if a[k + 1][k] > 0.0 { -norm } else { norm };
+        let mut v = [0.0f64; 6];
+        for i in k + 1..6 {
+            v[i] = a[i][k];
+        }
+        v[k + 1] -= alpha;
+        let vn = (k + 1..6).map(|i| v[i] * v[i]).sum::<f64>().sqrt();
+        e[k] = alpha;
+        if vn == 0.0 {
+            continue;
+        }
+        for x in v.iter_mut() {
+            *x /= vn;
+        }
+        // A ← H A H on the trailing block, H = I − 2 v vᵀ: A − 2 v wᵀ − 2 w vᵀ, w = A v − (vᵀ A v) v.
+        let mut p = [0.0f64; 6];
+        for i in k + 1..6 {
+            p[i] = (k + 1..6).map(|j| a[i][j] * v[j]).sum();
+        }
+        let vp: f64 = (k + 1..6).map(|i| v[i] * p[i]).sum();
+        let w: [f64; 6] = std::array::from_fn(|i| p[i] - vp * v[i]);
+        for i in k + 1..6 {
+            for j in k + 1..6 {
+                a[i][j] -= 2.0 * (v[i] * w[j] + w[i] * v[j]);
+            }
+        }
+    }
+    e[4] = a[5][4];
+    (std::array::from_fn(|i| a[i][i]), e)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nalgebra::SymmetricEigen;
+
+    /// A deterministic pseudo-random stream in [−1, 1).
+    fn stream(seed: u64) -> impl FnMut() -> f64 {
+        let mut x = seed
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        move || {
+            x = x
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            ((x >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
+        }
+    }
+
+    #[test]
+    fn fast_min_eigenvalue_matches_the_eigen_decomposition() {
+        let mut r = stream(7);
+        for case in 0..4000 {
+            // Spectra from clustered to spread over 12 decades, definite and indefinite, random rotations.
+            let q = SymmetricEigen::new({
+                let g = Matrix6::from_fn(|_, _| r());
+                g + g.transpose()
+            })
+            .eigenvectors;
+            let spread = (case % 13) as f64;
+            let ev = nalgebra::Vector6::from_fn(|i, _| {
+                let base = 10f64.powf(-spread * (i as f64) / 5.0);
+                let sign = if case % 3 == 0 && i == 5 { -1.0 } else { 1.0 };
+                match case % 5 {
+                    0 => 1.0 + 1e-9 * r(),     // near-multiple
+                    1 => (i / 2) as f64 + 1.0, // exact pairs
+                    _ => sign * base * (1.0 + 0.5 * r()),
+                }
+            });
+            let scale = 10f64.powf(6.0 * r());
+            let m = q * Matrix6::from_diagonal(&ev) * q.transpose() * scale;
+            let want = m.symmetric_eigenvalues().min();
+            let got = sym_min_eigenvalue6(&m);
+            let tol = 1e-12 * m.amax() * 6.0;
+            assert!(
+                (got - want).abs() <= tol,
+                "case {case}: {got} vs {want} (tol {tol})"
+            );
+        }
+        assert_eq!(sym_min_eigenvalue6(&Matrix6::zeros()), 0.0);
+        assert_eq!(sym_min_eigenvalue6(&(Matrix6::identity() * 3.0)), 3.0);
+        assert!(sym_min_eigenvalue6(&Matrix6::repeat(f64::NAN)).is_nan());
+        // Diagonal (already tridiagonal, e = 0) and non-symmetric input (its symmetric part).
+        let d = Matrix6::from_diagonal(&nalgebra::Vector6::new(5.0, -2.0, 7.0, 1.0, 3.0, 0.5));
+        assert!((sym_min_eigenvalue6(&d) + 2.0).abs() < 1e-14);
+        let mut skew = d;
+        skew[(0, 1)] += 4.0;
+        skew[(1, 0)] -= 4.0;
+        assert!((sym_min_eigenvalue6(&skew) + 2.0).abs() < 1e-14);
+    }
+
+    #[test]
+    fn closed_form_passive_angle_matches_the_eigenvalues() {
+        let mut r = stream(3);
+        for case in 0..4000 {
+            let g = Matrix3::from_fn(|_, _| r());
+            let q = SymmetricEigen::new(g + g.transpose()).eigenvectors;
+            let spread = (case % 9) as f64;
+            let ev = nalgebra::Vector3::from_fn(|i, _| match case % 4 {
+                0 => 1.0 + 1e-10 * r(),
+                1 => {
+                    if i == 0 {
+                        2.0
+                    } else {
+                        1.0
+                    }
+                }
+                _ => 10f64.powf(-spread * i as f64 / 2.0) * (1.0 + 0.5 * r()),
+            });
+            let a = q * Matrix3::from_diagonal(&ev) * q.transpose() * 1e-3;
+            let e = a.symmetric_eigenvalues();
+            let (a1, a3) = (e.max(), e.min());
+            let want = ((a1 - a3) / (a1 + a3)).asin().to_degrees();
+            let got = passive_angle(&a);
+            // Near 90° the angle is ≈ 90° − 2√(a₃/a₁) rad: rounding in a₃ (ε a₁) moves it by ≈ ε √(a₁/a₃).
+            let tol = 1e-10 + 1e-11 * (a1 / a3).sqrt();
+            assert!((got - want).abs() < tol, "case {case}: {got} vs {want}");
+        }
+    }
 }
