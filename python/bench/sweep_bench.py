@@ -47,7 +47,7 @@ def line(name: str, n: int, seconds: float, ref: float = 0.0) -> None:
           f"{rate / cores() / 1e6:6.2f} M/s per core{extra}", flush=True)
 
 
-def bench_local(n: int, chunk: int) -> None:
+def bench_local(n: int, chunk: int, each: bool) -> None:
     ex = ks.examples.puma_verotti2016()
     src = ks.samples(ex.arm, n, seed=0)
     Q = src.block(0, n)
@@ -71,7 +71,7 @@ def bench_local(n: int, chunk: int) -> None:
     line("sweep, synthesis metrics", n, t_syn, ref)
     t_all, ds = timed(lambda: sweep(None))
     line("sweep, all metrics", n, t_all, ref)
-    for m in ("cond", "sigma_min", "manipulability"):
+    for m in ("cond", "sigma_min", "manipulability", "stability_margin", "passive_angle") if each else ():
         t, _ = timed(lambda: sweep([m]))
         line(f"sweep, {m} only", n, t, ref)
     print(f"feasible fraction {float(ds.feasible.mean()):.4f}")
@@ -101,12 +101,14 @@ def bench_dask(n: int, chunk: int) -> None:
     print(f"bit-identical to in-process: {same}")
 
 
-def bench_zarr(n: int, chunk: int, path: str) -> None:
+def bench_zarr(n: int, chunk: int, path: str, metrics: Any) -> None:
     import dask
 
     ex = ks.examples.puma_verotti2016()
     shutil.rmtree(path, ignore_errors=True)
-    lazy = ks.sweep(ex.arm, ks.samples(ex.arm, n, seed=0).to_dask(chunk), ex.kp, ex.cd, ex.cr, chunk=chunk)
+    lazy = ks.sweep(ex.arm, ks.samples(ex.arm, n, seed=0).to_dask(chunk), ex.kp, ex.cd, ex.cr, chunk=chunk,
+                    metrics=metrics)
+    print(f"{n} postures, metrics {list(lazy.data_vars)}, chunks of {chunk}")
     with dask.config.set(scheduler="synchronous"):
         t, _ = timed(lambda: lazy.to_zarr(path, mode="w"))
     rss_mb = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
@@ -121,12 +123,14 @@ def main() -> None:
     p.add_argument("--n", type=float, help="postures (default 1e7; zarr 1e8)")
     p.add_argument("--chunk", type=int, default=1 << 18)
     p.add_argument("--path", default="/tmp/kinestat-sweep.zarr")
+    p.add_argument("--metrics", nargs="+", help="zarr: the metrics to write (default all)")
+    p.add_argument("--each", action="store_true", help="local: also time each costly metric alone")
     a = p.parse_args()
     n = int(a.n) if a.n else (100_000_000 if a.what == "zarr" else 10_000_000)
     runs: Dict[str, Callable[[], None]] = {
-        "local": lambda: bench_local(n, a.chunk),
+        "local": lambda: bench_local(n, a.chunk, a.each),
         "dask": lambda: bench_dask(n, a.chunk),
-        "zarr": lambda: bench_zarr(n, a.chunk, a.path),
+        "zarr": lambda: bench_zarr(n, a.chunk, a.path, a.metrics),
     }
     runs[a.what]()
 

@@ -329,6 +329,7 @@ def hybrid_decompose(K: _ArrayLike, contact: ContactModel, delta_D_G: _ArrayLike
 def hybrid_press_and_slide(contact: str = "frictionless-point", cycles: int = 25, gain: float = 1.0) -> dict[str, Any]: ...
 
 # isocomp::sweep (python/src/sweep.rs, used by kinestat.sweep)
+@final
 class SweepKernel:
     def __new__(
         cls,

@@ -74,7 +74,7 @@ def _arm(args: argparse.Namespace) -> Any:
             raise InvalidInputError("--robot and --urdf are exclusive")
         if not (args.base and args.tip):
             raise InvalidInputError("--urdf needs --base and --tip")
-        arm = SerialChain.from_urdf_file(args.urdf, args.base, args.tip)
+        arm = SerialChain.from_urdf(args.urdf, args.base, args.tip)
         if args.kp is None or args.cd is None or args.cr is None:
             raise InvalidInputError("--urdf needs --kp, --cd and --cr")
         return arm, np.asarray(args.kp), args.cd, args.cr, np.zeros(arm.dof), args.urdf
@@ -175,9 +175,7 @@ def _run(args: argparse.Namespace) -> int:
             with dask.config.set(scheduler="synchronous"):
                 delayed = lazy.to_zarr(args.out, mode="w", compute=False)
                 if progress:
-                    from dask.diagnostics import ProgressBar
-
-                    with ProgressBar():
+                    with __import__("dask.diagnostics").diagnostics.ProgressBar():
                         delayed.compute()
                 else:
                     delayed.compute()

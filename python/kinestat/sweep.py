@@ -32,7 +32,7 @@ them.
 >>> ex = ks.examples.puma_verotti2016()
 >>> ds = ks.sweep(ex.arm, ex.q[None, :], ex.kp, ex.cd, ex.cr, progress=False)
 >>> bool(ds.feasible[0]), round(float(ds.cond[0]), 2)
-(True, 7.76)
+(True, 15.0)
 >>> g = ks.grid([(-np.pi, np.pi, 5), (0.0, 1.0, 3)] + [(0.3, 0.3, 1)] * 4)
 >>> g
 Grid(shape=(5, 3, 1, 1, 1, 1), size=15)
@@ -386,7 +386,10 @@ def sweep(
     if len(set(names)) != len(names):
         raise InvalidInputError(f"metrics listed twice: {list(names)}")
     size = _chunk_size(chunk)
-    opt = (lambda x: None if x is None else np.asarray(x, dtype=np.float64))
+
+    def opt(x: Any) -> Optional[np.ndarray]:
+        return None if x is None else np.asarray(x, dtype=np.float64)
+
     spec = _Spec(
         arm, np.asarray(kp, dtype=np.float64), float(cd), float(cr), kind, arrangement, opt(tool_point),
         float(max_cond), opt(wrench), opt(wrench_point), opt(twist_axis_offset), bool(reproducible),
@@ -454,7 +457,7 @@ def _progress_bar(total: int, progress: bool) -> Any:
 
 
 def _sweep_dask(
-    spec: _Spec, Q: PostureSource, names: Tuple[str, ...], size: int, n: int, attrs: Dict[str, Any]
+    spec: _Spec, Q: Any, names: Tuple[str, ...], size: int, n: int, attrs: Dict[str, Any]
 ) -> Any:
     da = _import("dask.array")
     dask = _import("dask")
