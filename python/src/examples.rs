@@ -5,6 +5,7 @@ use pyo3::prelude::*;
 
 /// `(arm, kp, q, cd, cr)` of the example called `name` (`"puma"`, `"panda"`, `"iiwa14"`).
 #[pyfunction]
+#[allow(clippy::type_complexity)] // the tuple is the Python return value, unpacked there
 pub fn _example(name: &str) -> PyResult<(PySerialChain, Vec<f64>, Vec<f64>, f64, f64)> {
     let ex = isocomp::examples::by_name(name).ok_or_else(|| {
         invalid_input(

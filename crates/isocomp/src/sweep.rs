@@ -529,7 +529,7 @@ impl Sweep {
                                 }
                             };
                             row.stability_margin =
-                                total.map_or(f64::NAN, |t| sym_min_eigenvalue(&t));
+                                total.map_or(f64::NAN, |t| sym_min_eigenvalue6(&t));
                             row.feasible = row.stability_margin > 0.0;
                         }
                         if wants.kc_max {
@@ -664,15 +664,7 @@ fn kinematic(sv: &[f64]) -> (f64, f64, f64) {
 }
 
 /// `λ_min((M + Mᵀ)/2)` of a square matrix (NaN if `M` is not finite).
-fn sym_min_eigenvalue<D: nalgebra::Dim, S: nalgebra::Storage<f64, D, D>>(
-    m: &nalgebra::Matrix<f64, D, D, S>,
-) -> f64
-where
-    nalgebra::DefaultAllocator: nalgebra::allocator::Allocator<D, D>
-        + nalgebra::allocator::Allocator<D>
-        + nalgebra::allocator::Allocator<nalgebra::DimDiff<D, nalgebra::U1>>,
-    D: nalgebra::DimSub<nalgebra::U1>,
-{
+fn sym_min_eigenvalue(m: &DMatrix<f64>) -> f64 {
     if !m.iter().all(|x| x.is_finite()) {
         return f64::NAN;
     }
@@ -734,7 +726,7 @@ pub fn passive_angle(a: &Matrix3<f64>) -> f64 {
     let spread = 2.0 * 3f64.sqrt() * p * t.sin();
     let sum = 2.0 * q + 2.0 * p * t.cos();
     // a₃ = (sum − spread) / 2 must be positive.
-    if !(sum - spread > 0.0) {
+    if sum - spread <= 0.0 || (sum - spread).is_nan() {
         return f64::NAN;
     }
     (spread / sum).min(1.0).asin().to_degrees()
@@ -785,7 +777,7 @@ fn sym_min_eigenvalue6(m: &Matrix6<f64>) -> f64 {
             d = alpha[k] - lam - e2[k - 1] * inv;
             d1 = -1.0 + e2[k - 1] * dp1 * inv * inv;
             d2 = e2[k - 1] * (dp2 * inv * inv - 2.0 * dp1 * dp1 * inv * inv * inv);
-            if !(d > 0.0) {
+            if d <= 0.0 || d.is_nan() {
                 below = false;
                 break;
             }
