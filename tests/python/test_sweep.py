@@ -324,3 +324,18 @@ def test_cli_grid_panda_and_errors():
     assert bad.returncode == 1 and "LO:HI:STEPS" in bad.stderr
     bad = run_cli("--urdf", "x.urdf")
     assert bad.returncode == 1 and "--base" in bad.stderr
+
+
+def test_cli_scheduler_gives_the_in_process_numbers():
+    distributed = pytest.importorskip("distributed")
+    local = run_cli("--samples", "20000", "--seed", "4", "--json")
+    assert local.returncode == 0, local.stderr
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1",
+                                  dashboard_address=None) as cluster:
+        remote = run_cli("--samples", "20000", "--seed", "4", "--json", "--scheduler", cluster.scheduler_address)
+    assert remote.returncode == 0, remote.stderr
+    a, b = json.loads(local.stdout), json.loads(remote.stdout)
+    assert b["scheduler"].startswith("tcp://127.0.0.1")
+    for k in ("postures", "feasible_fraction", "cond", "sigma_min", "manipulability", "stability_margin", "kc_max",
+              "passive_angle"):
+        assert a[k] == b[k], k
