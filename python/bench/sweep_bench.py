@@ -112,7 +112,7 @@ def bench_zarr(n: int, chunk: int, path: str, metrics: Any) -> None:
     with dask.config.set(scheduler="synchronous"):
         t, _ = timed(lambda: lazy.to_zarr(path, mode="w"))
     rss_mb = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
-    line("streamed to zarr, all metrics", n, t)
+    line("streamed to zarr", n, t)
     size = sum(os.path.getsize(os.path.join(d, f)) for d, _, fs in os.walk(path) for f in fs)
     print(f"peak RSS {rss_mb:.0f} MB; store {size / 1e9:.2f} GB at {path}")
 
