@@ -14,7 +14,7 @@ array([0., 2., 0.])
 Subpackages: :mod:`kinestat.examples` (the papers' worked examples), :mod:`kinestat.impedance`,
 :mod:`kinestat.hybrid`, :mod:`kinestat.sim`, :mod:`kinestat.preload` (imported on first use), :mod:`kinestat.plot`
 (needs matplotlib), :mod:`kinestat.testing` (hypothesis strategies and assertions for property tests of your own
-arms).
+arms); workspace studies :func:`kinestat.sweep` (``kinestat[sweep]``: xarray, dask, zarr, imported only when used).
 """
 
 from __future__ import annotations
@@ -30,6 +30,7 @@ from ._native import (
     adjoint_dual,
     compliance_at,
     reciprocal_product,
+    SweepKernel,
     screw_of_twist,
     screw_of_wrench,
     se3_exp,
@@ -66,6 +67,7 @@ from .loaded import (
     loaded_stiffness_batch,
     synthesize_preloaded,
 )
+from .sweep import Grid, Samples, grid, samples, sweep
 from .errors import (
     ConvergenceError,
     DegenerateGeometryError,
@@ -109,6 +111,12 @@ __all__ = [
     "FastSynthesizer",
     "FastBatchResult",
     "classify",
+    "sweep",
+    "grid",
+    "samples",
+    "Grid",
+    "Samples",
+    "SweepKernel",
     "SynthesisResult",
     "BatchResult",
     "Classification",

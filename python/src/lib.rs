@@ -19,6 +19,7 @@ pub mod isocomp;
 pub mod lie;
 pub mod loaded;
 pub mod screw;
+pub mod sweep;
 
 /// The native module: every area registers its own classes and functions.
 #[pymodule]
@@ -32,5 +33,6 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     hybrid::register(m)?;
     examples::register(m)?;
     lie::register(m)?;
+    sweep::register(m)?;
     Ok(())
 }

@@ -18,6 +18,7 @@ MODULES = [
     "kinestat.testing",
     "kinestat.loaded",
     "kinestat.preload",
+    "kinestat.sweep",
 ]
 
 
@@ -27,6 +28,8 @@ def test_docstring_examples(name):
         pytest.importorskip("matplotlib")
     if name == "kinestat.testing":
         pytest.importorskip("hypothesis")
+    if name == "kinestat.sweep":
+        pytest.importorskip("xarray")
     module = importlib.import_module(name)
     finder = doctest.DocTestFinder(exclude_empty=True)
     runner = doctest.DocTestRunner(optionflags=doctest.ELLIPSIS | doctest.NORMALIZE_WHITESPACE)

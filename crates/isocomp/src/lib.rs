@@ -15,6 +15,7 @@ pub mod impedance;
 pub mod loaded;
 pub mod mapping;
 mod names;
+pub mod sweep;
 pub mod synthesis;
 
 pub use error::IsotropyError;
