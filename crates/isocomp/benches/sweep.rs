@@ -10,10 +10,10 @@
 
 use criterion::{Criterion, Throughput};
 use isocomp::examples::puma_verotti2016;
-use isocomp::fast::{BatchOutputs, Synthesizer6};
 use isocomp::mapping::JointStiffness;
 use isocomp::sweep::{Sweep, SweepOutputs};
 use isocomp::synthesis::{Arrangement, SynthesisParams, Target};
+use isocomp::synthesis::{BatchOutputs, BatchStatus, Synthesizer};
 use std::hint::black_box;
 
 const N: usize = 65_536;
@@ -23,13 +23,13 @@ fn main() {
     let kp = JointStiffness::diagonal(&ex.kp).unwrap();
     let t = Target::local(ex.cd, ex.cr);
     let p = SynthesisParams::default();
-    let fast = Synthesizer6::new(&ex.arm, &kp, &t, Arrangement::Parallel, &p).unwrap();
+    let fast = Synthesizer::new(&ex.arm, &kp, &t, Arrangement::Parallel, &p).unwrap();
     let sweep = Sweep::new(&ex.arm, &kp, &t, Arrangement::Parallel, &p).unwrap();
     let qs: Vec<f64> = (0..6 * N)
         .map(|i| ((i as f64 * 0.618_033_988_749_895).fract() * 2.0 - 1.0) * std::f64::consts::PI)
         .collect();
     let mut kc = vec![0.0; 36 * N];
-    let mut status = vec![Ok(0.0); N];
+    let (mut ok, mut cond) = (vec![false; N], vec![0.0; N]);
     let mut v: [Vec<f64>; 6] = std::array::from_fn(|_| vec![0.0; N]);
     let mut feasible = vec![false; N];
     let mut c = Criterion::default().configure_from_args();
@@ -43,7 +43,10 @@ fn main() {
                     kc_joint: &mut kc,
                     ..BatchOutputs::default()
                 },
-                &mut status,
+                BatchStatus {
+                    ok: &mut ok,
+                    cond: &mut cond,
+                },
             )
         })
     });

@@ -57,9 +57,9 @@
 //! assert!(kc_max[1].is_nan() && cond[1] > 1e12);   // refused: NaN; its cond is still defined
 //! ```
 
-use crate::fast::{BatchOutputs, Synthesizer6};
 use crate::mapping::JointStiffness;
 use crate::synthesis::{synthesize, Arrangement, SynthesisParams, Target};
+use crate::synthesis::{BatchOutputs, BatchStatus, Synthesizer};
 use crate::IsotropyError;
 use nalgebra::{DMatrix, Matrix3, Matrix6, Matrix6xX, Point3};
 use rayon::prelude::*;
@@ -202,8 +202,8 @@ impl Row {
 // Built once per sweep: inline storage is the point.
 #[allow(clippy::large_enum_variant)]
 enum Engine {
-    /// 6 joints: the fixed-size batch of [`crate::fast`].
-    Fast(Synthesizer6),
+    /// 6 joints: the fixed-size SIMD batch of [`Synthesizer`].
+    Fast(Synthesizer),
     /// Any other `n ≥ 6`: [`synthesize`] per posture.
     General {
         kp: JointStiffness,
@@ -215,7 +215,7 @@ enum Engine {
 
 /// An arm, its passive stiffness, a target and the synthesis parameters, validated once; then
 /// [`Sweep::run_into`] over any number of postures. Six-joint arms run the fast batch
-/// ([`Synthesizer6::synthesize_batch_into`]); other `n ≥ 6` the general [`synthesize`] per posture (slower,
+/// ([`Synthesizer::synthesize_batch_into`]); other `n ≥ 6` the general [`synthesize`] per posture (slower,
 /// same metrics).
 ///
 /// ```
@@ -247,7 +247,7 @@ pub struct Sweep {
 }
 
 impl Sweep {
-    /// Validate the inputs once (as [`Synthesizer6::new`] for 6 joints; for other `n`, the checks
+    /// Validate the inputs once (as [`Synthesizer::new`] for 6 joints; for other `n`, the checks
     /// [`synthesize`] makes before it looks at a posture).
     ///
     /// # Errors
@@ -267,7 +267,7 @@ impl Sweep {
             return Err(IsotropyError::TooFewJoints { n });
         }
         let engine = if n == 6 {
-            Engine::Fast(Synthesizer6::new(arm, kp, target, arrangement, params)?)
+            Engine::Fast(Synthesizer::new(arm, kp, target, arrangement, params)?)
         } else {
             if kp.dim() != n {
                 return Err(IsotropyError::DimensionMismatch {
@@ -321,8 +321,8 @@ impl Sweep {
         })
     }
 
-    /// The same sweep with every 6-joint synthesis result bit-for-bit that of [`Synthesizer6::synthesize`], on
-    /// every CPU and for any chunking ([`Synthesizer6::synthesize_batch_into_reproducible`]; about a third
+    /// The same sweep with every 6-joint synthesis result bit-for-bit that of [`Synthesizer::synthesize`], on
+    /// every CPU and for any chunking ([`Synthesizer::synthesize_batch_into_reproducible`]; about a third
     /// slower where the CPU has FMA). Arms of other sizes are reproducible either way.
     ///
     /// ```
@@ -490,7 +490,10 @@ impl Sweep {
                     kc_joint: if need_kcj { &mut s.kcj[..m] } else { &mut [] },
                     ..BatchOutputs::default()
                 };
-                let status = &mut s.status[..count];
+                let status = BatchStatus {
+                    ok: &mut s.ok[..count],
+                    cond: &mut s.cond[..count],
+                };
                 let done = if self.reproducible {
                     synth.synthesize_batch_into_reproducible(q, outputs, status)
                 } else {
@@ -499,7 +502,7 @@ impl Sweep {
                 // The buffers were sized for this chunk above: the batch cannot refuse them.
                 debug_assert!(done.is_ok());
                 for i in 0..count {
-                    let ok = s.status[i].is_ok();
+                    let ok = s.ok[i];
                     let mut row = Row::NAN;
                     if wants.kinematic {
                         let j = Matrix6::from_row_slice(&s.j[36 * i..36 * i + 36]);
@@ -542,9 +545,6 @@ impl Sweep {
                     }
                     out.put(i, &row);
                 }
-                for st in s.status[..count].iter_mut() {
-                    *st = Ok(0.0);
-                }
             }
             Engine::General {
                 kp,
@@ -576,7 +576,9 @@ impl Sweep {
                         if wants.stability {
                             // The general synthesis's total joint stiffness (parallel k_p + k_c; serial
                             // the series total of its module docs).
-                            row.stability_margin = sym_min_eigenvalue(&syn.total_joint);
+                            row.stability_margin = syn
+                                .realise()
+                                .map_or(f64::NAN, |r| sym_min_eigenvalue(&r.total_joint));
                             row.feasible = row.stability_margin > 0.0;
                         }
                         if wants.kc_max {
@@ -609,7 +611,8 @@ struct Scratch {
     j: Vec<f64>,
     c_p: Vec<f64>,
     kcj: Vec<f64>,
-    status: Vec<Result<f64, IsotropyError>>,
+    ok: Vec<bool>,
+    cond: Vec<f64>,
 }
 
 impl Scratch {
@@ -620,7 +623,8 @@ impl Scratch {
             j: vec![0.0; m],
             c_p: vec![0.0; m],
             kcj: vec![0.0; m],
-            status: vec![Ok(0.0); if n == 6 { SWEEP_CHUNK } else { 0 }],
+            ok: vec![false; if n == 6 { SWEEP_CHUNK } else { 0 }],
+            cond: vec![0.0; if n == 6 { SWEEP_CHUNK } else { 0 }],
         }
     }
 }

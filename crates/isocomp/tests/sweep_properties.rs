@@ -4,9 +4,9 @@
 //! ones), chunking invariance of the bits, the 7-joint general path, and typed errors for bad input.
 
 use isocomp::examples::{panda, puma_verotti2016};
-use isocomp::fast::Synthesizer6;
 use isocomp::mapping::JointStiffness;
 use isocomp::sweep::{passive_angle, Metric, Sweep, SweepOutputs, SWEEP_ALIGN, SWEEP_CHUNK};
+use isocomp::synthesis::Synthesizer;
 use isocomp::synthesis::{synthesize, Arrangement, SynthesisParams, Target};
 use isocomp::IsotropyError;
 use nalgebra::{DMatrix, Matrix3, Point3, Vector3};
@@ -127,7 +127,7 @@ fn check_against_general(
                         + s.kc_joint.clone().try_inverse().unwrap();
                     c.try_inverse().unwrap()
                 }
-                Arrangement::Serial => s.total_joint.clone(),
+                Arrangement::Serial => s.realise().unwrap().total_joint,
             };
             let sym = (&m + m.transpose()) * 0.5;
             let lmin = sym.symmetric_eigenvalues().min();
@@ -138,8 +138,9 @@ fn check_against_general(
                 a.stability_margin[i]
             );
             assert_eq!(a.feasible[i], lmin > 0.0);
-            assert_eq!(a.feasible[i], s.report.stable);
-            assert!((s.report.min_joint_eigenvalue - lmin).abs() < 1e-9 * scale);
+            let report = s.report(&Default::default()).unwrap();
+            assert_eq!(a.feasible[i], report.stable);
+            assert!((report.min_joint_eigenvalue - lmin).abs() < 1e-9 * scale);
             let kmax = s.kc_joint.amax();
             assert!(rel(a.kc_max[i], kmax) < 1e-9, "{} vs {kmax}", a.kc_max[i]);
             let blk = s.c_p.matrix.fixed_view::<3, 3>(0, 0).into_owned();
@@ -183,7 +184,7 @@ fn paper_posture_kc_max_is_the_largest_joint_gain_of_eq_89() {
     let ex = puma_verotti2016();
     let kp = JointStiffness::diagonal(&ex.kp).unwrap();
     let t = Target::local(ex.cd, ex.cr);
-    let f = Synthesizer6::new(
+    let f = Synthesizer::new(
         &ex.arm,
         &kp,
         &t,
