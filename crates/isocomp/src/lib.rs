@@ -8,6 +8,7 @@ pub mod equilibrium;
 mod error;
 pub mod examples;
 pub mod fast;
+pub mod identify;
 pub mod impedance;
 pub mod mapping;
 pub mod synthesis;
