@@ -12,7 +12,8 @@ array([0., 2., 0.])
 0.5
 
 Subpackages: :mod:`kinestat.examples` (the papers' worked examples), :mod:`kinestat.impedance`,
-:mod:`kinestat.hybrid`, :mod:`kinestat.sim` (imported on first use), :mod:`kinestat.plot` (needs matplotlib).
+:mod:`kinestat.hybrid`, :mod:`kinestat.sim` (imported on first use), :mod:`kinestat.plot` (needs matplotlib),
+:mod:`kinestat.identify` (stiffness from measurements).
 """
 
 from __future__ import annotations
@@ -50,6 +51,7 @@ from .synthesis import (
     FastSynthesizer,
     FastBatchResult,
 )
+from .identify import design_postures, fit_stiffness, identify_joint_stiffness
 from .errors import (
     ConvergenceError,
     DegenerateGeometryError,
@@ -92,6 +94,10 @@ __all__ = [
     "Classification",
     "KINDS",
     "ARRANGEMENTS",
+    "fit_stiffness",
+    "identify_joint_stiffness",
+    "design_postures",
+    "identify",
     "examples",
     "errors",
     "KinestatError",

@@ -16,7 +16,7 @@ import sys
 from typing import List, Optional
 
 # Subcommands implemented in other modules: name -> module whose ``main(argv) -> int`` runs them.
-_DISPATCH = {"simulate": "sim", "hybrid": "hybrid", "impedance": "impedance"}
+_DISPATCH = {"simulate": "sim", "hybrid": "hybrid", "impedance": "impedance", "identify": "identify"}
 
 _USAGE = """usage: kinestat <command> [options]
 
@@ -25,6 +25,7 @@ commands:
   simulate    closed-loop simulations
   hybrid      3-RPR wrist: rigidity, hybrid force/position control (seed 002)
   impedance   spatial impedance control (seed 001)
+  identify    joint stiffnesses from measured loads and deflections (measurements.csv --robot puma)
 
 Run `kinestat <command> --help` for the options of a command.
 """

@@ -11,6 +11,7 @@ pub mod equilibrium;
 pub mod errors;
 pub mod examples;
 pub mod hybrid;
+pub mod identify;
 pub mod impedance;
 pub mod isocomp;
 pub mod screw;
@@ -25,5 +26,6 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     impedance::register(m)?;
     hybrid::register(m)?;
     examples::register(m)?;
+    identify::register(m)?;
     Ok(())
 }

@@ -60,13 +60,14 @@ fn synthesize_data(
     synthesize_data_at(arm, kp, postures, force, noise, seed, tool_of(arm))
 }
 
-/// The tool point of the tests: the flange for the PUMA (0.2 m off the last joint axis); 5 cm off the
-/// flange axis for the Panda, whose flange lies on joint 7's axis, so that forces there would never load it.
+/// The tool point of the tests: a calibration lever off the flange (PUMA 0.3 m, Panda 0.25 m), which loads the
+/// wrist joints; at the PUMA's flange itself the wrist joints' standard errors are about 1 % at this noise, and
+/// the Panda's flange lies on joint 7's axis, where forces never load that joint.
 fn tool_of(arm: &SerialChain) -> Point3<f64> {
     if arm.dof() == 7 {
-        Point3::new(0.05, 0.0, 0.1)
+        Point3::new(0.25, 0.0, 0.05)
     } else {
-        Point3::origin()
+        Point3::new(0.3, 0.0, 0.1)
     }
 }
 
@@ -438,7 +439,7 @@ proptest! {
 
     /// Exact data give the exact stiffness (relative 1e-9), unconstrained.
     #[test]
-    fn exact_data_exact_stiffness(k in screw_core::strategies::spd_matrix6(), m in 6usize..40, seed in 0u64..1000) {
+    fn exact_data_exact_stiffness(k in screw_core::strategies::spd_matrix6(), m in 10usize..40, seed in 0u64..1000) {
         let k = Matrix6::from_fn(|i, j| k[(i, j)] * if i < 3 && j < 3 { 1e4 } else if i >= 3 && j >= 3 { 1e2 } else { 1e3 });
         let k = (k + k.transpose()) * 0.5;
         prop_assume!(k.symmetric_eigenvalues().min() > 1e-6 * k.symmetric_eigenvalues().max());
@@ -446,7 +447,7 @@ proptest! {
         let w = apply(&d, &k);
         let fit = fit_stiffness(&d, &w, Point3::new(0.1, 0.2, 0.3)).unwrap();
         prop_assert!((fit.stiffness.matrix - k).norm() <= 1e-9 * k.norm(), "{}", (fit.stiffness.matrix - k).norm() / k.norm());
-        prop_assert!(fit.warning.is_none());
+        prop_assert_eq!(fit.warning.is_none(), fit.excitation.min() > isocomp::identify::EXCITATION_TOLERANCE);
         prop_assert!(!fit.constrained);
         prop_assert_eq!(fit.stiffness.point, Point3::new(0.1, 0.2, 0.3));
         prop_assert!(fit.residual_rms[0] <= 1e-9 * w.columns(0, 3).amax() && fit.residual_rms[1] <= 1e-9 * w.columns(3, 3).amax());

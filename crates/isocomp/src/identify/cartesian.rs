@@ -1,8 +1,9 @@
 //! The SPD-constrained least-squares fit of a Cartesian stiffness `K` to measured pairs `w_i ≈ K t_i`.
 
+use super::error::check_dim;
 use super::lstsq::{least_squares, RANK_TOLERANCE};
 use super::IdentifyError;
-use nalgebra::{DMatrix, DVector, Matrix6, Point3, SMatrix, SVector, SymmetricEigen, Vector6};
+use nalgebra::{DMatrix, DVector, Matrix6, Point3, SymmetricEigen, Vector6};
 use screw_core::Stiffness;
 
 /// Singular-value ratio of the (unit-normalised) displacement data below which a direction counts as weakly
@@ -62,9 +63,9 @@ pub struct StiffnessFit {
     /// Set when the data do not excite all six directions.
     pub warning: Option<FitWarning>,
     /// Whether the positive-definiteness constraint was active (the unconstrained least-squares solution was
-    /// not positive definite, and the constrained minimiser was found by Levenberg–Marquardt).
+    /// not positive definite, and the constrained minimiser was found by projected gradient).
     pub constrained: bool,
-    /// Levenberg–Marquardt iterations (0 when the unconstrained solution was already positive definite).
+    /// Projected-gradient iterations (0 when the unconstrained solution was already positive definite).
     pub iterations: usize,
 }
 
@@ -80,15 +81,16 @@ pub struct StiffnessFit {
 /// **Least squares with SPD enforced.** `min_K Σ ‖w̃_i − K̃ t̃_i‖²` over `K̃ ⪰ ε I` (`ε =` [`SPD_FLOOR`]
 /// `· λ_max`). The unconstrained problem is linear in the 21 entries of the symmetric `K̃` and is solved by QR
 /// ([`least_squares`]); when its solution is positive definite it is the constrained minimiser too (the
-/// constraint is inactive), exactly. Otherwise `K̃ = ε I + L Lᵀ` (`L` lower triangular) and the same
-/// misfit is minimised over `L` by Levenberg–Marquardt from the projection of the unconstrained solution:
-/// the data decide where on the boundary of the cone the fit lands, not a projection that ignores them.
-/// The problem is convex in `K̃` and the factorisation is of full rank, so the local minimum Levenberg–
-/// Marquardt reaches is the global one (Burer & Monteiro 2005). Directions the data do not excite are
+/// constraint is inactive), exactly. Otherwise the same misfit is minimised over the cone
+/// `{K̃ ⪰ ε I}` by accelerated projected gradient, from the projection of the unconstrained solution: a
+/// convex quadratic over a convex set, so the iterates converge to its unique minimiser (when the data excite
+/// all six directions) — the data decide where on the boundary of the cone the fit lands, which a
+/// projection of the unconstrained solution afterwards would ignore. Directions the data do not excite are
 /// completed with the least stiffness that keeps `K̃` positive definite (a Schur complement), and flagged.
 ///
-/// **Standard errors** are those of the linear 21-parameter regression at the fitted residual,
-/// `cov = s² (AᵀA)⁻¹`, `s² = RSS / (6m − 21)`.
+/// **Standard errors** are those of the linear 21-parameter regression at the fitted residual, with one noise
+/// variance for the force rows and one for the moment rows: `cov = N⁻¹ (s_f² A_fᵀA_f + s_m² A_mᵀA_m) N⁻¹`,
+/// `N = AᵀA`.
 ///
 /// # Errors
 /// [`IdentifyError::DimensionMismatch`] unless both inputs are `m × 6` with the same `m`,
@@ -111,9 +113,9 @@ pub fn fit_stiffness(
     point: Point3<f64>,
 ) -> Result<StiffnessFit, IdentifyError> {
     let m = displacements.nrows();
-    check_shape("D columns", 6, displacements.ncols())?;
-    check_shape("W columns", 6, wrenches.ncols())?;
-    check_shape("W rows", m, wrenches.nrows())?;
+    check_dim("D columns", 6, displacements.ncols())?;
+    check_dim("W columns", 6, wrenches.ncols())?;
+    check_dim("W rows", m, wrenches.nrows())?;
     if !displacements.iter().all(|x| x.is_finite()) {
         return Err(IdentifyError::NonFinite { what: "D" });
     }
@@ -155,9 +157,19 @@ pub fn fit_stiffness(
     let t = Vector6::new(tl, tl, tl, ta, ta, ta);
     let dn = DMatrix::from_fn(m, 6, |i, j| displacements[(i, j)] / t[j]);
     let wn = DMatrix::from_fn(m, 6, |i, j| wrenches[(i, j)] * t[j]);
+    // A change of units multiplies both by the same factor: divide it out, so that the iterations below see
+    // the same numbers whatever the units (K̃ is unchanged).
+    let common = dn.norm() / (m as f64).sqrt();
+    let (dn, wn) = if common > 0.0 {
+        (dn / common, wn / common)
+    } else {
+        (dn, wn)
+    };
 
-    // Excitation: the singular values of the normalised displacements.
-    let sv = dn.clone().svd(false, true);
+    // Excitation: the singular values of the normalised displacements (padded with zero rows to 6 × 6, so
+    // that fewer than six measurements still give six singular values).
+    let padded = DMatrix::from_fn(m.max(6), 6, |i, j| if i < m { dn[(i, j)] } else { 0.0 });
+    let sv = padded.svd(false, true);
     let mut order: Vec<usize> = (0..6).collect();
     order.sort_by(|a, b| sv.singular_values[*b].total_cmp(&sv.singular_values[*a]));
     let v_t = sv.v_t.unwrap_or_else(|| DMatrix::identity(6, 6));
@@ -224,18 +236,37 @@ pub fn fit_stiffness(
     let (kn, constrained, iterations) = if min_eig >= eps {
         (k0, false, 0)
     } else {
-        let (k, it) = levenberg_marquardt(&dn, &wn, &k0, eps);
+        let (k, it) = projected_gradient(&dn, &wn, &k0, eps);
         (k, true, it)
     };
 
-    // Residuals and standard errors.
+    // Residuals and standard errors: the covariance of the linear regression with one noise variance per kind
+    // of row (forces, moments), cov = N⁻¹ (s_f² A_fᵀA_f + s_m² A_mᵀA_m) N⁻¹, N = AᵀA.
     let resid = &wn - &dn * kn.transpose();
-    let rss: f64 = resid.iter().map(|x| x * x).sum();
-    let dof = (6 * m).saturating_sub(21).max(1) as f64;
-    let s2 = rss / dof;
+    let mut gram = [DMatrix::<f64>::zeros(21, 21), DMatrix::<f64>::zeros(21, 21)];
+    let mut rss = [0.0; 2];
+    for row in 0..6 * m {
+        let g = usize::from(row % 6 >= 3);
+        let a_row = a.row(row);
+        gram[g] += a_row.transpose() * a_row;
+        rss[g] += resid[(row / 6, row % 6)].powi(2);
+    }
+    // Each kind has 3m rows and carries about half of the 21 parameters.
+    let dof = ((3 * m) as f64 - 10.5).max(1.0);
+    let middle = &gram[0] * (rss[0] / dof) + &gram[1] * (rss[1] / dof);
+    let finite = ls.normal_inverse.iter().all(|x| x.is_finite());
+    let cov = if finite {
+        &ls.normal_inverse * middle * &ls.normal_inverse
+    } else {
+        ls.normal_inverse.clone()
+    };
     let mut stderr = Matrix6::zeros();
     for (col, (p, q)) in pairs.iter().enumerate() {
-        let var = ls.normal_inverse[(col, col)] * s2;
+        let var = if ls.normal_inverse[(col, col)].is_finite() {
+            cov[(col, col)]
+        } else {
+            f64::INFINITY
+        };
         let se = if var.is_finite() {
             var.max(0.0).sqrt()
         } else {
@@ -257,18 +288,6 @@ pub fn fit_stiffness(
         constrained,
         iterations,
     })
-}
-
-fn check_shape(what: &'static str, expected: usize, found: usize) -> Result<(), IdentifyError> {
-    if expected == found {
-        Ok(())
-    } else {
-        Err(IdentifyError::DimensionMismatch {
-            what,
-            expected,
-            found,
-        })
-    }
 }
 
 /// The 21 index pairs `(p, q)`, `p ≤ q`, of a symmetric 6 × 6 matrix.
@@ -308,89 +327,59 @@ fn complete_null_block(
     (full + full.transpose()) * 0.5
 }
 
-/// Minimise `Σ ‖w̃_i − (ε I + L Lᵀ) t̃_i‖²` over lower-triangular `L` by Levenberg–Marquardt, from the
-/// eigenvalue-clamped projection of `k0`. Returns `ε I + L Lᵀ` and the iterations.
-fn levenberg_marquardt(
+/// Minimise `f(K) = Σ ‖w̃_i − K t̃_i‖² = ‖W̃ − D̃ K‖²_F` over symmetric `K ⪰ ε I` by accelerated projected
+/// gradient (FISTA with adaptive restart, O'Donoghue & Candès 2015), from the projection of `k0`.
+///
+/// `f` is a convex quadratic whose data enter only through `S = D̃ᵀD̃` and `P = D̃ᵀW̃` (6 × 6, formed
+/// once): its gradient on symmetric matrices is `S K + K S − P − Pᵀ`, Lipschitz with `L = 2 λ_max(S)`, and
+/// the projection onto the cone is exact (clip the eigenvalues at `ε`), so every iterate is feasible and
+/// the iterates converge to the constrained minimiser. Returns it and the iterations.
+fn projected_gradient(
     dn: &DMatrix<f64>,
     wn: &DMatrix<f64>,
     k0: &Matrix6<f64>,
     eps: f64,
 ) -> (Matrix6<f64>, usize) {
-    const MAX_ITERATIONS: usize = 300;
-    let eig = SymmetricEigen::new(*k0);
-    let clamped = eig.eigenvalues.map(|l| (l - eps).max(eps));
-    let start = eig.eigenvectors * Matrix6::from_diagonal(&clamped) * eig.eigenvectors.transpose();
-    let start = (start + start.transpose()) * 0.5;
-    let mut l = start
-        .cholesky()
-        .map(|c| c.l())
-        .unwrap_or_else(|| Matrix6::identity() * eps.sqrt());
-    let lower: Vec<(usize, usize)> = (0..6).flat_map(|a| (0..=a).map(move |b| (a, b))).collect();
-    let cost_of = |l: &Matrix6<f64>| -> f64 {
-        let k = Matrix6::identity() * eps + l * l.transpose();
-        (wn - dn * k.transpose()).iter().map(|x| x * x).sum()
+    const MAX_ITERATIONS: usize = 5_000;
+    let s = Matrix6::from_fn(|i, j| dn.column(i).dot(&dn.column(j)));
+    let p = Matrix6::from_fn(|i, j| dn.column(i).dot(&wn.column(j)));
+    let p_sym = p + p.transpose();
+    let lipschitz = 2.0 * s.symmetric_eigenvalues().max();
+    let project = |k: &Matrix6<f64>| -> Matrix6<f64> {
+        let e = SymmetricEigen::new((k + k.transpose()) * 0.5);
+        let clipped = e.eigenvalues.map(|l| l.max(eps));
+        let out = e.eigenvectors * Matrix6::from_diagonal(&clipped) * e.eigenvectors.transpose();
+        (out + out.transpose()) * 0.5
     };
-    let mut cost = cost_of(&l);
-    let mut lambda = 1e-3;
-    let mut iterations = 0;
-    while iterations < MAX_ITERATIONS {
-        iterations += 1;
-        let mut jtj = SMatrix::<f64, 21, 21>::zeros();
-        let mut jtr = SVector::<f64, 21>::zeros();
-        let k = Matrix6::identity() * eps + l * l.transpose();
-        let mut g = SMatrix::<f64, 6, 21>::zeros();
-        for i in 0..dn.nrows() {
-            let d = Vector6::from_fn(|j, _| dn[(i, j)]);
-            let y = l.transpose() * d;
-            let r = Vector6::from_fn(|j, _| wn[(i, j)]) - k * d;
-            for (col, (a, b)) in lower.iter().enumerate() {
-                // ∂(L Lᵀ d)/∂L_ab = e_a (Lᵀd)_b + L e_b d_a
-                for row in 0..6 {
-                    g[(row, col)] = l[(row, *b)] * d[*a];
-                }
-                g[(*a, col)] += y[*b];
-            }
-            jtj += g.transpose() * g;
-            jtr += g.transpose() * r;
+    let cost = |k: &Matrix6<f64>| (k * s * k).trace() - (k * p_sym).trace();
+    let mut x = project(k0);
+    if !(lipschitz > 0.0) {
+        return (x, 0);
+    }
+    let mut y = x;
+    let mut t = 1.0f64;
+    let mut f_x = cost(&x);
+    for it in 1..=MAX_ITERATIONS {
+        let grad = s * y + y * s - p_sym;
+        let x_new = project(&(y - grad / lipschitz));
+        let f_new = cost(&x_new);
+        let change = (x_new - x).norm();
+        let scale = x_new.norm().max(f64::MIN_POSITIVE);
+        if f_new > f_x {
+            // Adaptive restart: momentum overshot; continue from the last iterate without it.
+            y = x;
+            t = 1.0;
+            continue;
         }
-        let gradient = jtr.amax();
-        if gradient <= 1e-15 * (cost.sqrt() + 1.0) * (jtj.diagonal().amax().sqrt() + 1.0) {
-            break;
-        }
-        let mut improved = false;
-        for _ in 0..40 {
-            let mut damped = jtj;
-            for i in 0..21 {
-                damped[(i, i)] += lambda * (jtj[(i, i)] + 1e-12);
-            }
-            let Some(chol) = damped.cholesky() else {
-                lambda *= 4.0;
-                continue;
-            };
-            let step = chol.solve(&jtr);
-            let mut trial = l;
-            for (col, (a, b)) in lower.iter().enumerate() {
-                trial[(*a, *b)] += step[col];
-            }
-            let c = cost_of(&trial);
-            if c.is_finite() && c < cost {
-                let rel = step.norm() / (l.norm() + f64::MIN_POSITIVE);
-                let drop = (cost - c) / cost.max(f64::MIN_POSITIVE);
-                l = trial;
-                cost = c;
-                lambda = (lambda / 3.0).max(1e-12);
-                improved = true;
-                if rel < 1e-12 || drop < 1e-13 {
-                    return (Matrix6::identity() * eps + l * l.transpose(), iterations);
-                }
-                break;
-            }
-            lambda *= 4.0;
-        }
-        if !improved {
-            break;
+        let t_new = 0.5 * (1.0 + (1.0 + 4.0 * t * t).sqrt());
+        y = x_new + (x_new - x) * ((t - 1.0) / t_new);
+        t = t_new;
+        x = x_new;
+        f_x = f_new;
+        // The eigenvalue projection leaves rounding of ~1e-15 ‖K‖ per step: stop above that floor.
+        if change <= 1e-12 * scale {
+            return (x, it);
         }
     }
-    let k = Matrix6::identity() * eps + l * l.transpose();
-    ((k + k.transpose()) * 0.5, iterations)
+    (x, MAX_ITERATIONS)
 }

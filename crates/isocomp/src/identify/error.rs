@@ -91,3 +91,20 @@ pub enum IdentifyError {
     #[error(transparent)]
     Chain(#[from] ScrewError),
 }
+
+/// `Ok` when a size is as required, else [`IdentifyError::DimensionMismatch`].
+pub(crate) fn check_dim(
+    what: &'static str,
+    expected: usize,
+    found: usize,
+) -> Result<(), IdentifyError> {
+    if expected == found {
+        Ok(())
+    } else {
+        Err(IdentifyError::DimensionMismatch {
+            what,
+            expected,
+            found,
+        })
+    }
+}

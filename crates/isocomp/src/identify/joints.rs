@@ -1,5 +1,6 @@
 //! Calibration of the joint stiffnesses `k_j` of a serial arm from tool deflections under known loads.
 
+use super::error::check_dim;
 use super::lstsq::{least_squares, LeastSquares};
 use super::IdentifyError;
 use crate::equilibrium::{load_geometric_stiffness, solve_into, EquilibriumParams, Workspace};
@@ -124,11 +125,11 @@ pub fn identify_joint_stiffness(
 ) -> Result<JointStiffnessFit, IdentifyError> {
     let n = chain.dof();
     let m = q.nrows();
-    check("Q columns", n, q.ncols())?;
-    check("W columns", 6, w.ncols())?;
-    check("D columns", 6, d.ncols())?;
-    check("W rows", m, w.nrows())?;
-    check("D rows", m, d.nrows())?;
+    check_dim("Q columns", n, q.ncols())?;
+    check_dim("W columns", 6, w.ncols())?;
+    check_dim("D columns", 6, d.ncols())?;
+    check_dim("W rows", m, w.nrows())?;
+    check_dim("D rows", m, d.nrows())?;
     for (what, mat) in [("Q", q), ("W", w), ("D", d)] {
         if !mat.iter().all(|x| x.is_finite()) {
             return Err(IdentifyError::NonFinite { what });
@@ -417,18 +418,6 @@ impl Fit<'_> {
             }
         }
         out
-    }
-}
-
-fn check(what: &'static str, expected: usize, found: usize) -> Result<(), IdentifyError> {
-    if expected == found {
-        Ok(())
-    } else {
-        Err(IdentifyError::DimensionMismatch {
-            what,
-            expected,
-            found,
-        })
     }
 }
 

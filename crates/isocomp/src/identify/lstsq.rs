@@ -166,12 +166,12 @@ fn triangle(aug: Vec<f64>, rows: usize, cols: usize, backend: Backend) -> DMatri
             let m = faer::MatRef::from_column_major_slice(&aug, rows, cols);
             let qr = m.qr();
             let r = qr.thin_R();
-            DMatrix::from_fn(cols, cols, |i, j| if i <= j { r[(i, j)] } else { 0.0 })
+            upper(cols, r.nrows(), |i, j| r[(i, j)])
         }
         Backend::NalgebraQr => {
             let m = DMatrix::from_vec(rows, cols, aug);
             let r = m.qr().r();
-            DMatrix::from_fn(cols, cols, |i, j| if i <= j { r[(i, j)] } else { 0.0 })
+            upper(cols, r.nrows(), |i, j| r[(i, j)])
         }
         Backend::NormalEquations => {
             let m = DMatrix::from_vec(rows, cols, aug);
@@ -180,11 +180,21 @@ fn triangle(aug: Vec<f64>, rows: usize, cols: usize, backend: Backend) -> DMatri
                 Some(ch) => ch.l().transpose(),
                 None => {
                     let r = m.qr().r();
-                    DMatrix::from_fn(cols, cols, |i, j| if i <= j { r[(i, j)] } else { 0.0 })
+                    upper(cols, r.nrows(), |i, j| r[(i, j)])
                 }
             }
         }
     }
+}
+
+/// The `cols × cols` upper triangle of a factor with `rows` rows (fewer than `cols` when there are exactly as
+/// many equations as unknowns: the missing rows are zero).
+fn upper(cols: usize, rows: usize, r: impl Fn(usize, usize) -> f64) -> DMatrix<f64> {
+    DMatrix::from_fn(
+        cols,
+        cols,
+        |i, j| if i <= j && i < rows { r(i, j) } else { 0.0 },
+    )
 }
 
 /// Solution, residual, rank and `(AᵀA)⁺` from the augmented triangle `[[R, c], [0, ρ]]`.
