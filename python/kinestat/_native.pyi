@@ -204,6 +204,7 @@ def identify_design_postures(
     loads: Optional[_ArrayLike] = None,
     tool_point: Optional[_ArrayLike] = None,
     angular_weight: float = 1.0,
+    k: Optional[_ArrayLike] = None,
 ) -> dict[str, Any]: ...
 
 # isocomp::impedance (python/src/impedance.rs, re-exported by kinestat.impedance)

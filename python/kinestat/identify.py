@@ -274,13 +274,15 @@ def design_postures(
     loads: Optional[ArrayLike] = None,
     tool_point: Optional[ArrayLike] = None,
     angular_weight: float = 1.0,
+    k: Optional[ArrayLike] = None,
 ) -> PostureDesign:
     """Choose ``count`` of the ``candidates`` ``(N, n)`` postures for a joint-stiffness calibration: greedy
     D-optimal (each step adds the posture that most increases ``det`` of the information matrix of the
     compliance regression; within ``1 − 1/e`` of the best subset). ``loads`` ``(L, 6)`` are the wrenches
     applied at each posture (default unit forces along x, y, z); ``angular_weight`` (m/rad) weighs a measured
-    rotation against a measured translation (0 for a position-only tracker). The choice does not depend on
-    the unknown stiffnesses.
+    rotation against a measured translation (0 for a position-only tracker). With nominal stiffnesses ``k``
+    ``(n,)`` (a data sheet's), rows are weighted as :func:`identify_joint_stiffness` weighs them (by the
+    predicted RMS deflection of each kind) instead. The choice does not otherwise depend on the stiffnesses.
 
     Raises ``DimensionError``, ``NonFiniteError``, ``InvalidInputError`` (``count`` not in
     ``1..N``, no loads, negative ``angular_weight``).
@@ -299,6 +301,7 @@ def design_postures(
         None if loads is None else np.asarray(loads, dtype=float),
         tool_point,
         float(angular_weight),
+        None if k is None else np.asarray(k, dtype=float),
     )
     return PostureDesign(
         indices=[int(i) for i in r["indices"]],

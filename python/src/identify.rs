@@ -1,7 +1,7 @@
 //! Bindings of `isocomp::identify`: stiffness from measurements (a Cartesian SPD fit, joint-stiffness
 //! calibration, D-optimal posture design). Used by `kinestat.identify`, which wraps the dicts returned here
 //! in frozen result classes.
-use crate::convert::{dmatrix, matrix_to_py, point3, vector_to_py};
+use crate::convert::{dmatrix, matrix_to_py, point3, vector, vector_to_py};
 use crate::equilibrium::equilibrium_error;
 use crate::errors::{
     catch_panic, core_dimension_mismatch, core_non_finite, internal, raise, screw_error, ErrorClass,
@@ -168,10 +168,10 @@ pub fn identify_joint_stiffness_native<'py>(
 }
 
 /// Greedy D-optimal choice of `count` postures among `candidates` `(N, n)`. `loads` `(L, 6)` (default unit
-/// forces along x, y, z), `tool_point` `(3,)`, `angular_weight` m/rad. Returns a dict: `indices` (list of
+/// forces along x, y, z), `tool_point` `(3,)`, `angular_weight` m/rad, `k` `(n,)` nominal stiffnesses. Returns a dict: `indices` (list of
 /// int), `log_det` `(count,)`, `information` `(n, n)`.
 #[pyfunction]
-#[pyo3(signature = (chain, candidates, count, loads=None, tool_point=None, angular_weight=1.0))]
+#[pyo3(signature = (chain, candidates, count, loads=None, tool_point=None, angular_weight=1.0, k=None))]
 pub fn identify_design_postures<'py>(
     py: Python<'py>,
     chain: PyRef<'py, PySerialChain>,
@@ -180,11 +180,14 @@ pub fn identify_design_postures<'py>(
     loads: Option<&Bound<'py, PyAny>>,
     tool_point: Option<&Bound<'py, PyAny>>,
     angular_weight: f64,
+    k: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let n = chain.chain.dof();
     let cands = dmatrix(candidates, "candidates", None, Some(n))?;
+    let nominal_k = k.map(|k| vector(k, "k", Some(n))).transpose()?;
     let mut options = DesignOptions {
         angular_weight,
+        nominal_k,
         ..Default::default()
     };
     if let Some(t) = tool_point {

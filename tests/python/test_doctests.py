@@ -14,6 +14,7 @@ MODULES = [
     "kinestat.synthesis",
     "kinestat.cli",
     "kinestat.plot",
+    "kinestat.identify",
 ]
 
 

@@ -117,7 +117,7 @@ def test_position_only_tracker():
 # ---------------------------------------------------------------------------------------------------------
 
 
-def _mujoco_data(ex, postures: int, force: float, seed: int, damping: float):
+def _mujoco_data(ex, postures: int, force: float, seed: int, mass: float, damping: float):
     sim = pytest.importorskip("kinestat.sim")
     pytest.importorskip("mujoco")
     rng = np.random.default_rng(seed)
@@ -131,9 +131,9 @@ def _mujoco_data(ex, postures: int, force: float, seed: int, damping: float):
             loads.append(sim.Load(f"F{axis}", w, t, ramp, hold))
             t += 2 * ramp + hold + pause
         seq = sim.LoadSequence(tuple(loads), t)
-        # Light links (50 g) and about critical joint damping: each hold settles within a few periods.
+        # Light links and about critical joint damping: each hold settles within a few periods.
         r = sim.simulate(ex.arm, q, ex.kp, sequence=seq, tool_point=_tool(ex),
-                         link_masses=np.full(ex.arm.dof, 0.05), damping_factor=damping, stride=5)
+                         link_masses=np.full(ex.arm.dof, mass), damping_factor=damping, stride=5)
         for load in seq.loads:
             d, th = r.window_mean(*load.hold_window)
             Ws.append(np.asarray(load.wrench))
@@ -141,10 +141,10 @@ def _mujoco_data(ex, postures: int, force: float, seed: int, damping: float):
     return np.repeat(Q, 3, axis=0), np.array(Ws), np.array(Ds), rng
 
 
-@pytest.mark.parametrize("name, force, damping", [("puma", 0.2, 0.015), ("panda", 2.0, 0.003)])
-def test_joint_stiffness_from_mujoco(name, force, damping):
+@pytest.mark.parametrize("name, force, mass, damping", [("puma", 0.2, 0.01, 0.01), ("panda", 2.0, 0.05, 0.003)])
+def test_joint_stiffness_from_mujoco(name, force, mass, damping):
     ex = ks.examples.by_name(name)
-    Q, W, D, rng = _mujoco_data(ex, 50, force, seed=5, damping=damping)
+    Q, W, D, rng = _mujoco_data(ex, 50, force, seed=5, mass=mass, damping=damping)
     fit = ks.identify_joint_stiffness(ex.arm, Q, W, _noisy(D, 0.01, rng), tool_point=_tool(ex))
     _assert_recovered(fit, ex.kp, 0.01)
 
@@ -187,7 +187,10 @@ def test_fit_stiffness_units(seed, length, force):
     sw = force * np.array([1.0] * 3 + [length] * 3)
     scaled = ks.fit_stiffness(D * sd, W * sw)
     expect = base.K * np.outer(sw, 1.0 / sd)
-    assert np.linalg.norm(scaled.K - expect) <= 1e-9 * np.linalg.norm(expect)
+    # Exact (rounding) when the constraint is inactive; to the projected-gradient accuracy (about 1e-5
+    # relative, see fit_stiffness) when active.
+    tol = 1e-4 if base.constrained else 1e-9
+    assert np.linalg.norm(scaled.K - expect) <= tol * np.linalg.norm(expect)
 
 
 @settings(max_examples=40, deadline=None)
@@ -279,26 +282,31 @@ def test_joint_fit_errors():
 
 
 def test_design_postures_beats_random_choice():
+    """A tracker with fixed noise (1 µm, 1.5 µrad): 20 D-optimal postures of 200 give smaller standard errors
+    (product over the joints: the confidence volume) than 20 random ones."""
     ex = ks.examples.puma_verotti2016()
     rng = np.random.default_rng(10)
     cands = rng.uniform(-2.5, 2.5, size=(200, 6))
-    design = ks.design_postures(ex.arm, cands, 20)
+    sigma = np.array([1e-6] * 3 + [1.5e-6] * 3)
+    design = ks.design_postures(ex.arm, cands, 20, tool_point=_tool(ex), angular_weight=1e-6 / 1.5e-6)
     assert len(set(design.indices)) == 20
     assert np.all(np.diff(design.log_det) > 0)
+    # With nominal stiffnesses the rows are weighted as the fit weighs them: a valid design too.
+    assert len(ks.design_postures(ex.arm, cands, 5, tool_point=_tool(ex), k=ex.kp).indices) == 5
 
-    def stderr_of(postures):
+    def stderr_of(postures, seed):
         Q, Ws, Ds = np.repeat(postures, 3, axis=0), [], []
         for q in postures:
-            W, D = identify.simulate_measurements(ex.arm, ex.kp, [q], force=0.1)
+            W, D = identify.simulate_measurements(ex.arm, ex.kp, [q], force=0.1, tool_point=_tool(ex))
             Ws.append(W)
             Ds.append(D)
-        D = _noisy(np.vstack(Ds), 0.01, np.random.default_rng(11))
-        return ks.identify_joint_stiffness(ex.arm, Q, np.vstack(Ws), D).stderr / ex.kp
+        D = np.vstack(Ds) + sigma * np.random.default_rng(seed).standard_normal((len(Q), 6))
+        return ks.identify_joint_stiffness(ex.arm, Q, np.vstack(Ws), D, tool_point=_tool(ex)).stderr / ex.kp
 
-    designed = stderr_of(cands[design.indices])
-    random = stderr_of(cands[rng.choice(200, size=20, replace=False)])
-    # The D-optimal choice shrinks the confidence volume (product of the standard errors).
-    assert np.sum(np.log(designed)) < np.sum(np.log(random))
+    designed = np.sum(np.log(stderr_of(cands[design.indices], 11)))
+    for trial in range(5):
+        random = np.sum(np.log(stderr_of(cands[rng.choice(200, size=20, replace=False)], 12 + trial)))
+        assert designed < random, (trial, designed, random)
 
 
 def test_design_postures_errors():

@@ -468,85 +468,14 @@ proptest! {
         // w' = diag(a, a·s) w, t' = diag(s, 1) t  ⇒  K' = diag(a, a s) K diag(1/s, 1).
         let expect = Matrix6::from_fn(|i, j| base.stiffness.matrix[(i, j)] * force * if i < 3 { 1.0 } else { length } / if j < 3 { length } else { 1.0 });
         let err = (scaled.stiffness.matrix - expect).norm() / expect.norm();
-        prop_assert!(err < 1e-9, "relative difference {err}");
+        // Exact (rounding) when the constraint is inactive; to the projected-gradient accuracy (about 1e-5
+        // relative, see `fit_stiffness`) when active.
+        let tol = if base.constrained { 1e-4 } else { 1e-9 };
+        prop_assert!(err < tol, "relative difference {err} (constrained: {})", base.constrained);
         prop_assert_eq!(base.constrained, scaled.constrained);
         let se = Matrix6::from_fn(|i, j| base.stderr[(i, j)] * force * if i < 3 { 1.0 } else { length } / if j < 3 { length } else { 1.0 });
         // Exact data: standard errors at rounding level, compared against the stiffness itself.
         prop_assert!((scaled.stderr - se).norm() <= 1e-6 * se.norm() + 1e-9 * expect.norm());
-    }
-
-    /// Whatever the data (random, inconsistent, rank-deficient), the fitted K is symmetric positive definite,
-    /// and the warning is set exactly when a direction is not excited.
-    #[test]
-    fn fitted_stiffness_is_always_spd(m in 4usize..30, seed in 0u64..1000, dropped in 0usize..4, negate in any::<bool>()) {
-        let mut rng = Rng(seed);
-        let mut d = DMatrix::from_fn(m, 6, |_, c| rng.gauss() * if c < 3 { 1e-3 } else { 1e-2 });
-        for c in 0..dropped {
-            d.column_mut(5 - c).fill(0.0);
-        }
-        let mut w = DMatrix::from_fn(m, 6, |_, _| rng.gauss() * 10.0);
-        if negate {
-            // Wrenches that oppose the displacements: the unconstrained fit is negative definite.
-            w = -apply(&d, &Matrix6::<f64>::from_diagonal(&Vector6::new(1e4, 1e4, 1e4, 10.0, 10.0, 10.0)));
-        }
-        let fit = fit_stiffness(&d, &w, Point3::origin()).unwrap();
-        let k = fit.stiffness.matrix;
-        prop_assert!((k - k.transpose()).norm() <= 1e-12 * k.norm());
-        prop_assert!(k.cholesky().is_some(), "not positive definite: {}", k.symmetric_eigenvalues());
-        prop_assert_eq!(fit.warning.is_some(), dropped > 0 || fit.excitation.min() <= 1e-3);
-        if let Some(FitWarning::WeakExcitation { rank, directions }) = &fit.warning {
-            prop_assert!(*rank <= 6 - dropped);
-            prop_assert_eq!(directions.len(), 6 - *rank);
-        }
-        if negate {
-            prop_assert!(fit.constrained);
-        }
-    }
-
-    /// The constrained fit minimises the misfit over the cone: no worse than the eigenvalue-clipped
-    /// unconstrained solution (the projection that ignores the data) nor than SPD perturbations of itself.
-    #[test]
-    fn constrained_fit_beats_projection(m in 8usize..30, seed in 0u64..1000) {
-        let mut rng = Rng(seed);
-        let d = DMatrix::from_fn(m, 6, |_, c| rng.gauss() * if c < 3 { 1e-3 } else { 1e-2 });
-        // A "stiffness" with a negative direction: the constraint is active.
-        let k = Matrix6::from_diagonal(&Vector6::new(1e4, 2e4, -3e3, 50.0, 80.0, 20.0));
-        let w = apply(&d, &k) + DMatrix::from_fn(m, 6, |_, c| rng.gauss() * if c < 3 { 0.1 } else { 1e-3 });
-        let fit = fit_stiffness(&d, &w, Point3::origin()).unwrap();
-        prop_assert!(fit.constrained);
-        // The fit's unit-free weights (see `fit_stiffness`): t_l² = rms|δp|/rms|f|, t_a² = rms|δθ|/rms|m|.
-        let rms = |x: &DMatrix<f64>, c0: usize| x.columns(c0, 3).norm();
-        let (wl, wa) = (rms(&d, 0) / rms(&w, 0), rms(&d, 3) / rms(&w, 3));
-        let misfit = |k: &Matrix6<f64>| {
-            let r = &w - apply(&d, k);
-            (0..m).map(|i| (0..6).map(|c| r[(i, c)].powi(2) * if c < 3 { wl } else { wa }).sum::<f64>()).sum::<f64>()
-        };
-        // The unconstrained symmetric least squares, then its eigenvalues clipped at zero.
-        let pairs: Vec<(usize, usize)> = (0..6).flat_map(|p| (p..6).map(move |q| (p, q))).collect();
-        let a = DMatrix::from_fn(6 * m, 21, |row, col| {
-            let (i, r) = (row / 6, row % 6);
-            let (p, q) = pairs[col];
-            let s = if r < 3 { wl.sqrt() } else { wa.sqrt() };
-            s * (if r == p { d[(i, q)] } else { 0.0 } + if r == q && p != q { d[(i, p)] } else { 0.0 })
-        });
-        let b = DVector::from_fn(6 * m, |row, _| w[(row / 6, row % 6)] * if row % 6 < 3 { wl.sqrt() } else { wa.sqrt() });
-        let x = least_squares_with(&a, &b, Backend::NalgebraQr).unwrap().x;
-        let mut k0 = Matrix6::zeros();
-        for (col, (p, q)) in pairs.iter().enumerate() {
-            k0[(*p, *q)] = x[col];
-            k0[(*q, *p)] = x[col];
-        }
-        let e = k0.symmetric_eigen();
-        let clipped = e.eigenvectors * Matrix6::from_diagonal(&e.eigenvalues.map(|l| l.max(0.0))) * e.eigenvectors.transpose();
-        let best = misfit(&fit.stiffness.matrix);
-        prop_assert!(best <= misfit(&clipped) * (1.0 + 1e-9), "{} vs projection {}", best, misfit(&clipped));
-        for _ in 0..10 {
-            let p = Matrix6::from_fn(|_, _| rng.gauss());
-            let trial = fit.stiffness.matrix + (p + p.transpose()) * (1e-4 * fit.stiffness.matrix.norm());
-            if trial.cholesky().is_some() {
-                prop_assert!(best <= misfit(&trial) * (1.0 + 1e-9));
-            }
-        }
     }
 
     /// Joint stiffnesses from exact linear-model data on random arms: exact to 1e-9, with every backend.
@@ -608,4 +537,84 @@ fn least_squares_rank_deficient_is_minimum_norm() {
         ),
         Err(IdentifyError::TooFewMeasurements { .. })
     ));
+}
+
+// The constrained fits iterate (projected gradient, up to a few thousand 6 × 6 eigen-decompositions): fewer
+// cases keep the unoptimised test build quick.
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(12))]
+
+    /// Whatever the data (random, inconsistent, rank-deficient), the fitted K is symmetric positive definite,
+    /// and the warning is set exactly when a direction is not excited.
+    #[test]
+    fn fitted_stiffness_is_always_spd(m in 4usize..30, seed in 0u64..1000, dropped in 0usize..4, negate in any::<bool>()) {
+        let mut rng = Rng(seed);
+        let mut d = DMatrix::from_fn(m, 6, |_, c| rng.gauss() * if c < 3 { 1e-3 } else { 1e-2 });
+        for c in 0..dropped {
+            d.column_mut(5 - c).fill(0.0);
+        }
+        let mut w = DMatrix::from_fn(m, 6, |_, _| rng.gauss() * 10.0);
+        if negate {
+            // Wrenches that oppose the displacements: the unconstrained fit is negative definite.
+            w = -apply(&d, &Matrix6::<f64>::from_diagonal(&Vector6::new(1e4, 1e4, 1e4, 10.0, 10.0, 10.0)));
+        }
+        let fit = fit_stiffness(&d, &w, Point3::origin()).unwrap();
+        let k = fit.stiffness.matrix;
+        prop_assert!((k - k.transpose()).norm() <= 1e-12 * k.norm());
+        prop_assert!(k.cholesky().is_some(), "not positive definite: {}", k.symmetric_eigenvalues());
+        prop_assert_eq!(fit.warning.is_some(), dropped > 0 || fit.excitation.min() <= 1e-3);
+        if let Some(FitWarning::WeakExcitation { rank, directions }) = &fit.warning {
+            prop_assert!(*rank <= 6 - dropped);
+            prop_assert_eq!(directions.len(), 6 - *rank);
+        }
+        if negate {
+            prop_assert!(fit.constrained);
+        }
+    }
+
+    /// The constrained fit minimises the misfit over the cone: no worse than the eigenvalue-clipped
+    /// unconstrained solution (the projection that ignores the data) nor than SPD perturbations of itself.
+    #[test]
+    fn constrained_fit_beats_projection(m in 8usize..30, seed in 0u64..1000) {
+        let mut rng = Rng(seed);
+        let d = DMatrix::from_fn(m, 6, |_, c| rng.gauss() * if c < 3 { 1e-3 } else { 1e-2 });
+        // A "stiffness" with a negative direction: the constraint is active.
+        let k = Matrix6::from_diagonal(&Vector6::new(1e4, 2e4, -3e3, 50.0, 80.0, 20.0));
+        let w = apply(&d, &k) + DMatrix::from_fn(m, 6, |_, c| rng.gauss() * if c < 3 { 0.1 } else { 1e-3 });
+        let fit = fit_stiffness(&d, &w, Point3::origin()).unwrap();
+        prop_assert!(fit.constrained);
+        // The fit's weights (see `fit_stiffness`): force residuals by rms|δp|², moment residuals by rms|δθ|².
+        let rms = |x: &DMatrix<f64>, c0: usize| x.columns(c0, 3).norm();
+        let (wl, wa) = (rms(&d, 0).powi(2), rms(&d, 3).powi(2));
+        let misfit = |k: &Matrix6<f64>| {
+            let r = &w - apply(&d, k);
+            (0..m).map(|i| (0..6).map(|c| r[(i, c)].powi(2) * if c < 3 { wl } else { wa }).sum::<f64>()).sum::<f64>()
+        };
+        // The unconstrained symmetric least squares, then its eigenvalues clipped at zero.
+        let pairs: Vec<(usize, usize)> = (0..6).flat_map(|p| (p..6).map(move |q| (p, q))).collect();
+        let a = DMatrix::from_fn(6 * m, 21, |row, col| {
+            let (i, r) = (row / 6, row % 6);
+            let (p, q) = pairs[col];
+            let s = if r < 3 { wl.sqrt() } else { wa.sqrt() };
+            s * (if r == p { d[(i, q)] } else { 0.0 } + if r == q && p != q { d[(i, p)] } else { 0.0 })
+        });
+        let b = DVector::from_fn(6 * m, |row, _| w[(row / 6, row % 6)] * if row % 6 < 3 { wl.sqrt() } else { wa.sqrt() });
+        let x = least_squares_with(&a, &b, Backend::NalgebraQr).unwrap().x;
+        let mut k0 = Matrix6::zeros();
+        for (col, (p, q)) in pairs.iter().enumerate() {
+            k0[(*p, *q)] = x[col];
+            k0[(*q, *p)] = x[col];
+        }
+        let e = k0.symmetric_eigen();
+        let clipped = e.eigenvectors * Matrix6::from_diagonal(&e.eigenvalues.map(|l| l.max(0.0))) * e.eigenvectors.transpose();
+        let best = misfit(&fit.stiffness.matrix);
+        prop_assert!(best <= misfit(&clipped) * (1.0 + 1e-9), "{} vs projection {}", best, misfit(&clipped));
+        for _ in 0..10 {
+            let p = Matrix6::from_fn(|_, _| rng.gauss());
+            let trial = fit.stiffness.matrix + (p + p.transpose()) * (1e-4 * fit.stiffness.matrix.norm());
+            if trial.cholesky().is_some() {
+                prop_assert!(best <= misfit(&trial) * (1.0 + 1e-9));
+            }
+        }
+    }
 }

@@ -73,10 +73,11 @@ pub struct StiffnessFit {
 /// `w_i ≈ K t_i`: rows of `displacements` are small twists `t_i = [δp; δθ]` (m, rad), rows of `wrenches` the
 /// wrenches `w_i = [f; m]` (N, N m) that held them, both referred to `point` and in the same axes.
 ///
-/// **Units.** Forces and moments, translations and rotations are first made commensurate:
-/// `t̃ = T⁻¹ t`, `w̃ = T w`, `T = diag(τ_l I₃, τ_a I₃)` with `τ_l² = rms|δp| / rms|f|` and
-/// `τ_a² = rms|δθ| / rms|m|`, so `K̃ = T K T` is the same for data in metres or millimetres, newtons or
-/// kilonewtons: the fit respects any change of units exactly (a congruence of `K`).
+/// **Units.** Translations and rotations, forces and moments are first made commensurate:
+/// `t̃ = T⁻¹ t`, `w̃ = T w / c`, `T = diag(τ_l I₃, τ_a I₃)` with `τ_l = rms|δp|`, `τ_a = rms|δθ|` and `c` the
+/// RMS of `T w`, so that a residual `T (w − K t)` is measured in work done on a typical displacement and
+/// `K̃ = T K T / c` is the same for data in metres or millimetres, newtons or kilonewtons: the fit respects
+/// any change of units exactly (a congruence of `K`), and the normalised displacements are balanced.
 ///
 /// **Least squares with SPD enforced.** `min_K Σ ‖w̃_i − K̃ t̃_i‖²` over `K̃ ⪰ ε I` (`ε =` [`SPD_FLOOR`]
 /// `· λ_max`). The unconstrained problem is linear in the 21 entries of the symmetric `K̃` and is solved by QR
@@ -85,7 +86,8 @@ pub struct StiffnessFit {
 /// `{K̃ ⪰ ε I}` by accelerated projected gradient, from the projection of the unconstrained solution: a
 /// convex quadratic over a convex set, so the iterates converge to its unique minimiser (when the data excite
 /// all six directions) — the data decide where on the boundary of the cone the fit lands, which a
-/// projection of the unconstrained solution afterwards would ignore. Directions the data do not excite are
+/// projection of the unconstrained solution afterwards would ignore (iterative: about `1e-5` relative accuracy
+/// when the constraint is active). Directions the data do not excite are
 /// completed with the least stiffness that keeps `K̃` positive definite (a Schur complement), and flagged.
 ///
 /// **Standard errors** are those of the linear 21-parameter regression at the fitted residual, with one noise
@@ -146,25 +148,14 @@ pub fn fit_stiffness(
             found: 0,
         });
     }
-    let ratio = |d: f64, w: f64| {
-        if d > 0.0 && w > 0.0 {
-            (d / w).sqrt()
-        } else {
-            1.0
-        }
-    };
-    let (tl, ta) = (ratio(rd_l, rw_f), ratio(rd_a, rw_m));
+    let unit = |x: f64| if x > 0.0 { x } else { 1.0 };
+    let (tl, ta) = (unit(rd_l), unit(rd_a));
     let t = Vector6::new(tl, tl, tl, ta, ta, ta);
     let dn = DMatrix::from_fn(m, 6, |i, j| displacements[(i, j)] / t[j]);
-    let wn = DMatrix::from_fn(m, 6, |i, j| wrenches[(i, j)] * t[j]);
-    // A change of units multiplies both by the same factor: divide it out, so that the iterations below see
-    // the same numbers whatever the units (K̃ is unchanged).
-    let common = dn.norm() / (m as f64).sqrt();
-    let (dn, wn) = if common > 0.0 {
-        (dn / common, wn / common)
-    } else {
-        (dn, wn)
-    };
+    let wt = DMatrix::from_fn(m, 6, |i, j| wrenches[(i, j)] * t[j]);
+    // The wrenches in work units, divided by their RMS: the same numbers whatever the units of the data.
+    let c_w = wt.norm() / (6.0 * m as f64).sqrt();
+    let wn = wt / c_w;
 
     // Excitation: the singular values of the normalised displacements (padded with zero rows to 6 × 6, so
     // that fewer than six measurements still give six singular values).
@@ -271,11 +262,12 @@ pub fn fit_stiffness(
             var.max(0.0).sqrt()
         } else {
             f64::INFINITY
-        } / (t[*p] * t[*q]);
+        } * c_w
+            / (t[*p] * t[*q]);
         stderr[(*p, *q)] = se;
         stderr[(*q, *p)] = se;
     }
-    let k = Matrix6::from_fn(|i, j| kn[(i, j)] / (t[i] * t[j]));
+    let k = Matrix6::from_fn(|i, j| kn[(i, j)] * c_w / (t[i] * t[j]));
     let raw = wrenches - displacements * k.transpose();
     let group_rms =
         |c0: usize| (raw.columns(c0, 3).iter().map(|x| x * x).sum::<f64>() / (3 * m) as f64).sqrt();
@@ -333,7 +325,9 @@ fn complete_null_block(
 /// `f` is a convex quadratic whose data enter only through `S = D̃ᵀD̃` and `P = D̃ᵀW̃` (6 × 6, formed
 /// once): its gradient on symmetric matrices is `S K + K S − P − Pᵀ`, Lipschitz with `L = 2 λ_max(S)`, and
 /// the projection onto the cone is exact (clip the eigenvalues at `ε`), so every iterate is feasible and
-/// the iterates converge to the constrained minimiser. Returns it and the iterations.
+/// the iterates converge to the constrained minimiser. They stop when a step changes `K` by less than
+/// `1e-12 ‖K‖` (or after 5000 iterations): at an active constraint the result is then accurate to about
+/// `1e-5` relative (measured), against rounding for an inactive one. Returns it and the iterations.
 fn projected_gradient(
     dn: &DMatrix<f64>,
     wn: &DMatrix<f64>,

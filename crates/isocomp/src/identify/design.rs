@@ -21,6 +21,10 @@ pub struct DesignOptions {
     /// Weight of a rotation row relative to a translation row, m/rad: the ratio of the tracker's position
     /// noise to its orientation noise (1 m/rad by default; 0 designs for a position-only tracker).
     pub angular_weight: f64,
+    /// Nominal joint stiffnesses (for example the data sheet's): when given, translation and rotation rows are
+    /// weighted as [`super::identify_joint_stiffness`] weighs them (by the inverse RMS deflection of their
+    /// kind, predicted over the candidates), and `angular_weight` is not used.
+    pub nominal_k: Option<Vec<f64>>,
 }
 
 impl Default for DesignOptions {
@@ -30,6 +34,7 @@ impl Default for DesignOptions {
             tool_point: Point3::origin(),
             loads: vec![unit(0), unit(1), unit(2)],
             angular_weight: 1.0,
+            nominal_k: None,
         }
     }
 }
@@ -124,29 +129,74 @@ pub fn design_postures(
             reason: "must be finite and ≥ 0",
         });
     }
-    // Information of each candidate: Σ_loads Aᵀ A, A (6 × n) with columns J_j (J_jᵀ w), rotation rows weighted.
-    let mut infos = Vec::with_capacity(candidates.nrows());
+    if let Some(k) = &options.nominal_k {
+        if k.len() != n {
+            return Err(IdentifyError::DimensionMismatch {
+                what: "nominal_k",
+                expected: n,
+                found: k.len(),
+            });
+        }
+        if !k.iter().all(|x| x.is_finite() && *x > 0.0) {
+            return Err(IdentifyError::InvalidParameter {
+                what: "nominal_k",
+                reason: "must be finite and > 0",
+            });
+        }
+    }
+    // The regressors A (6 × n, columns J_j (J_jᵀ w)) of every candidate and load.
+    let mut blocks = Vec::with_capacity(candidates.nrows());
     let mut j = Matrix6xX::zeros(n);
-    let mut a = DMatrix::zeros(6, n);
     let mut posture = vec![0.0; n];
     for i in 0..candidates.nrows() {
         for (c, p) in posture.iter_mut().enumerate() {
             *p = candidates[(i, c)];
         }
         chain.jacobian_into(&posture, &options.tool_point, &mut j)?;
-        let mut info = DMatrix::zeros(n, n);
+        let mut per_load = Vec::with_capacity(options.loads.len());
         for load in &options.loads {
+            let mut a = DMatrix::zeros(6, n);
             for (c, col) in j.column_iter().enumerate() {
                 let tau = col.dot(load);
                 for r in 0..6 {
-                    let wgt = if r < 3 { 1.0 } else { options.angular_weight };
-                    a[(r, c)] = col[r] * tau * wgt;
+                    a[(r, c)] = col[r] * tau;
                 }
             }
-            info += a.tr_mul(&a);
+            per_load.push(a);
         }
-        infos.push(info);
+        blocks.push(per_load);
     }
+    // Row weights: as the fit weighs them (predicted RMS deflection per kind) or by `angular_weight`.
+    let (w_lin, w_ang) = match &options.nominal_k {
+        Some(k) => {
+            let c = nalgebra::DVector::from_iterator(n, k.iter().map(|x| 1.0 / x));
+            let (mut sl, mut sa, mut count) = (0.0, 0.0, 0.0);
+            for a in blocks.iter().flatten() {
+                let d = a * &c;
+                sl += d.rows(0, 3).norm_squared();
+                sa += d.rows(3, 3).norm_squared();
+                count += 1.0;
+            }
+            let inv = |s: f64| if s > 0.0 { (count / s).sqrt() } else { 0.0 };
+            (inv(sl), inv(sa))
+        }
+        None => (1.0, options.angular_weight),
+    };
+    let infos: Vec<DMatrix<f64>> = blocks
+        .iter()
+        .map(|per_load| {
+            let mut info = DMatrix::zeros(n, n);
+            for a in per_load {
+                let mut weighted = a.clone();
+                for r in 0..6 {
+                    let wgt = if r < 3 { w_lin } else { w_ang };
+                    weighted.row_mut(r).scale_mut(wgt);
+                }
+                info += weighted.tr_mul(&weighted);
+            }
+            info
+        })
+        .collect();
     let scale = infos
         .iter()
         .map(|m| m.trace())
