@@ -172,6 +172,7 @@ pub fn identify_joint_stiffness_native<'py>(
 /// int), `log_det` `(count,)`, `information` `(n, n)`.
 #[pyfunction]
 #[pyo3(signature = (chain, candidates, count, loads=None, tool_point=None, angular_weight=1.0, k=None))]
+#[allow(clippy::too_many_arguments)]
 pub fn identify_design_postures<'py>(
     py: Python<'py>,
     chain: PyRef<'py, PySerialChain>,

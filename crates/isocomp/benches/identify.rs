@@ -53,7 +53,9 @@ fn bench_cartesian_fit(c: &mut Criterion) {
     let k = Matrix6::from_diagonal(&Vector6::new(1e4, 2e4, 3e4, 50.0, 80.0, 20.0));
     for m in [1_000usize, 100_000] {
         let d = filled(m, 6, 3) * 1e-3;
-        let w = &d * k.transpose() + filled(m, 6, 4) * 1e-2;
+        let w = DMatrix::from_fn(m, 6, |i, j| {
+            (0..6).map(|c| k[(j, c)] * d[(i, c)]).sum::<f64>()
+        }) + filled(m, 6, 4) * 1e-2;
         group.throughput(Throughput::Elements(m as u64));
         group.bench_with_input(BenchmarkId::from_parameter(m), &m, |bench, _| {
             bench.iter(|| {

@@ -446,7 +446,7 @@ proptest! {
         let d = random_twists(m, seed);
         let w = apply(&d, &k);
         let fit = fit_stiffness(&d, &w, Point3::new(0.1, 0.2, 0.3)).unwrap();
-        prop_assert!((fit.stiffness.matrix - k).norm() <= 1e-9 * k.norm(), "{}", (fit.stiffness.matrix - k).norm() / k.norm());
+        prop_assert!((fit.stiffness.matrix - k).norm() <= 1e-9 * k.norm(), "relative error {} (constrained {}, excitation {:e})", (fit.stiffness.matrix - k).norm() / k.norm(), fit.constrained, fit.excitation.min());
         prop_assert_eq!(fit.warning.is_none(), fit.excitation.min() > isocomp::identify::EXCITATION_TOLERANCE);
         prop_assert!(!fit.constrained);
         prop_assert_eq!(fit.stiffness.point, Point3::new(0.1, 0.2, 0.3));
@@ -496,7 +496,7 @@ proptest! {
             d.row_mut(i).copy_from(&t.transpose());
         }
         let fit = identify_joint_stiffness(&arm, &q, &w, &d, &JointFitOptions::default());
-        prop_assume!(fit.as_ref().map_or(false, |f| f.cond < 1e5));
+        prop_assume!(fit.as_ref().is_ok_and(|f| f.cond < 1e5));
         let fit = fit.unwrap();
         for (j, k) in kp.iter().enumerate() {
             prop_assert!((fit.k[j] - k).abs() <= 1e-9 * k, "joint {}: {} vs {}", j, fit.k[j], k);

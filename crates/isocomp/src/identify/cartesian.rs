@@ -347,7 +347,7 @@ fn projected_gradient(
     };
     let cost = |k: &Matrix6<f64>| (k * s * k).trace() - (k * p_sym).trace();
     let mut x = project(k0);
-    if !(lipschitz > 0.0) {
+    if lipschitz.is_nan() || lipschitz <= 0.0 {
         return (x, 0);
     }
     let mut y = x;

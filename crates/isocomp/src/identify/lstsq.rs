@@ -24,29 +24,18 @@ use nalgebra::{DMatrix, DVector};
 /// use isocomp::identify::Backend;
 /// assert_eq!(Backend::default(), if cfg!(feature = "faer") { Backend::Faer } else { Backend::NalgebraQr });
 /// ```
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Backend {
     /// faer's blocked Householder QR (cargo feature `faer`, on by default).
     #[cfg(feature = "faer")]
+    #[default]
     Faer,
     /// nalgebra's Householder QR.
+    #[cfg_attr(not(feature = "faer"), default)]
     NalgebraQr,
     /// Normal equations `AᵀA` with a Cholesky factorisation (squares the condition number; falls back to
     /// [`Backend::NalgebraQr`] when `AᵀA` is not numerically positive definite).
     NormalEquations,
-}
-
-impl Default for Backend {
-    fn default() -> Self {
-        #[cfg(feature = "faer")]
-        {
-            Backend::Faer
-        }
-        #[cfg(not(feature = "faer"))]
-        {
-            Backend::NalgebraQr
-        }
-    }
 }
 
 /// Relative singular-value threshold below which a direction of the (column-scaled) regression counts as
@@ -226,19 +215,18 @@ fn finish(r_aug: &DMatrix<f64>, p: usize, scale: &[f64]) -> LeastSquares {
     let utc = u.tr_mul(&c);
     let mut x = DVector::zeros(p);
     let mut normal_inverse = DMatrix::zeros(p, p);
-    for k in 0..p {
+    for (k, kept) in keep.iter().enumerate() {
         let vk = v_t.row(k).transpose();
-        if keep[k] {
+        if *kept {
             x += &vk * (utc[k] / s[k]);
             normal_inverse += &vk * vk.transpose() / (s[k] * s[k]);
         }
     }
     // Undetermined directions: infinite variance for every unknown that has a component along them.
-    for k in 0..p {
-        if !keep[k] {
-            let vk = v_t.row(k).transpose();
-            for i in 0..p {
-                if vk[i].abs() > 1e-8 {
+    for (k, kept) in keep.iter().enumerate() {
+        if !kept {
+            for (i, component) in v_t.row(k).iter().enumerate() {
+                if component.abs() > 1e-8 {
                     normal_inverse[(i, i)] = f64::INFINITY;
                 }
             }
