@@ -1,4 +1,4 @@
-"""Side-by-side benchmark of the 6-DoF PUMA control-stiffness synthesis (seed 000 §10-11, issue 8).
+"""Side-by-side benchmark of the 6-DoF PUMA control-stiffness synthesis (Verotti et al. 2016 §10-11).
 
     python python/bench/bench.py [--n 100000] [--single 2000] [--repeat 3] [--accuracy]
 
@@ -30,7 +30,7 @@ import numpy as np
 
 import kinestat as ks
 
-# Seed 000 Table 2 (standard DH), as in kinestat.examples.puma_verotti2016().
+# Verotti et al. 2016 Table 2 (standard DH), as in kinestat.examples.puma_verotti2016().
 D = np.array([0.0, 0.0, 0.15, 0.4318, 0.0, 0.0])
 A = np.array([0.0, 0.4318, 0.0203, 0.0, 0.0, 0.2])
 ALPHA = np.radians([90.0, 0.0, -90.0, 90.0, -90.0, 0.0])
@@ -92,7 +92,7 @@ def np_synthesis_batch(J: np.ndarray, kp: np.ndarray, kt: np.ndarray) -> Dict[st
 
 
 def np_textbook_batch(J: np.ndarray, kp: np.ndarray, kt: np.ndarray) -> Dict[str, np.ndarray]:
-    """Seed 000 as written, stacked: C_p = J k_p⁻¹ Jᵀ, K_p = inv(C_p), K_c = K_t − K_p, k_c = Jᵀ K_c J."""
+    """Verotti et al. 2016 as written, stacked: C_p = J k_p⁻¹ Jᵀ, K_p = inv(C_p), K_c = K_t − K_p, k_c = Jᵀ K_c J."""
     Cp = np.matmul(J / kp[None, None, :], J.transpose(0, 2, 1))
     Kp = np.linalg.inv(Cp)
     Kc = np.diag(kt)[None] - Kp
@@ -154,7 +154,7 @@ def main(argv: Optional[List[str]] = None) -> int:
     kt = np.array([1 / cd] * 3 + [1 / cr] * 3)
     rng = np.random.default_rng(args.seed)
     Q = rng.uniform(-np.pi, np.pi, size=(args.n, 6))
-    print(f"PUMA (seed 000 §11), local isotropy, parallel arrangement; {args.n} postures, "
+    print(f"PUMA (Verotti et al. 2016 §11), local isotropy, parallel arrangement; {args.n} postures, "
           f"{os.cpu_count()} CPUs, numpy {np.__version__}, best of {args.repeat}")
 
     rows: List[Tuple[str, float, str]] = []  # (label, ns/posture, agreement note)
@@ -246,7 +246,7 @@ def main(argv: Optional[List[str]] = None) -> int:
     ref_kc = fb["kc"][:m][oks]
     rows_single: List[Tuple[str, float, str]] = []
     # The batch runs packs of postures with fused multiply-adds where the CPU has them: equal to the single
-    # call within rounding (issue 8: 1e-12), not bit for bit (the Rust reproducible batch is bit for bit).
+    # call within rounding (to 1e-12), not bit for bit (the Rust reproducible batch is bit for bit).
     d_single = rel(np.array(kc1), ref_kc)
     assert d_single <= 1e-12, f"single call and batch differ by {d_single:.1e}"
     synth = ks.FastSynthesizer(arm, kp, cd, cr)

@@ -1,6 +1,6 @@
 """The ``kinestat`` command line (also ``python -m kinestat``).
 
-Subcommands: ``synth`` (isotropic-compliance synthesis, seed 000), and ``simulate``, ``hybrid``,
+Subcommands: ``synth`` (isotropic-compliance synthesis, Verotti et al. 2016), and ``simulate``, ``hybrid``,
 ``impedance``, which are dispatched to :func:`kinestat.sim.main`, :func:`kinestat.hybrid.main` and
 :func:`kinestat.impedance.main`.
 
@@ -21,9 +21,9 @@ _DISPATCH = {"simulate": "sim", "hybrid": "hybrid", "impedance": "impedance", "s
 _USAGE = """usage: kinestat <command> [options]
 
 commands:
-  synth       control-stiffness synthesis for isotropic compliance (seed 000); default: the PUMA example
+  synth       control-stiffness synthesis for isotropic compliance (Verotti et al. 2016); default: the PUMA example
   simulate    closed-loop simulations (`simulate --preload 50`: isotropy about a preloaded posture)
-  hybrid      3-RPR wrist: rigidity, hybrid force/position control (seed 002)
+  hybrid      3-RPR wrist: rigidity, hybrid force/position control (Module 5)
   impedance   spatial impedance control (Fasse & Broenink 1997); --robot panda: closed loop in MuJoCo
   sweep       workspace study: feasibility, gains, conditioning over many postures (in-process or Dask)
   identify    joint stiffnesses from measured loads and deflections (measurements.csv --robot puma)

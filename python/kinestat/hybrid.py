@@ -11,7 +11,7 @@ ground origin ``O``. Lengths in metres, forces in newtons.
   workpiece and custom models: bases ``T`` (3, dim T) and ``W`` (3, dim W) with ``Wᵀ T = 0``.
 * :func:`hybrid_step` — eq. 5.13 ``δD_G = −K⁻¹ δŵ_a + δD_E``; :func:`decompose` its unique inverse;
   :class:`Arm3R` — the 3R arm, ``δψ = J⁻¹ δD_G`` (eq. 5.14).
-* :func:`press_and_slide` — the closed loop (sensor → step → arm → quasi-static equilibrium) of the seed's
+* :func:`press_and_slide` — the closed loop (sensor → step → arm → quasi-static equilibrium) of Module 5's
   scenario, per-cycle arrays in a :class:`Run`; :func:`plot_run` draws them (matplotlib, imported lazily).
 
 >>> import numpy as np
@@ -137,7 +137,7 @@ class Run:
 
 
 def press_and_slide(contact: str = "frictionless-point", cycles: int = 25, gain: float = 1.0) -> Run:
-    """Run the seed's scenario in closed loop: press the workpiece to a target force while moving it.
+    """Run Module 5's scenario in closed loop: press the workpiece to a target force while moving it.
 
     The world (Rust ``hybrid3rpr::closed_loop::press_and_slide``): a 3R arm (base ``(0, 0.6)``, links 0.45, 0.40,
     0.10 m) carries :meth:`Wrist3RPR.example`; the gripped workpiece touches the ground line ``y = 0`` 0.08 m

@@ -1,4 +1,4 @@
-"""Control-stiffness synthesis for isotropic compliance in SE(3) (Verotti et al. 2016, seed 000 §9–10).
+"""Control-stiffness synthesis for isotropic compliance in SE(3) (Verotti et al. 2016 §9–10).
 
 Given an arm, a posture ``q``, passive joint stiffnesses ``kp`` and the target coefficients ``cd`` (m/N) and
 ``cr`` (rad/(N m)), :func:`synthesize` computes the control stiffness that makes the tool-point compliance
@@ -388,7 +388,7 @@ class FastSynthesizer:
     >>> fast
     FastSynthesizer(cd=0.002, cr=0.0017, arrangement='parallel', max_cond=10000.0)
     >>> s = fast.synthesize(ex.q)
-    >>> round(float(s["Kp"][0, 0]), 2), round(float(s["kc"][3, 3]), 2)   # seed 000 eq. 87, 89
+    >>> round(float(s["Kp"][0, 0]), 2), round(float(s["kc"][3, 3]), 2)   # Verotti et al. 2016 eq. 87, 89
     (22809.98, -163.36)
     """
 

@@ -1,5 +1,5 @@
 //! Bindings of `isocomp::equilibrium`: the quasi-static nonlinear equilibrium `k (q − q_e) = J(q)ᵀ w` of an
-//! arm with joint springs under a dead tip load (seed 000 §11.2). Used by `kinestat.sim`.
+//! arm with joint springs under a dead tip load (Verotti et al. 2016 §11.2). Used by `kinestat.sim`.
 use crate::convert::{dmatrix, point3, vector, vector3, vector_to_py};
 use crate::errors::{core_dimension_mismatch, core_non_finite, raise, screw_error, ErrorClass};
 use crate::screw::PySerialChain;

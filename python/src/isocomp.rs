@@ -1,4 +1,4 @@
-//! Bindings of `isocomp`: control-stiffness synthesis for isotropic compliance (seed 000 §9–10), its batch
+//! Bindings of `isocomp`: control-stiffness synthesis for isotropic compliance (Verotti et al. 2016 §9–10), its batch
 //! form over postures (rayon, GIL released) and the classification of a compliance for a wrench.
 //!
 //! The pure-Python layer (`kinestat/synthesis.py`) wraps the dicts returned here into result classes.

@@ -1,4 +1,4 @@
-"""kinestat.impedance (Fasse & Broenink 1997, seed 001) from Python: the claims as property tests (hypothesis),
+"""kinestat.impedance (Fasse & Broenink 1997) from Python: the claims as property tests (hypothesis),
 finite-difference checks of the wrench and of the control law, the centre of compliance, errors, pickling, the
 CLI and the module's doctests."""
 

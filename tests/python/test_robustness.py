@@ -1,4 +1,4 @@
-"""Reliability of the Python API (issue 9): hypothesis fuzzing with NaN/inf/huge/tiny values, wrong shapes and
+"""Reliability of the Python API: hypothesis fuzzing with NaN/inf/huge/tiny values, wrong shapes and
 dtypes, non-contiguous and Fortran-ordered arrays.
 
 Every call must return a correct, finite result or raise a :class:`kinestat.KinestatError` subclass (or the
@@ -558,7 +558,7 @@ def test_arm3r_hostile(base, lengths, psi, d, pose):
 
 
 def test_fast_paths_stay_accurate_up_to_cond_1e6():
-    """Issue 8: the fast single call and the fast batch (packs of postures, fused multiply-adds where the CPU
+    """The fast single call and the fast batch (packs of postures, fused multiply-adds where the CPU
     has them) against a 50-digit reference from the exact posture, approaching the wrist singularity: K_p and
     K_c = K_t − K_p lose ε·cond(J) (one LU of J), J and k_c = Jᵀ K_t J − k_p stay at rounding level."""
     mp = pytest.importorskip("mpmath").mp

@@ -12,7 +12,7 @@
 //!               step:   δD_G = −K⁻¹ W (g δμ) + T (g ε)   (eq. 5.13),   ψ ← ψ + J⁻¹ δD_G   (eq. 5.14)
 //!               world:  re-solve the equilibrium for q (Newton, warm start)
 //! ```
-//! The seed's step is first order. Two first-order effects it neglects make the loop converge linearly rather
+//! Module 5's step is first order. Two first-order effects it neglects make the loop converge linearly rather
 //! than in one cycle: the finite arm motion, and the preload carried by the moving set (in ground coordinates
 //! a rigid motion `δD_E` of the loaded wrist rotates its wrench, `δf = δφ k × f`, `δm_O = δr_O × f`), which
 //! the ground must re-balance. Both are corrected by the next cycle.
@@ -794,7 +794,7 @@ pub struct Scenario {
     pub targets: Targets,
 }
 
-/// The seed's scenario (Fig. 5.6/5.12): press the workpiece on the ground to a target force while moving it to a
+/// Module 5's scenario (Fig. 5.6/5.12): press the workpiece on the ground to a target force while moving it to a
 /// target position, for each contact kind.
 ///
 /// World: arm base `(0, 0.6)` m, links `[0.45, 0.40, 0.10]` m, elbow up; [`Wrist3RPR::example`] at the end of

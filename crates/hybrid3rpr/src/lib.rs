@@ -12,7 +12,7 @@
 //! - [`HybridController`]: the hybrid step `δD_G = −K⁻¹ δŵ_a + δD_E` (eq. 5.13, Table 2) and its unique
 //!   decomposition; [`Arm3R`]: the planar 3R arm with `δψ = J⁻¹ δD_G` (eq. 5.14).
 //! - [`closed_loop`]: the closed loop in a quasi-static world (arm, wrist, workpiece, ground contact): sensor → step →
-//!   arm → equilibrium, per cycle; [`closed_loop::press_and_slide`] is the seed's scenario for each contact model.
+//!   arm → equilibrium, per cycle; [`closed_loop::press_and_slide`] is Module 5's scenario for each contact model.
 //!
 //! ```
 //! use hybrid3rpr::{PlanarPose, Wrist3RPR};

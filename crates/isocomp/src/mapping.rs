@@ -1,4 +1,4 @@
-//! Joint stiffness ↔ Cartesian stiffness and compliance at a tool point (seed 000 eq. 3, 5, 50–54).
+//! Joint stiffness ↔ Cartesian stiffness and compliance at a tool point (Verotti et al. 2016 eq. 3, 5, 50–54).
 //!
 //! ```text
 //! C = J k⁻¹ Jᵀ                       (eq. 5)   Cartesian compliance of a joint stiffness k, at the point of J
@@ -29,7 +29,7 @@
 //! let kp = JointStiffness::diagonal(&[550.0, 470.0, 630.0, 770.0, 660.0, 530.0]).unwrap();
 //! let cp = cartesian_compliance(&j, &kp, Point3::origin()).unwrap();
 //! let kp_cart = cp.try_inverse().unwrap();
-//! assert!((kp_cart.matrix[(0, 0)] - 22809.98).abs() < 0.005); // seed 000 eq. 87
+//! assert!((kp_cart.matrix[(0, 0)] - 22809.98).abs() < 0.005); // Verotti et al. 2016 eq. 87
 //! ```
 
 use crate::IsotropyError;
@@ -38,7 +38,7 @@ use screw_core::{twist_shift, Compliance, Stiffness};
 
 /// A joint-space stiffness `k` (n×n, torque per radian or force per metre), passive or total.
 ///
-/// `Diagonal` is the usual passive joint stiffness `diag(k_1..k_n)` (seed 000 §1); `Full` any symmetric
+/// `Diagonal` is the usual passive joint stiffness `diag(k_1..k_n)` (Verotti et al. 2016 §1); `Full` any symmetric
 /// positive-definite coupling. Both are validated by [`JointStiffness::validate`] (done by every function that
 /// takes one): finite, and positive (diagonal) or symmetric positive definite (full).
 ///
@@ -179,7 +179,7 @@ fn check_finite_jacobian(j: &Matrix6xX<f64>) -> Result<(), IsotropyError> {
     }
 }
 
-/// The Cartesian compliance `C = J k⁻¹ Jᵀ` (seed 000 eq. 5) of the joint stiffness `k`, referred to `point`
+/// The Cartesian compliance `C = J k⁻¹ Jᵀ` (Verotti et al. 2016 eq. 5) of the joint stiffness `k`, referred to `point`
 /// (the point at which `J` was computed, base coordinates).
 ///
 /// A diagonal `k` is summed column by column, `C = Σ_i J_i J_iᵀ / k_i` (no heap allocation); a full `k`
@@ -331,7 +331,7 @@ fn check_point(p: &Point3<f64>) -> Result<(), IsotropyError> {
     }
 }
 
-/// The joint stiffness `k = Jᵀ K J` (seed 000 eq. 3, and eq. 70 for the control part) of a Cartesian
+/// The joint stiffness `k = Jᵀ K J` (Verotti et al. 2016 eq. 3, and eq. 70 for the control part) of a Cartesian
 /// stiffness `K` referred to the same point as `J`.
 ///
 /// ```
@@ -371,7 +371,7 @@ pub fn joint_stiffness_into(j: &Matrix6xX<f64>, k: &Matrix6<f64>, out: &mut DMat
     }
 }
 
-/// The blocks of a compliance `C = [[A, D], [Dᵀ, B]]` (seed 000 eq. 50), linear-first: `A` maps force to
+/// The blocks of a compliance `C = [[A, D], [Dᵀ, B]]` (Verotti et al. 2016 eq. 50), linear-first: `A` maps force to
 /// displacement, `B` moment to rotation, `D` moment to displacement.
 ///
 /// ```
@@ -407,7 +407,7 @@ impl ComplianceBlocks {
     }
 }
 
-/// The blocks of a stiffness `K = [[E, G], [Gᵀ, H]]` (seed 000 eq. 51).
+/// The blocks of a stiffness `K = [[E, G], [Gᵀ, H]]` (Verotti et al. 2016 eq. 51).
 ///
 /// ```
 /// use isocomp::mapping::StiffnessBlocks;
@@ -458,7 +458,7 @@ pub(crate) fn assemble(
     m
 }
 
-/// The stiffness blocks of a symmetric compliance by the Schur complements of seed 000 eq. 52–54:
+/// The stiffness blocks of a symmetric compliance by the Schur complements of Verotti et al. 2016 eq. 52–54:
 /// `E = (A − D B⁻¹ Dᵀ)⁻¹`, `G = −E D B⁻¹`, `H = (B − Dᵀ A⁻¹ D)⁻¹`, so that `[[E, G], [Gᵀ, H]] = C⁻¹`.
 ///
 /// # Errors

@@ -1,4 +1,4 @@
-//! The claims of Fasse & Broenink 1997 (seed 001) as tests: Claim 1 and 3 (spatial affinity), the wrench as
+//! The claims of Fasse & Broenink 1997 as tests: Claim 1 and 3 (spatial affinity), the wrench as
 //! the differential of the potential (eq. 15 vs eq. 18), Claim 2 (critical points, Morse indices, the
 //! stiffness at `H_v`, eq. 52–56) and Claim 4 (dissipativity).
 
