@@ -124,49 +124,9 @@ def pose(R: npt.ArrayLike, p: npt.ArrayLike) -> npt.NDArray[np.float64]:
     return H
 
 
-def _skew(w: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]:
-    return np.array([[0.0, -w[2], w[1]], [w[2], 0.0, -w[0]], [-w[1], w[0], 0.0]])
-
-
-def se3_exp(xi: npt.ArrayLike) -> npt.NDArray[np.float64]:
-    """The SE(3) exponential of a linear-first twist ``ξ = [v; ω]`` as a 4×4 matrix.
-
-    ``H @ se3_exp(ε ξ)`` moves the frame ``H`` along the body twist ``ξ`` (how the finite-difference checks of
-    ``dU = body_wrench`` perturb a pose). ``NonFiniteError`` / ``DimensionError`` for a non-finite or
-    wrongly shaped ``ξ``.
-
-    >>> H = se3_exp([0.0, 0.0, 0.0, 0.0, 0.0, np.pi / 2])
-    >>> H[:3, :3].round(12) + 0.0
-    array([[ 0., -1.,  0.],
-           [ 1.,  0.,  0.],
-           [ 0.,  0.,  1.]])
-    """
-    x = _checked(xi, "xi", (6,))
-    v, w = x[:3], x[3:]
-    with np.errstate(over="ignore"):  # an overflowing |ω| is reported just below, not warned about
-        th = float(np.linalg.norm(w))
-    if not np.isfinite(th):
-        from .errors import NonFiniteError
-
-        raise NonFiniteError("se3_exp: the rotation angle |ω| overflows", kind="NonFinite", what="xi")
-    if th < 1e-6:
-        W = _skew(w)
-        a, b, c = 1.0 - th * th / 6.0, 0.5 - th * th / 24.0, 1.0 / 6.0 - th * th / 120.0
-        R = np.eye(3) + a * W + b * (W @ W)
-        V = np.eye(3) + b * W + c * (W @ W)
-    else:
-        # Written with the unit axis so that every coefficient stays bounded for any angle.
-        U = _skew(w / th)
-        s_, c_ = np.sin(th), np.cos(th)
-        R = np.eye(3) + s_ * U + (1.0 - c_) * (U @ U)
-        V = np.eye(3) + ((1.0 - c_) / th) * U + ((th - s_) / th) * (U @ U)
-    with np.errstate(over="ignore", invalid="ignore"):
-        p = V @ v
-    if not np.all(np.isfinite(p)):
-        from .errors import NonFiniteError
-
-        raise NonFiniteError("se3_exp: the translation overflows", kind="NonFinite", what="xi")
-    return pose(R, p)
+# The SE(3) exponential lives in screw-core (`screw_core::lie`), shared with Rust; re-exported here for the
+# finite-difference checks of the potential (`H @ se3_exp(ε ξ)` moves H along the body twist ξ).
+se3_exp = _native.se3_exp
 
 
 @dataclass(frozen=True)

@@ -303,38 +303,8 @@ def _require_mujoco() -> Any:
     return mujoco
 
 
-def rotation_vector(r: np.ndarray) -> np.ndarray:
-    """The rotation vector ``θ`` (axis × angle, ``|θ| ≤ π``) of a rotation matrix: the log map of SO(3).
-
-    >>> import numpy as np
-    >>> c, s = np.cos(0.3), np.sin(0.3)
-    >>> rotation_vector(np.array([[c, -s, 0], [s, c, 0], [0, 0, 1.0]])).round(12).tolist()
-    [0.0, 0.0, 0.3]
-    """
-    r = np.asarray(r, dtype=float)
-    # Via the unit quaternion (Shepperd's method): accurate for small and for large angles alike.
-    tr = float(np.trace(r))
-    diag = np.diag(r)
-    k = int(np.argmax([tr, *diag]))
-    if k == 0:
-        w = 0.5 * math.sqrt(max(1.0 + tr, 0.0))
-        v = np.array([r[2, 1] - r[1, 2], r[0, 2] - r[2, 0], r[1, 0] - r[0, 1]]) / (4.0 * w)
-    else:
-        i = k - 1
-        j, l = (i + 1) % 3, (i + 2) % 3
-        vi = 0.5 * math.sqrt(max(1.0 + 2.0 * r[i, i] - tr, 0.0))
-        w = (r[l, j] - r[j, l]) / (4.0 * vi)
-        v = np.zeros(3)
-        v[i] = vi
-        v[j] = (r[j, i] + r[i, j]) / (4.0 * vi)
-        v[l] = (r[l, i] + r[i, l]) / (4.0 * vi)
-    if w < 0.0:
-        w, v = -w, -v
-    s = float(np.linalg.norm(v))
-    if s < 1e-300:
-        return np.zeros(3)
-    angle = 2.0 * math.atan2(s, w)
-    return np.asarray(v * (angle / s))
+# The SO(3) logarithm (axis × angle, |θ| ≤ π) lives in screw-core (`screw_core::lie::so3_log`).
+rotation_vector = _native.so3_log
 
 
 def _full_inertia(mass: float, seg: np.ndarray, radius: float) -> Tuple[np.ndarray, np.ndarray]:
