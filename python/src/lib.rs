@@ -13,7 +13,6 @@ pub mod equilibrium;
 pub mod errors;
 pub mod examples;
 pub mod hybrid;
-pub mod identify;
 pub mod impedance;
 pub mod impedance_arms;
 pub mod isocomp;
@@ -35,6 +34,5 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     examples::register(m)?;
     lie::register(m)?;
     sweep::register(m)?;
-    identify::register(m)?;
     Ok(())
 }

@@ -19,7 +19,6 @@ MODULES = [
     "kinestat.loaded",
     "kinestat.preload",
     "kinestat.sweep",
-    "kinestat.identify",
 ]
 
 
