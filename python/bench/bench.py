@@ -1,15 +1,17 @@
-"""Side-by-side benchmark of the 6-DoF PUMA control-stiffness synthesis (seed 000 §10-11, issue 8).
+"""Side-by-side benchmark of the 6-DoF PUMA control-stiffness synthesis (Verotti et al. 2016 §10-11).
 
     python python/bench/bench.py [--n 100000] [--single 2000] [--repeat 3] [--accuracy]
 
-In one process, on identical postures, it times (best of ``--repeat``):
+In one process, on identical postures, it times (best of ``--repeat``) kinestat's public names against their
+peers and prints the ratios:
 
-* batch (ns/posture): kinestat's fast batch ``_native._synthesize_fast_batch`` (rayon, GIL released, outputs
-  ``Kp, Kc, kc``), kinestat's general ``ks.synthesize_batch`` (every matrix and the report), and the best
-  numpy-batched implementations written here (stacked ``np.linalg.inv`` + matmul/einsum over ``(N, 6, 6)``):
-  the same formulas as kinestat's fast path (one inverse of ``J``) and the textbook route (``inv(C_p)``);
-* one posture per call: kinestat ``_native._synthesize_fast`` and ``ks.synthesize``, numpy one posture at a
-  time, and -- when ``import pinocchio`` works -- Pinocchio ``computeFrameJacobian`` + the same numpy algebra.
+* batch (ns/posture): ``ks.synthesize_batch`` with its default outputs (``J, Kp, Kc, kc``), the same into
+  reused arrays (``ks.Synthesizer.synthesize_batch(..., out=)``), and with ``outputs=("kc",)``, against the best
+  numpy-batched implementations written here (stacked ``np.linalg.inv`` + matmul over ``(N, 6, 6)``): the same
+  formulas as kinestat (one inverse of ``J``) and the textbook route (``inv(C_p)``);
+* one posture per call: ``ks.synthesize`` and ``ks.Synthesizer.synthesize`` (each reading ``.kc``), numpy one
+  posture at a time and -- when ``import pinocchio`` works -- Pinocchio ``computeFrameJacobian`` + the same numpy
+  algebra; and the cost of a result's ``.report`` on first access (then cached) and on a later access.
 
 Every baseline is checked numerically against kinestat before its time is printed (max relative difference
 of ``K_p`` and ``k_c`` over the postures kinestat accepts), so the comparison is honest. Timings are reported,
@@ -30,7 +32,7 @@ import numpy as np
 
 import kinestat as ks
 
-# Seed 000 Table 2 (standard DH), as in kinestat.examples.puma_verotti2016().
+# Verotti et al. 2016 Table 2 (standard DH), as in kinestat.examples.puma_verotti2016().
 D = np.array([0.0, 0.0, 0.15, 0.4318, 0.0, 0.0])
 A = np.array([0.0, 0.4318, 0.0203, 0.0, 0.0, 0.2])
 ALPHA = np.radians([90.0, 0.0, -90.0, 90.0, -90.0, 0.0])
@@ -154,38 +156,27 @@ def main(argv: Optional[List[str]] = None) -> int:
     kt = np.array([1 / cd] * 3 + [1 / cr] * 3)
     rng = np.random.default_rng(args.seed)
     Q = rng.uniform(-np.pi, np.pi, size=(args.n, 6))
-    print(f"PUMA (seed 000 §11), local isotropy, parallel arrangement; {args.n} postures, "
+    print(f"PUMA (Verotti et al. 2016 §11), local isotropy, parallel arrangement; {args.n} postures, "
           f"{os.cpu_count()} CPUs, numpy {np.__version__}, best of {args.repeat}")
 
     rows: List[Tuple[str, float, str]] = []  # (label, ns/posture, agreement note)
 
     # --- batch -------------------------------------------------------------------------------------------
-    fast_batch = getattr(ks._native, "_synthesize_fast_batch", None)
-    if fast_batch is None:
-        print("kinestat build without _synthesize_fast_batch: rebuild the package", file=sys.stderr)
-        return 2
-    t_fast, fb = best(lambda: fast_batch(arm, Q, kp, cd, cr, outputs=["J", "Kp", "Kc", "kc"]), args.repeat)
-    ok = fb["ok"]
-    rows.append(("kinestat fast batch (Kp, Kc, kc, J)", t_fast / args.n * 1e9, f"{int(ok.sum())} accepted"))
+    t_def, fb = best(lambda: ks.synthesize_batch(arm, Q, kp, cd, cr, on_error="mask"), args.repeat)
+    ok = np.asarray(fb.ok)
+    rows.append((f"ks.synthesize_batch, default outputs {fb.outputs}", t_def / args.n * 1e9,
+                 f"{int(ok.sum())} accepted"))
     # The same with the caller's arrays reused from call to call (a sweep's loop): no fresh memory to zero.
-    synth_b = ks.FastSynthesizer(arm, kp, cd, cr)
-    reuse = {name: np.empty((args.n, 6, 6)) for name in ("J", "Kp", "Kc", "kc")}
-    t_reuse, fr = best(lambda: synth_b.synthesize_batch(Q, outputs=tuple(reuse), out=reuse), args.repeat)
-    same = all(np.array_equal(fr.arrays[k][ok], fb[k][ok]) for k in reuse)
-    rows.append(("kinestat fast batch (Kp, Kc, kc, J) into reused arrays", t_reuse / args.n * 1e9,
+    synth = ks.Synthesizer(arm, kp, cd, cr)
+    reuse = {name: np.empty((args.n, 6, 6)) for name in fb.outputs}
+    t_reuse, fr = best(lambda: synth.synthesize_batch(Q, out=reuse, on_error="mask"), args.repeat)
+    same = all(np.array_equal(getattr(fr, k)[ok], getattr(fb, k)[ok]) for k in reuse)
+    rows.append(("ks.Synthesizer.synthesize_batch, same outputs, out= reused", t_reuse / args.n * 1e9,
                  f"= fresh arrays: {same}"))
-    t_fast_kc, fkc = best(lambda: fast_batch(arm, Q, kp, cd, cr, outputs=["kc"]), args.repeat)
-    assert np.array_equal(fkc["kc"][ok], fb["kc"][ok])
-    rows.append(("kinestat fast batch (kc only)", t_fast_kc / args.n * 1e9, "= full outputs"))
-    n_gen = min(args.n, 20_000)
-    t_gen, gb = best(
-        lambda: ks.synthesize_batch(arm, Q[:n_gen], kp, cd, cr, on_error="mask"), args.repeat
-    )
-    okg = np.asarray(gb.ok)
-    assert np.array_equal(okg, ok[:n_gen]), "general and fast batch refuse different postures"
-    d_gen = rel(np.asarray(gb.kc)[okg], fb["kc"][:n_gen][okg])
-    rows.append((f"kinestat ks.synthesize_batch (general, full report; {n_gen})", t_gen / n_gen * 1e9,
-                 f"kc rel diff {d_gen:.1e}"))
+    t_kc, fkc = best(lambda: ks.synthesize_batch(arm, Q, kp, cd, cr, on_error="mask", outputs=("kc",)),
+                     args.repeat)
+    assert np.array_equal(fkc.kc[ok], fb.kc[ok])
+    rows.append(('ks.synthesize_batch, outputs=("kc",)', t_kc / args.n * 1e9, "= default outputs"))
 
     # np.linalg.inv raises for a stack with one singular matrix: the numpy baselines run on the postures
     # kinestat accepts (kinestat's own time includes refusing the others).
@@ -199,75 +190,54 @@ def main(argv: Optional[List[str]] = None) -> int:
         return np_textbook_batch(np_jacobian_batch(Qok), kp, kt)
 
     t_np, nb = best(numpy_fast, args.repeat)
-    d_j = rel(np_jacobian_batch(Qok), fb["J"][ok])
-    d_kp = rel(nb["Kp"], fb["Kp"][ok])
-    d_kc = rel(nb["kc"], fb["kc"][ok])
+    d_j = rel(np_jacobian_batch(Qok), fb.J[ok])
+    d_kp = rel(nb["Kp"], fb.Kp[ok])
+    d_kc = rel(nb["kc"], fb.kc[ok])
     rows.append(("numpy batched, J⁻¹ route (same formulas)", t_np / n_ok_b * 1e9,
                  f"J {d_j:.1e}, Kp {d_kp:.1e}, kc {d_kc:.1e}"))
     t_tb, tb = best(numpy_textbook, args.repeat)
     # The textbook route loses ε·cond(J)² in K_p and k_c: compare where cond(J) < 1e3 only.
-    well = fb["cond_frobenius"][ok] < 1e3
-    d_tkp = rel(tb["Kp"][well], fb["Kp"][ok][well])
-    d_tkc = rel(tb["kc"][well], fb["kc"][ok][well])
+    well = fb.cond[ok] < 1e3
+    d_tkp = rel(tb["Kp"][well], fb.Kp[ok][well])
+    d_tkc = rel(tb["kc"][well], fb.kc[ok][well])
     rows.append(("numpy batched, textbook inv(C_p) route", t_tb / n_ok_b * 1e9,
                  f"Kp {d_tkp:.1e}, kc {d_tkc:.1e} (cond<1e3)"))
     best_np = min(t_np, t_tb) / n_ok_b * 1e9
-    ref_batch = t_fast / args.n * 1e9
+    ref_batch = t_def / args.n * 1e9
 
     # --- single posture per call ----------------------------------------------------------------------------
     m = min(args.single, args.n)
     Qs = Q[:m]
     oks = ok[:m]
-    fast_one = ks._native._synthesize_fast
+    Qgood = [q for q, good in zip(Qs, oks) if good]
+    n_ok = len(Qgood)
 
-    def loop_fast() -> List[Any]:
-        out = []
-        for q, good in zip(Qs, oks):
-            if good:
-                out.append(fast_one(arm, q, kp, cd, cr)["kc"])
-        return out
-
-    def loop_general() -> List[Any]:
-        out = []
-        for q, good in zip(Qs, oks):
-            if good:
-                out.append(ks.synthesize(arm, q, kp, cd, cr).kc)
-        return out
-
-    def loop_numpy() -> List[Any]:
-        out = []
-        for q, good in zip(Qs, oks):
-            if good:
-                out.append(np_synthesis_one(np_jacobian_one(q), kp, kt)[1])
-        return out
-
-    n_ok = int(oks.sum())
-    t1_fast, kc1 = best(loop_fast, args.repeat)
-    ref_kc = fb["kc"][:m][oks]
-    rows_single: List[Tuple[str, float, str]] = []
-    # The batch runs packs of postures with fused multiply-adds where the CPU has them: equal to the single
-    # call within rounding (issue 8: 1e-12), not bit for bit (the Rust reproducible batch is bit for bit).
-    d_single = rel(np.array(kc1), ref_kc)
-    assert d_single <= 1e-12, f"single call and batch differ by {d_single:.1e}"
-    synth = ks.FastSynthesizer(arm, kp, cd, cr)
-
-    only_kc = ("kc",)
+    def loop_synthesize() -> List[Any]:
+        return [ks.synthesize(arm, q, kp, cd, cr).kc for q in Qgood]
 
     def loop_synth() -> List[Any]:
-        return [synth.synthesize(q, only_kc)["kc"] for q, good in zip(Qs, oks) if good]
+        return [synth.synthesize(q).kc for q in Qgood]
 
+    def loop_numpy() -> List[Any]:
+        return [np_synthesis_one(np_jacobian_one(q), kp, kt)[1] for q in Qgood]
+
+    ref_kc = fb.kc[:m][oks]
+    rows_single: List[Tuple[str, float, str]] = []
+    t1_call, kc1 = best(loop_synthesize, args.repeat)
+    # The batch runs packs of postures with fused multiply-adds where the CPU has them: equal to the single
+    # call within rounding (1e-12), not bit for bit.
+    d_single = rel(np.array(kc1), ref_kc)
+    assert d_single <= 1e-12, f"single call and batch differ by {d_single:.1e}"
     t1_obj, kco = best(loop_synth, args.repeat)
-    rows_single.append(("kinestat FastSynthesizer.synthesize (validated once, kc)", t1_obj / n_ok * 1e9,
-                        f"= one-shot call: {np.array_equal(np.array(kco), np.array(kc1))}"))
-    rows_single.append(("kinestat _synthesize_fast (validates every call)", t1_fast / n_ok * 1e9,
+    rows_single.append(("ks.Synthesizer.synthesize(q).kc (validated once)", t1_obj / n_ok * 1e9,
+                        f"= ks.synthesize: {np.array_equal(np.array(kco), np.array(kc1))}"))
+    rows_single.append(("ks.synthesize(arm, q, ...).kc", t1_call / n_ok * 1e9,
                         f"vs batch kc rel diff {d_single:.1e}"))
-    t1_gen, kcg = best(loop_general, args.repeat)
-    rows_single.append(("kinestat ks.synthesize (general, full report)", t1_gen / n_ok * 1e9,
-                        f"kc rel diff {rel(np.array(kcg), ref_kc):.1e}"))
     t1_np, kcn = best(loop_numpy, args.repeat)
     rows_single.append(("numpy one posture at a time", t1_np / n_ok * 1e9,
                         f"kc rel diff {rel(np.array(kcn), ref_kc):.1e}"))
     pin_note = ""
+    t1_pin: Optional[float] = None
     try:
         import pinocchio as pin  # type: ignore[import-not-found]
 
@@ -277,41 +247,57 @@ def main(argv: Optional[List[str]] = None) -> int:
 
         def loop_pin() -> List[Any]:
             out = []
-            for q, good in zip(Qs, oks):
-                if good:
-                    J = pin.computeFrameJacobian(model, data, q, fid, pin.LOCAL_WORLD_ALIGNED)
-                    out.append(np_synthesis_one(J, kp, kt)[1])
+            for q in Qgood:
+                J = pin.computeFrameJacobian(model, data, q, fid, pin.LOCAL_WORLD_ALIGNED)
+                out.append(np_synthesis_one(J, kp, kt)[1])
             return out
 
         t1_pin, kcp = best(loop_pin, args.repeat)
         J0 = pin.computeFrameJacobian(model, data, Qs[0], fid, pin.LOCAL_WORLD_ALIGNED)
-        d_pj = rel(J0, fast_one(arm, Qs[0], kp, cd, cr, max_cond=1e12)["J"])
+        d_pj = rel(J0, ks.synthesize(arm, Qs[0], kp, cd, cr, max_cond=1e12).J)
         rows_single.append((f"Pinocchio {pin.__version__} computeFrameJacobian + numpy", t1_pin / n_ok * 1e9,
                             f"J {d_pj:.1e}, kc rel diff {rel(np.array(kcp), ref_kc):.1e}"))
         t1_pinj, _ = best(
-            lambda: [pin.computeFrameJacobian(model, data, q, fid, pin.LOCAL_WORLD_ALIGNED) for q in Qs[oks]],
+            lambda: [pin.computeFrameJacobian(model, data, q, fid, pin.LOCAL_WORLD_ALIGNED) for q in Qgood],
             args.repeat,
         )
         rows_single.append(("  (Pinocchio computeFrameJacobian alone)", t1_pinj / n_ok * 1e9, ""))
     except ImportError:
         pin_note = "Pinocchio not importable (pip install pin): skipped"
 
+    # --- the report on first access (then cached) ---------------------------------------------------------------
+    results = [synth.synthesize(q) for q in Qgood]
+    t0 = time.perf_counter()
+    first = [r.report for r in results]
+    t_first = (time.perf_counter() - t0) / n_ok * 1e9
+    t0 = time.perf_counter()
+    again = [r.report for r in results]
+    t_again = (time.perf_counter() - t0) / n_ok * 1e9
+    assert all(a["all_checks_hold"] == b["all_checks_hold"] for a, b in zip(first, again))
+
     # --- table -------------------------------------------------------------------------------------------------
     w = 58
-    print(f"\nbatch over {args.n} postures{'':>10}ns/posture   vs kinestat fast   agreement with kinestat")
+    print(f"\nbatch over {args.n} postures{'':>10}ns/posture   vs default batch   agreement with kinestat")
     for label, ns, note in rows:
         print(f"  {label:<{w}} {ns:10.0f}   {ns / ref_batch:8.1f}x        {note}")
-    print(f"  => kinestat fast batch is {best_np / ref_batch:.1f}x faster than the best numpy batch")
+    print(f"  => ks.synthesize_batch, default outputs: {best_np / ref_batch:.1f}x faster than the best numpy batch"
+          " (target 15x)")
+    print(f'  => ks.synthesize_batch, outputs=("kc",): {best_np / (t_kc / args.n * 1e9):.1f}x faster than the best'
+          " numpy batch (target 25x)")
     ref1 = t1_obj / n_ok * 1e9
-    print(f"\none call per posture ({n_ok} postures)")
+    print(f"\none call per posture ({n_ok} postures){'':>20}ns/call   vs Synthesizer")
     for label, ns, note in rows_single:
         print(f"  {label:<{w}} {ns:10.0f}   {ns / ref1:8.1f}x        {note}")
-    slowest_peer = [ns for label, ns, _ in rows_single if label.startswith("Pinocchio")]
-    peer = slowest_peer[0] if slowest_peer else t1_np / n_ok * 1e9
-    print(f"  => kinestat single call is {peer / ref1:.1f}x faster than "
-          f"{'Pinocchio + numpy' if slowest_peer else 'numpy one at a time'}")
+    if t1_pin is not None:
+        peer, peer_name = t1_pin / n_ok * 1e9, "Pinocchio + numpy"
+    else:
+        peer, peer_name = t1_np / n_ok * 1e9, "numpy one at a time"
+    print(f"  => ks.synthesize is {peer / (t1_call / n_ok * 1e9):.1f}x faster than {peer_name} (target 8x)")
+    print(f"  => ks.Synthesizer.synthesize is {peer / ref1:.1f}x faster than {peer_name} (target 10x)")
     if pin_note:
         print("  " + pin_note)
+    print(f"\n.report of a result: first access {t_first:.0f} ns (computed, then cached), "
+          f"later access {t_again:.0f} ns (a new dict from the cache)")
 
     if args.accuracy:
         accuracy(arm, kp, cd, cr, kt)
@@ -328,13 +314,13 @@ def accuracy(arm: Any, kp: np.ndarray, cd: float, cr: float, kt: np.ndarray) -> 
     mp.mp.dps = 50
     qe = np.radians([0.0, 15.0, -40.0, 30.0, 44.0, 66.0])
     print("\naccuracy vs 50-digit mpmath on the same J (max |error| / max |reference|)")
-    print(f"  {'q5':>8} {'cond2(J)':>9} | {'fast Kp':>8} {'fast kc':>8} | {'general Kp':>10} {'general kc':>10} |"
-          f" {'np inv(J) kc':>12} | {'np inv(Cp) Kp':>13} {'kc':>8}")
+    print(f"  {'q5':>8} {'cond2(J)':>9} | {'ks Kp':>8} {'ks kc':>8} | {'np inv(J) kc':>12} |"
+          f" {'np inv(Cp) Kp':>13} {'kc':>8}")
     for q5 in [0.77, 1e-1, 1e-2, 1e-3, 1e-4, 1e-5]:
         q = qe.copy()
         q[4] = q5
-        f = ks._native._synthesize_fast(arm, q, kp, cd, cr, max_cond=1e12)
-        J = f["J"]
+        f = ks.synthesize(arm, q, kp, cd, cr, max_cond=1e12)
+        J = f.J
         cond = float(np.linalg.cond(J))
         Jm = mp.matrix(J.tolist())
         X = Jm**-1
@@ -346,14 +332,9 @@ def accuracy(arm: Any, kp: np.ndarray, cd: float, cr: float, kt: np.ndarray) -> 
         def err(a: np.ndarray, r: np.ndarray) -> float:
             return float(np.abs(a - r).max() / np.abs(r).max())
 
-        try:
-            g = ks.synthesize(arm, q, kp, cd, cr, max_cond=1e12)
-            g_kp, g_kc = f"{err(g.Kp, Kp_r):10.1e}", f"{err(g.kc, kc_r):10.1e}"
-        except ks.KinestatError as e:
-            g_kp, g_kc = f"{'refused':>10}", f"({type(e).__name__})"[:10].rjust(10)
         nkp, nkc = np_synthesis_one(J, kp, kt)
         tb = np_textbook_batch(J[None], kp, kt)
-        print(f"  {q5:8.0e} {cond:9.1e} | {err(f['Kp'], Kp_r):8.1e} {err(f['kc'], kc_r):8.1e} | {g_kp} {g_kc} |"
+        print(f"  {q5:8.0e} {cond:9.1e} | {err(f.Kp, Kp_r):8.1e} {err(f.kc, kc_r):8.1e} |"
               f" {err(nkc, kc_r):12.1e} | {err(tb['Kp'][0], Kp_r):13.1e} {err(tb['kc'][0], kc_r):8.1e}")
 
 

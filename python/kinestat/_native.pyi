@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import os
-from typing import Any, Optional, Sequence, Tuple, Union, final
+from typing import Any, Iterable, Optional, Sequence, Tuple, Union, final
 
 import numpy as np
 import numpy.typing as npt
@@ -79,76 +79,176 @@ def adjoint(a_from_b: _ArrayLike) -> _F64Array: ...
 def adjoint_dual(a_from_b: _ArrayLike) -> _F64Array: ...
 def reciprocal_product(t: _ArrayLike, w: _ArrayLike) -> float: ...
 
-# isocomp (wrapped by kinestat.synthesis)
-def _synthesize(
-    arm: SerialChain,
-    q: _ArrayLike,
-    kp: _ArrayLike,
-    cd: float,
-    cr: float,
-    kind: str = "local",
-    arrangement: str = "parallel",
-    wrench: Optional[_ArrayLike] = None,
-    twist_axis_offset: Optional[_ArrayLike] = None,
-    wrench_point: Optional[_ArrayLike] = None,
-    tool_point: Optional[_ArrayLike] = None,
-    max_cond: float = 1e4,
-    project_offset: bool = False,
-) -> dict[str, Any]: ...
-def _synthesize_batch(
-    arm: SerialChain,
-    qs: _ArrayLike,
-    kp: _ArrayLike,
-    cd: float,
-    cr: float,
-    kind: str = "local",
-    arrangement: str = "parallel",
-    wrench: Optional[_ArrayLike] = None,
-    twist_axis_offset: Optional[_ArrayLike] = None,
-    wrench_point: Optional[_ArrayLike] = None,
-    tool_point: Optional[_ArrayLike] = None,
-    max_cond: float = 1e4,
-    project_offset: bool = False,
-    on_error: str = "raise",
-) -> dict[str, Any]: ...
-def _synthesize_fast(
-    arm: SerialChain,
-    q: _ArrayLike,
-    kp: _ArrayLike,
-    cd: float,
-    cr: float,
-    arrangement: str = "parallel",
-    tool_point: Optional[_ArrayLike] = None,
-    max_cond: float = 1e4,
-) -> dict[str, Any]: ...
+# isocomp: the synthesis front door (python/src/synthesis.rs), re-exported by kinestat.synthesis
 @final
-class FastSynthesizer:
+class SynthesisResult:
+    @property
+    def J(self) -> _F64Array: ...
+    @property
+    def point(self) -> _F64Array: ...
+    @property
+    def Cp(self) -> _F64Array: ...
+    @property
+    def Kp(self) -> _F64Array: ...
+    @property
+    def Kc(self) -> _F64Array: ...
+    @property
+    def Cc(self) -> Optional[_F64Array]: ...
+    @property
+    def kc(self) -> _F64Array: ...
+    @property
+    def C(self) -> _F64Array: ...
+    @property
+    def K(self) -> _F64Array: ...
+    @property
+    def K_target(self) -> _F64Array: ...
+    @property
+    def C_target(self) -> _F64Array: ...
+    @property
+    def kp(self) -> _F64Array: ...
+    @property
+    def cc(self) -> Optional[_F64Array]: ...
+    @property
+    def total(self) -> _F64Array: ...
+    @property
+    def cond(self) -> float: ...
+    @property
+    def kind(self) -> str: ...
+    @property
+    def arrangement(self) -> str: ...
+    @property
+    def dof(self) -> int: ...
+    @property
+    def outputs(self) -> Tuple[str, ...]: ...
+    @property
+    def report(self) -> dict[str, Any]: ...
+    def to_dict(self) -> dict[str, Any]: ...
+    def __reduce__(self) -> Tuple[Any, ...]: ...
+
+@final
+class BatchResult:
+    @property
+    def J(self) -> _F64Array: ...
+    @property
+    def Cp(self) -> _F64Array: ...
+    @property
+    def Kp(self) -> _F64Array: ...
+    @property
+    def Kc(self) -> _F64Array: ...
+    @property
+    def kc(self) -> _F64Array: ...
+    @property
+    def ok(self) -> npt.NDArray[np.bool_]: ...
+    @property
+    def cond(self) -> _F64Array: ...
+    @property
+    def refusals(self) -> list[Tuple[int, Exception]]: ...
+    @property
+    def outputs(self) -> Tuple[str, ...]: ...
+    @property
+    def kind(self) -> str: ...
+    @property
+    def arrangement(self) -> str: ...
+    @property
+    def dof(self) -> int: ...
+    def __len__(self) -> int: ...
+    def __reduce__(self) -> Tuple[Any, ...]: ...
+
+@final
+class Synthesizer:
     def __new__(
         cls,
         arm: SerialChain,
         kp: _ArrayLike,
         cd: float,
         cr: float,
+        kind: str = "local",
         arrangement: str = "parallel",
+        wrench: Optional[_ArrayLike] = None,
+        twist_axis_offset: Optional[_ArrayLike] = None,
+        *,
+        wrench_point: Optional[_ArrayLike] = None,
         tool_point: Optional[_ArrayLike] = None,
         max_cond: float = 1e4,
-    ) -> FastSynthesizer: ...
-    def synthesize(self, q: _ArrayLike, outputs: Optional[Sequence[str]] = None) -> dict[str, Any]: ...
+        project_offset: bool = False,
+    ) -> Synthesizer: ...
+    def synthesize(self, q: _ArrayLike, outputs: Optional[Iterable[str]] = None) -> SynthesisResult: ...
     def synthesize_batch(
-        self, qs: _ArrayLike, outputs: list[str] = ..., out: Optional[dict[str, _F64Array]] = None
-    ) -> dict[str, Any]: ...
+        self,
+        Q: _ArrayLike,
+        *,
+        outputs: Optional[Iterable[str]] = None,
+        out: Optional[dict[str, _F64Array]] = None,
+        on_error: str = "raise",
+    ) -> BatchResult: ...
+    @property
+    def kind(self) -> str: ...
+    @property
+    def arrangement(self) -> str: ...
+    @property
+    def dof(self) -> int: ...
 
-def _synthesize_fast_batch(
+def synthesize(
     arm: SerialChain,
-    qs: _ArrayLike,
+    q: _ArrayLike,
     kp: _ArrayLike,
     cd: float,
     cr: float,
+    kind: str = "local",
     arrangement: str = "parallel",
+    wrench: Optional[_ArrayLike] = None,
+    twist_axis_offset: Optional[_ArrayLike] = None,
+    *,
+    wrench_point: Optional[_ArrayLike] = None,
     tool_point: Optional[_ArrayLike] = None,
     max_cond: float = 1e4,
-    outputs: list[str] = ...,
-) -> dict[str, Any]: ...
+    project_offset: bool = False,
+    outputs: Optional[Iterable[str]] = None,
+) -> SynthesisResult: ...
+def synthesize_batch(
+    arm: SerialChain,
+    Q: _ArrayLike,
+    kp: _ArrayLike,
+    cd: float,
+    cr: float,
+    kind: str = "local",
+    arrangement: str = "parallel",
+    wrench: Optional[_ArrayLike] = None,
+    twist_axis_offset: Optional[_ArrayLike] = None,
+    *,
+    wrench_point: Optional[_ArrayLike] = None,
+    tool_point: Optional[_ArrayLike] = None,
+    max_cond: float = 1e4,
+    project_offset: bool = False,
+    on_error: str = "raise",
+    outputs: Optional[Iterable[str]] = None,
+    out: Optional[dict[str, _F64Array]] = None,
+) -> BatchResult: ...
+def _synthesis_result_from_state(
+    arm: SerialChain,
+    q: _ArrayLike,
+    kp: _ArrayLike,
+    cd: float,
+    cr: float,
+    kind: str,
+    arrangement: str,
+    wrench: Optional[_ArrayLike],
+    twist_axis_offset: Optional[_ArrayLike],
+    wrench_point: Optional[_ArrayLike],
+    tool_point: Optional[_ArrayLike],
+    max_cond: float,
+    project_offset: bool,
+    outputs: Optional[Iterable[str]],
+) -> SynthesisResult: ...
+def _batch_result_from_state(
+    arrays: dict[str, _F64Array],
+    ok: npt.NDArray[np.bool_],
+    cond: _F64Array,
+    refusals: list[Tuple[int, Exception]],
+    kind: str,
+    arrangement: str,
+    dof: int,
+) -> BatchResult: ...
 def _classify(
     c: _ArrayLike,
     w: _ArrayLike,

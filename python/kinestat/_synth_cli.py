@@ -1,6 +1,6 @@
 """``kinestat synth``: control-stiffness synthesis for isotropic compliance from the command line.
 
-Default: the PUMA example of seed 000 §11 (local isotropy, parallel arrangement). Angles in degrees.
+Default: the PUMA example of Verotti et al. 2016 §11 (local isotropy, parallel arrangement). Angles in degrees.
 """
 
 from __future__ import annotations
@@ -25,7 +25,7 @@ def _parser() -> argparse.ArgumentParser:
             "(Verotti et al. 2016). Without --urdf: the PUMA example of the paper (section 11)."
         ),
     )
-    src = p.add_argument_group("arm (default: the PUMA of seed 000 Table 2)")
+    src = p.add_argument_group("arm (default: the PUMA of Verotti et al. 2016 Table 2)")
     src.add_argument("--urdf", metavar="FILE", help="URDF file of the arm")
     src.add_argument("--base", metavar="LINK", help="base link of the chain (with --urdf)")
     src.add_argument("--tip", metavar="LINK", help="tip link of the chain (with --urdf)")
@@ -135,7 +135,7 @@ def run_synth(argv: List[str]) -> int:
             source = f"{a.urdf} ({a.base} -> {a.tip})"
         else:
             arm = ex.arm
-            source = "PUMA example, Verotti et al. 2016 section 11 (seed 000)"
+            source = "PUMA example, Verotti et al. 2016 section 11"
         q_in = np.asarray(a.q if a.q is not None else ex.q_deg, dtype=np.float64)
         kp = np.asarray(a.kp if a.kp is not None else ex.kp, dtype=np.float64)
         if q_in.shape != (arm.dof,):

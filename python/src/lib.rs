@@ -14,6 +14,7 @@ pub mod hybrid;
 pub mod impedance;
 pub mod isocomp;
 pub mod screw;
+pub mod synthesis;
 
 /// The native module: every area registers its own classes and functions.
 #[pymodule]
@@ -21,6 +22,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     screw::register(m)?;
     isocomp::register(m)?;
+    synthesis::register(m)?;
     equilibrium::register(m)?;
     impedance::register(m)?;
     hybrid::register(m)?;

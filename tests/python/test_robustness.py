@@ -456,19 +456,25 @@ def test_near_singular_accuracy_and_refusal(capsys):
         kc = J.T * Kc * J
         s = mp.svd_r(J, compute_uv=False)
         cond = float(max(s) / min(s))
-        # max_cond=1e300: measure past the default refusal. cond(J) is computed from the Gram matrix J Jᵀ, whose
-        # eigenvalue ratio saturates at 1/eps: beyond cond(J) ≈ 1/sqrt(eps) ≈ 6.7e7 it reports inf (refused).
+        # max_cond=1e300: measure past the default refusal (the refusal test's cond(J) is the Frobenius bound of
+        # one LU of J, finite up to an exactly singular J).
         res = call(ks.synthesize, PUMA.arm, q, PUMA.kp, PUMA.cd, PUMA.cr, max_cond=1e300)
         if isinstance(res, BaseException):
             assert isinstance(res, ks.SingularPostureError) and cond > 1e7, (cond, res)
             rows.append((q5_deg, cond, math.inf, math.nan, math.nan, math.nan))
         else:
             errs = (_rel(mp, res.Kp, Kp), _rel(mp, res.Kc, Kc), _rel(mp, res.kc, kc))
-            rows.append((q5_deg, cond, res.report["jacobian_cond"]) + errs)
-            # The error grows like eps * cond(J)^2 (C_p = J k^-1 J^T squares the conditioning).
+            rows.append((q5_deg, cond, res.cond) + errs)
+            # The error grows like eps * cond(J)^2 (C_p = J k^-1 J^T squares the conditioning) at worst; the
+            # 6-joint engine's one LU of J keeps K_p at eps * cond(J).
             assert errs[0] <= 1e2 * 2.2e-16 * cond**2 + 1e-14, (q5_deg, cond, errs)
-            # ks's own cond(J) (from the eigenvalues of J Jᵀ) agrees with the reference to eps * cond^2.
-            assert abs(res.report["jacobian_cond"] / cond - 1) <= 1e2 * 2.2e-16 * cond**2 + 1e-12
+            assert errs[0] <= 1e2 * 2.2e-16 * cond + 1e-14, (q5_deg, cond, errs)
+            # The refusal test's cond(J) is the bound ‖J‖_F ‖J⁻¹‖_F: cond₂ ≤ it ≤ 6 cond₂ (to rounding).
+            assert cond * (1 - 1e-6) <= res.cond <= 6 * cond * (1 + 1e-6), (cond, res.cond)
+            if cond < 2.2e-16**-0.5:
+                # The report's exact cond(J) (from the eigenvalues of J Jᵀ, which saturate at 1/eps beyond
+                # cond ≈ 6.7e7) agrees with the reference to eps * cond^2.
+                assert abs(res.report["jacobian_cond"] / cond - 1) <= 1e2 * 2.2e-16 * cond**2 + 1e-12
         default = call(ks.synthesize, PUMA.arm, q, PUMA.kp, PUMA.cd, PUMA.cr)
         if cond <= 1e4 * 0.99:
             assert not isinstance(default, BaseException), (cond, default)
@@ -477,7 +483,7 @@ def test_near_singular_accuracy_and_refusal(capsys):
             assert isinstance(default, ks.SingularPostureError), (cond, default)
             assert default.cond > 1e4
     with capsys.disabled():
-        print("\n  q5 [deg]   cond(J) ref   cond(J) ks    rel.err K_p  rel.err K_c  rel.err k_c")
+        print("\n  q5 [deg]   cond(J) ref   cond_F(J) ks  rel.err K_p  rel.err K_c  rel.err k_c")
         for r in rows:
             print("  %-9.1e  %-12.3e  %-12.3e  %-11.2e  %-11.2e  %-11.2e" % r)
 
@@ -549,7 +555,7 @@ def test_fast_paths_stay_accurate_up_to_cond_1e6():
     mp.dps = 50
     kp_mp = [mp.mpf(float(k)) for k in PUMA.kp]
     K_target = mp.diag([1 / mp.mpf(PUMA.cd)] * 3 + [1 / mp.mpf(PUMA.cr)] * 3)
-    fast = ks.FastSynthesizer(PUMA.arm, PUMA.kp, PUMA.cd, PUMA.cr, max_cond=1e12)
+    fast = ks.Synthesizer(PUMA.arm, PUMA.kp, PUMA.cd, PUMA.cr, max_cond=1e12)
     eps = 2.2e-16
     for q5_deg in [44.0, 5.0, 0.5, 5e-2, 5e-3, 5e-4, 5e-5]:
         q = PUMA.q.copy()
@@ -566,6 +572,6 @@ def test_fast_paths_stay_accurate_up_to_cond_1e6():
         assert batch.ok.all()
         for name, ref in refs.items():
             bound = 4 * eps * cond + 1e-15 if name in ("Kp", "Kc") else 8 * eps
-            for label, value in (("single", one[name]), ("batch", getattr(batch, name)[4])):
+            for label, value in (("single", getattr(one, name)), ("batch", getattr(batch, name)[4])):
                 err = _rel(mp, value, ref)
                 assert err <= bound, (label, name, q5_deg, cond, err, bound)

@@ -276,34 +276,38 @@ def random_postures(n: int, rng: np.random.Generator) -> np.ndarray:
     return rng.uniform(-np.pi, np.pi, size=(n, 6))
 
 
-@pytest.mark.parametrize(
-    "kind, arrangement, wrench",
-    [
-        ("local", "parallel", None),
-        ("local", "serial", None),
-        ("screw-a", "parallel", [0.3, -0.5, 0.8, 0.1, 0.02, 0.05]),
-    ],
-)
+BATCH_CASES = [
+    ("local", "parallel", None),
+    ("local", "serial", None),
+    ("screw-a", "parallel", [0.3, -0.5, 0.8, 0.1, 0.02, 0.05]),
+]
+
+
+@pytest.mark.parametrize("kind, arrangement, wrench", BATCH_CASES)
 def test_batch_equals_a_loop_for_1000_postures(puma, kind, arrangement, wrench):
     Q = random_postures(1000, np.random.default_rng(1000))
-    bat = ks.synthesize_batch(puma.arm, Q, puma.kp, puma.cd, puma.cr, kind, arrangement, wrench, on_error="mask")
+    names = ks.BATCH_OUTPUTS
+    bat = ks.synthesize_batch(
+        puma.arm, Q, puma.kp, puma.cd, puma.cr, kind, arrangement, wrench, on_error="mask", outputs=names
+    )
     assert len(bat) == 1000 and bat.Kc.shape == (1000, 6, 6) and bat.kc.shape == (1000, 6, 6)
     assert bat.ok.sum() > 900  # random postures are rarely within cond 1e4 of a singularity
+    refusals = dict(bat.refusals)
+    assert sorted(refusals) == np.flatnonzero(~bat.ok).tolist()
     for i, q in enumerate(Q):
         try:
             one = ks.synthesize(puma.arm, q, puma.kp, puma.cd, puma.cr, kind, arrangement, wrench)
         except ks.KinestatError as e:
-            assert not bat.ok[i] and bat.errors[i] == str(e)
-            assert np.isnan(bat.Kc[i]).all()
+            assert not bat.ok[i] and type(refusals[i]) is type(e) and str(refusals[i]) == str(e)
+            assert refusals[i].details == e.details
+            assert np.isnan(bat.Kc[i]).all() and np.isnan(bat.cond[i])
             continue
-        assert bat.ok[i] and bat.errors[i] is None
-        for name in ("J", "Cp", "Kp", "Kc", "K", "C", "kc", "total", "point"):
+        assert bat.ok[i] and i not in refusals
+        for name in names:
             a, b = getattr(bat, name)[i], getattr(one, name)
             scale = max(1.0, float(np.abs(b).max()))
             assert np.abs(a - b).max() <= 1e-12 * scale, (i, name)
-        assert bat.jacobian_cond[i] == pytest.approx(one.report["jacobian_cond"], rel=1e-12)
-        assert bat.stable[i] == one.report["stable"]
-        assert bat.all_checks_hold[i] == one.report["all_checks_hold"]
+        assert bat.cond[i] == pytest.approx(one.cond, rel=1e-12)
 
 
 def test_batch_raises_with_the_index(puma):
@@ -315,7 +319,7 @@ def test_batch_raises_with_the_index(puma):
 
 def test_batch_shapes_and_errors(puma):
     empty = ks.synthesize_batch(puma.arm, np.zeros((0, 6)), puma.kp, puma.cd, puma.cr)
-    assert len(empty) == 0 and empty.Kc.shape == (0, 6, 6)
+    assert len(empty) == 0 and empty.Kc.shape == (0, 6, 6) and empty.refusals == []
     with pytest.raises(ks.DimensionError):
         ks.synthesize_batch(puma.arm, np.zeros((3, 5)), puma.kp, puma.cd, puma.cr)
     with pytest.raises(ks.DimensionError):
@@ -323,34 +327,72 @@ def test_batch_shapes_and_errors(puma):
     with pytest.raises(ks.InvalidInputError):
         ks.synthesize_batch(puma.arm, np.zeros((3, 6)), puma.kp, puma.cd, puma.cr, on_error="ignore")
     Q = np.asfortranarray(random_postures(10, RNG))  # Fortran order is fine
+    Q[3, 4] = 0.0  # wrist singular: one refusal
     bat = ks.synthesize_batch(puma.arm, Q, puma.kp, puma.cd, puma.cr, on_error="mask")
     assert repr(bat).startswith("BatchResult(N=10, dof=6, kind='local', arrangement='parallel'")
+    assert bat.outputs == ("J", "Kp", "Kc", "kc")
     back = pickle.loads(pickle.dumps(bat))
     np.testing.assert_array_equal(back.Kc, bat.Kc)
+    np.testing.assert_array_equal(back.ok, bat.ok)
+    np.testing.assert_array_equal(back.cond, bat.cond)
+    assert repr(back) == repr(bat) and back.outputs == bat.outputs
+    assert [(i, type(e), str(e), e.details) for i, e in back.refusals] == [
+        (i, type(e), str(e), e.details) for i, e in bat.refusals
+    ]
+    assert [i for i, _ in bat.refusals] == [3] and isinstance(bat.refusals[0][1], ks.SingularPostureError)
 
 
 def test_many_python_threads(puma):
-    """Calls from many threads at once (GIL released inside) give the same results as one thread."""
+    """Calls from many threads at once (GIL released inside) give the same results as one thread, bit for bit."""
     Q = random_postures(64, np.random.default_rng(64))
-    expected = ks.synthesize_batch(puma.arm, Q, puma.kp, puma.cd, puma.cr, on_error="mask")
-    barrier = threading.Barrier(8)
+    synth = ks.Synthesizer(puma.arm, puma.kp, puma.cd, puma.cr, arrangement="serial")
 
-    def work(k: int):
-        barrier.wait()
-        if k % 2:
-            return ks.synthesize_batch(puma.arm, Q, puma.kp, puma.cd, puma.cr, on_error="mask").Kc
+    def singles(call):
         out = np.full((len(Q), 6, 6), np.nan)
         for i, q in enumerate(Q):
             try:
-                out[i] = ks.synthesize(puma.arm, q, puma.kp, puma.cd, puma.cr).Kc
+                out[i] = call(q).Kc
             except ks.SingularPostureError:
                 pass
         return out
 
+    def batch():
+        return ks.synthesize_batch(puma.arm, Q, puma.kp, puma.cd, puma.cr, on_error="mask", outputs=("Kc",)).Kc
+
+    def synth_batch():
+        return synth.synthesize_batch(Q, on_error="mask").Kc
+
+    def one():
+        return singles(lambda q: ks.synthesize(puma.arm, q, puma.kp, puma.cd, puma.cr))
+
+    def synth_one():
+        return singles(synth.synthesize)
+
+    def screw_one():
+        w = [0.3, -0.5, 0.8, 0.1, 0.02, 0.05]
+        return singles(lambda q: ks.synthesize(puma.arm, q, puma.kp, puma.cd, puma.cr, "screw-a", wrench=w))
+
+    def report():
+        # The lazy part too: the report of a shared result, first read from many threads at once.
+        return shared.report["kc_joint"]["norm"]
+
+    shared = ks.synthesize(puma.arm, puma.q, puma.kp, puma.cd, puma.cr)
+    expected_report = ks.synthesize(puma.arm, puma.q, puma.kp, puma.cd, puma.cr).report["kc_joint"]["norm"]
+    work = [batch, synth_batch, one, synth_one, screw_one]
+    expected = [f() for f in work]
+    barrier = threading.Barrier(8)
+
+    def run(k: int):
+        barrier.wait()
+        return k, (work + [report] * 3)[k % 8]()
+
     with ThreadPoolExecutor(max_workers=8) as pool:
-        results = list(pool.map(work, range(8)))
-    for r in results:
-        np.testing.assert_array_equal(r, expected.Kc)
+        results = list(pool.map(run, range(32)))
+    for k, r in results:
+        if k % 8 < len(work):
+            np.testing.assert_array_equal(r, expected[k % 8])
+        else:
+            assert r == expected_report
 
 
 @pytest.mark.parametrize("where", ["gil", "pool"])
