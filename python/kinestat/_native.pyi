@@ -224,22 +224,6 @@ def synthesize_batch(
     outputs: Optional[Iterable[str]] = None,
     out: Optional[dict[str, _F64Array]] = None,
 ) -> BatchResult: ...
-def _synthesis_result_from_state(
-    arm: SerialChain,
-    q: _ArrayLike,
-    kp: _ArrayLike,
-    cd: float,
-    cr: float,
-    kind: str,
-    arrangement: str,
-    wrench: Optional[_ArrayLike],
-    twist_axis_offset: Optional[_ArrayLike],
-    wrench_point: Optional[_ArrayLike],
-    tool_point: Optional[_ArrayLike],
-    max_cond: float,
-    project_offset: bool,
-    outputs: Optional[Iterable[str]],
-) -> SynthesisResult: ...
 def _batch_result_from_state(
     arrays: dict[str, _F64Array],
     ok: npt.NDArray[np.bool_],

@@ -92,6 +92,19 @@ class Classification:
         return kind.lower().replace("_", "-") in self.kinds
 
 
+def _result_from_arguments(args: Tuple[Any, ...], kwargs: Dict[str, Any]) -> SynthesisResult:
+    """Unpickle a :class:`SynthesisResult`: the call that made it (the engine is deterministic).
+
+    >>> import pickle, kinestat as ks
+    >>> ex = ks.examples.puma_verotti2016()
+    >>> res = ks.synthesize(ex.arm, ex.q, ex.kp, ex.cd, ex.cr, outputs=("kc",))
+    >>> back = pickle.loads(pickle.dumps(res))
+    >>> back.outputs, bool((back.kc == res.kc).all())
+    (('kc',), True)
+    """
+    return synthesize(*args, **kwargs)
+
+
 def _classification(d: Dict[str, Any]) -> Classification:
     names = (("e3", "e3"), ("local", "local"), ("screw", "screw"), ("screw_a", "screw-a"), ("screw_b", "screw-b"))
     kinds = tuple(label for key, label in names if d[key])

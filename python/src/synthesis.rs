@@ -134,39 +134,48 @@ impl Spec {
         Ok(self.arm.get().chain.base_from_tip(q)? * self.tool_point)
     }
 
-    /// The arguments of `synthesize` that rebuild this request (for pickling).
-    fn arguments<'py>(&self, py: Python<'py>) -> PyResult<Vec<Bound<'py, PyAny>>> {
+    /// The positional and keyword arguments of `synthesize` that rebuild this request at `q` (for pickling).
+    fn arguments<'py>(
+        &self,
+        py: Python<'py>,
+        q: &[f64],
+    ) -> PyResult<(Bound<'py, PyTuple>, Bound<'py, PyDict>)> {
+        let vec = |v: &[f64]| PyArray1::from_owned_array(py, Array1::from(v.to_vec())).into_any();
         let kp = match &self.kp {
-            JointStiffness::Diagonal(d) => {
-                PyArray1::from_owned_array(py, Array1::from(d.as_slice().to_vec())).into_any()
-            }
+            JointStiffness::Diagonal(d) => vec(d.as_slice()),
             other => {
                 let m = other.to_matrix();
                 matrix_py(py, m.as_slice(), m.nrows(), m.ncols()).into_any()
             }
         };
-        let vec = |v: &[f64]| PyArray1::from_owned_array(py, Array1::from(v.to_vec())).into_any();
-        let none = || py.None().into_bound(py);
-        Ok(vec![
-            self.arm.clone_ref(py).into_bound(py).into_any(),
-            kp,
-            self.c_d.into_pyobject(py)?.into_any(),
-            self.c_r.into_pyobject(py)?.into_any(),
-            kind_name(self.kind).into_pyobject(py)?.into_any(),
-            arrangement_name(self.arrangement)
-                .into_pyobject(py)?
-                .into_any(),
-            self.wrench.map(|w| vec(w.as_slice())).unwrap_or_else(none),
-            vec(self.twist_axis_offset.as_slice()),
-            self.wrench_point
-                .map(|p| vec(p.coords.as_slice()))
-                .unwrap_or_else(none),
-            vec(self.tool_point.coords.as_slice()),
-            self.params.max_cond.into_pyobject(py)?.into_any(),
-            pyo3::types::PyBool::new(py, self.params.project_offset)
-                .to_owned()
-                .into_any(),
-        ])
+        let args = PyTuple::new(
+            py,
+            [
+                self.arm.clone_ref(py).into_bound(py).into_any(),
+                vec(q),
+                kp,
+                self.c_d.into_pyobject(py)?.into_any(),
+                self.c_r.into_pyobject(py)?.into_any(),
+                kind_name(self.kind).into_pyobject(py)?.into_any(),
+                arrangement_name(self.arrangement)
+                    .into_pyobject(py)?
+                    .into_any(),
+                match &self.wrench {
+                    Some(w) => vec(w.as_slice()),
+                    None => py.None().into_bound(py),
+                },
+                vec(self.twist_axis_offset.as_slice()),
+            ],
+        )?;
+        let kwargs = PyDict::new(py);
+        kwargs.set_item(
+            "wrench_point",
+            self.wrench_point.map(|p| vec(p.coords.as_slice())),
+        )?;
+        kwargs.set_item("tool_point", vec(self.tool_point.coords.as_slice()))?;
+        kwargs.set_item("max_cond", self.params.max_cond)?;
+        kwargs.set_item("project_offset", self.params.project_offset)?;
+        Ok((args, kwargs))
     }
 }
 
@@ -340,10 +349,20 @@ fn matrix_py<'py>(
     }
 }
 
+/// Clear the `WRITEABLE` flag of an array this module just made (no view of it exists yet). The flag directly:
+/// `readwrite().make_nonwriteable()` goes through numpy's borrow tracking, which costs more than making the array.
+fn freeze<T: numpy::Element, D: numpy::ndarray::Dimension>(a: &Bound<'_, numpy::PyArray<T, D>>) {
+    // SAFETY: the GIL is held (a `Bound`), the pointer is a live array; clearing the flag only forbids writes.
+    unsafe {
+        (*numpy::npyffi::objects::_PyArray_GET_ITEM_DATA(a.as_array_ptr())).flags &=
+            !numpy::npyffi::NPY_ARRAY_WRITEABLE;
+    }
+}
+
 /// `matrix_py`, read-only (a result's arrays are shared by every access).
 fn frozen_matrix<'py>(py: Python<'py>, m: &[f64], rows: usize, cols: usize) -> Bound<'py, PyAny> {
     let a = matrix_py(py, m, rows, cols);
-    a.readwrite().make_nonwriteable();
+    freeze(&a);
     a.into_any()
 }
 
@@ -604,7 +623,7 @@ impl PySynthesisResult {
                     py,
                     Array1::from(self.outcome.point().coords.as_slice().to_vec()),
                 );
-                a.readwrite().make_nonwriteable();
+                freeze(&a);
                 a.into_any()
             }
             Field::Cc => match &self.outcome {
@@ -811,18 +830,16 @@ impl PySynthesisResult {
         py: Python<'py>,
     ) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyTuple>)> {
         let rebuild = py
-            .import(pyo3::intern!(py, "kinestat._native"))?
-            .getattr(pyo3::intern!(py, "_synthesis_result_from_state"))?;
-        let mut args = self.spec.arguments(py)?;
-        args.insert(
-            1,
-            PyArray1::from_owned_array(py, Array1::from(self.q.clone())).into_any(),
-        );
-        args.push(match &self.wanted {
-            Some(w) => names_tuple(py, &OUTPUTS, w)?.into_any(),
-            None => py.None().into_bound(py),
-        });
-        Ok((rebuild, PyTuple::new(py, args)?))
+            .import(pyo3::intern!(py, "kinestat.synthesis"))?
+            .getattr(pyo3::intern!(py, "_result_from_arguments"))?;
+        let (args, kwargs) = self.spec.arguments(py, &self.q)?;
+        if let Some(w) = &self.wanted {
+            kwargs.set_item("outputs", names_tuple(py, &OUTPUTS, w)?)?;
+        }
+        Ok((
+            rebuild,
+            PyTuple::new(py, [args.into_any(), kwargs.into_any()])?,
+        ))
     }
 }
 
@@ -956,45 +973,6 @@ pub fn synthesize<'py>(
     // The engine of one call: a moving target is resolved at this posture's P by the engine itself.
     let engine = Engine::of(&spec, false).or_raise()?;
     synthesize_one(py, spec, &engine, q, outputs)
-}
-
-/// Unpickle a `SynthesisResult`: `synthesize` with every argument by position.
-#[pyfunction]
-#[allow(clippy::too_many_arguments)]
-pub fn _synthesis_result_from_state<'py>(
-    py: Python<'py>,
-    arm: &Bound<'py, PySerialChain>,
-    q: &Bound<'py, PyAny>,
-    kp: &Bound<'py, PyAny>,
-    cd: f64,
-    cr: f64,
-    kind: &str,
-    arrangement: &str,
-    wrench: Option<&Bound<'py, PyAny>>,
-    twist_axis_offset: Option<&Bound<'py, PyAny>>,
-    wrench_point: Option<&Bound<'py, PyAny>>,
-    tool_point: Option<&Bound<'py, PyAny>>,
-    max_cond: f64,
-    project_offset: bool,
-    outputs: Option<&Bound<'py, PyAny>>,
-) -> PyResult<Bound<'py, PySynthesisResult>> {
-    synthesize(
-        py,
-        arm,
-        q,
-        kp,
-        cd,
-        cr,
-        kind,
-        arrangement,
-        wrench,
-        twist_axis_offset,
-        wrench_point,
-        tool_point,
-        max_cond,
-        project_offset,
-        outputs,
-    )
 }
 
 // ------------------------------------------------------------------------------------------------ batch
@@ -1463,15 +1441,15 @@ fn synthesize_many<'py>(
     for ((slot, a), fresh) in slots.iter_mut().zip(arrays).zip(fresh) {
         if let Some(a) = a {
             if fresh {
-                a.readwrite().make_nonwriteable();
+                freeze(&a);
             }
             *slot = Some(a.into_any().unbind());
         }
     }
     let ok = PyArray1::from_owned_array(py, Array1::from(ok));
-    ok.readwrite().make_nonwriteable();
+    freeze(&ok);
     let cond = PyArray1::from_owned_array(py, Array1::from(cond));
-    cond.readwrite().make_nonwriteable();
+    freeze(&cond);
     Ok(PyBatchResult {
         arrays: slots,
         ok: ok.into_any().unbind(),
@@ -1671,7 +1649,6 @@ impl PySynthesizer {
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(synthesize, m)?)?;
     m.add_function(wrap_pyfunction!(synthesize_batch, m)?)?;
-    m.add_function(wrap_pyfunction!(_synthesis_result_from_state, m)?)?;
     m.add_function(wrap_pyfunction!(_batch_result_from_state, m)?)?;
     m.add_class::<PySynthesisResult>()?;
     m.add_class::<PyBatchResult>()?;
