@@ -275,6 +275,8 @@ impl Engine {
 }
 
 /// One posture's synthesis.
+// The fixed-size value is the point (no heap per posture); a result holds it inside its own Python object.
+#[allow(clippy::large_enum_variant)]
 pub(crate) enum Outcome {
     /// From the fixed-size engine.
     Six(Synthesis6),
