@@ -2,9 +2,9 @@
 //! `SynthesisResult` and `BatchResult` (Verotti et al. 2016 §9–10).
 //!
 //! A 6-joint arm runs the fixed-size engine `isocomp::fast::Synthesizer6` (one LU of `J`, every kind, both
-//! arrangements; its SIMD packs in the batch); any other arm runs `isocomp::synthesis::synthesize`. The
-//! realised compliance, the total joint stiffness and the report are computed on first access from the result's
-//! Jacobian by `isocomp::synthesis::synthesize_from_jacobian`, and cached. Matrices cross to Python as read-only
+//! arrangements; its SIMD packs in the batch); any other arm runs `isocomp::synthesis::synthesize`. For 6 joints
+//! the realised compliance, the total joint stiffness and the report are computed on first access by
+//! `isocomp::synthesis::synthesize` at the result's posture, and cached. Matrices cross to Python as read-only
 //! numpy arrays made on first access (a result that is never read costs no array).
 
 use crate::convert::{point3, vector, vector3, vector6, with_rows};
@@ -17,11 +17,11 @@ use crate::screw::PySerialChain;
 use isocomp::fast::{BatchOutputs, Synthesis6, Synthesizer6};
 use isocomp::mapping::JointStiffness;
 use isocomp::synthesis::{
-    resolve_target, synthesize as synthesize_general, synthesize_from_jacobian, Arrangement,
-    IsotropyKind, Synthesis, SynthesisParams, Target,
+    resolve_target, synthesize as synthesize_general, Arrangement, IsotropyKind, Synthesis,
+    SynthesisParams, Target,
 };
 use isocomp::IsotropyError;
-use nalgebra::{DMatrix, Matrix6xX, Point3, Vector3, Vector6};
+use nalgebra::{DMatrix, Point3, Vector3, Vector6};
 use numpy::ndarray::{Array1, ArrayView2, ShapeBuilder};
 use numpy::{PyArray1, PyArray2, PyArray3, PyArrayMethods, PyUntypedArrayMethods};
 use pyo3::exceptions::PyAttributeError;
@@ -504,9 +504,10 @@ impl Field {
 ///   when singular); `kc` (n, n) the joint control stiffness `Jᵀ K_c J` (eq. 70);
 /// - `cond` the condition number of `J` of the refusal test: for 6 joints the bound `‖J‖_F ‖J⁻¹‖_F`
 ///   (`cond₂ ≤ cond ≤ 6 cond₂`), for n ≠ 6 `cond₂(J)`; `report["jacobian_cond"]` is always `cond₂(J)`;
-/// - computed on first access from `J` and cached: `C`, `K` the realised compliance and stiffness (from joint
-///   space), `K_target`, `C_target`, `kp`, `cc` (serial joint control compliance), `total` (joint stiffness)
-///   and `report` (a new dict on each access: the parallelism checks, eigenvalues, sym/skew split).
+/// - computed on first access (for 6 joints by the general synthesis at the same posture) and cached: `C`, `K`
+///   the realised compliance and stiffness (from joint space), `K_target`, `C_target`, `kp`, `cc` (serial joint
+///   control compliance), `total` (joint stiffness) and `report` (a new dict on each access: the parallelism
+///   checks, eigenvalues, sym/skew split).
 ///
 /// With `outputs=` only the named matrices are built; the others raise `AttributeError`. Pickles (by the
 /// arguments that made it).
@@ -545,7 +546,8 @@ impl PySynthesisResult {
         }
     }
 
-    /// The full synthesis: the general engine's own, or computed (once, GIL released) from the fast engine's `J`.
+    /// The full synthesis: the general engine's own, or computed once (GIL released) by the general path at the
+    /// same posture.
     fn general<'a>(&'a self, py: Python<'_>) -> PyResult<&'a Synthesis> {
         if let Outcome::General(s) = &self.outcome {
             return Ok(s);
@@ -553,23 +555,16 @@ impl PySynthesisResult {
         let r = match self.general.get() {
             Some(r) => r,
             None => {
-                let Outcome::Six(s) = &self.outcome else {
-                    return Err(internal("fast outcome expected"));
-                };
-                let spec = &self.spec;
+                // The general synthesis at the same posture: the realisation and the report of the general
+                // path, bit for bit (its J equals the engine's to rounding).
+                let (spec, q) = (&self.spec, &self.q);
                 let computed = py
                     .detach(|| {
-                        catch_panic(|| {
-                            let j = Matrix6xX::from_column_slice(s.j.as_slice());
-                            synthesize_from_jacobian(
-                                j,
-                                s.point,
-                                &spec.kp,
-                                &spec.target_at(s.point),
-                                spec.arrangement,
-                                &spec.params,
-                            )
-                            .map(Box::new)
+                        catch_panic(|| match Engine::General.run(spec, q)? {
+                            Outcome::General(s) => Ok(s),
+                            Outcome::Six(_) => Err(IsotropyError::NonFinite {
+                                what: "general synthesis (unexpected engine)",
+                            }),
                         })
                     })
                     .map_err(internal)?;

@@ -16,7 +16,7 @@ RNG = np.random.default_rng(98)
 LOCAL_C = np.diag([2.0e-3] * 3 + [1.7e-3] * 3)
 
 
-# ---------------------------------------------------------------- golden values (seed 000 §11)
+# ---------------------------------------------------------------- golden values (Verotti et al. 2016 §11)
 
 
 def test_puma_golden_values(puma, golden):
