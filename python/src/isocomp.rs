@@ -2,7 +2,7 @@
 //! synthesis as a dict, and the classification of a compliance for a wrench (Verotti et al. 2016 Table 1). The
 //! synthesis itself is in [`crate::synthesis`].
 
-use crate::convert::{as_f64_array, dmatrix, matrix6, point3, vector, vector6, vector_to_py};
+use crate::convert::{as_f64_array, dmatrix, matrix6, point3, vector, vector6};
 use crate::errors::{
     catch_panic, core_dimension_mismatch, core_non_finite, guard, internal, invalid_input, raise,
     screw_error, ErrorClass, OrRaise,
@@ -152,79 +152,113 @@ pub(crate) fn joint_stiffness(obj: &Bound<'_, PyAny>, n: usize) -> PyResult<Join
 
 fn sym_skew_dict<'py>(py: Python<'py>, s: &SymSkew) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
-    d.set_item("norm", s.norm)?;
-    d.set_item("sym_norm", s.sym_norm)?;
-    d.set_item("skew_norm", s.skew_norm)?;
-    d.set_item("relative_skew", s.relative_skew())?;
+    d.set_item(pyo3::intern!(py, "norm"), s.norm)?;
+    d.set_item(pyo3::intern!(py, "sym_norm"), s.sym_norm)?;
+    d.set_item(pyo3::intern!(py, "skew_norm"), s.skew_norm)?;
+    d.set_item(pyo3::intern!(py, "relative_skew"), s.relative_skew())?;
     Ok(d)
 }
 
 fn opt_vec3<'py>(py: Python<'py>, v: Option<Vector3<f64>>) -> Option<Bound<'py, PyArray1<f64>>> {
-    v.map(|v| vector_to_py(py, v.as_slice()))
+    v.map(|v| PyArray1::from_slice(py, v.as_slice()))
 }
 
-/// A classification as a dict (the Python layer wraps it in `kinestat.Classification`).
+/// A classification as a dict (the Python layer wraps it in `kinestat.Classification`). The report builds eight
+/// of these dicts per access: interned keys and numpy-owned arrays keep that to a few microseconds.
 fn classification_dict<'py>(py: Python<'py>, c: &Classification) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
-    d.set_item("wrench", vector_to_py(py, c.wrench.to_vector().as_slice()))?;
-    d.set_item("twist", vector_to_py(py, c.twist.to_vector().as_slice()))?;
-    d.set_item("point", vector_to_py(py, c.wrench.point.coords.as_slice()))?;
-    d.set_item("e3", c.e3)?;
-    d.set_item("local", c.local)?;
-    d.set_item("screw", c.screw)?;
-    d.set_item("screw_a", c.screw_a)?;
-    d.set_item("screw_b", c.screw_b)?;
-    d.set_item("force_displacement_deg", c.force_displacement_deg)?;
-    d.set_item("moment_rotation_deg", c.moment_rotation_deg)?;
-    d.set_item("axes_deg", c.axes_deg)?;
-    d.set_item("axes_distance", c.axes_distance)?;
-    d.set_item("wrench_axis_distance", c.wrench_axis_distance)?;
-    d.set_item("twist_axis_distance", c.twist_axis_distance)?;
-    d.set_item("wrench_pitch", c.wrench_pitch)?;
-    d.set_item("twist_pitch", c.twist_pitch)?;
+    d.set_item(
+        pyo3::intern!(py, "wrench"),
+        PyArray1::from_slice(py, c.wrench.to_vector().as_slice()),
+    )?;
+    d.set_item(
+        pyo3::intern!(py, "twist"),
+        PyArray1::from_slice(py, c.twist.to_vector().as_slice()),
+    )?;
+    d.set_item(
+        pyo3::intern!(py, "point"),
+        PyArray1::from_slice(py, c.wrench.point.coords.as_slice()),
+    )?;
+    d.set_item(pyo3::intern!(py, "e3"), c.e3)?;
+    d.set_item(pyo3::intern!(py, "local"), c.local)?;
+    d.set_item(pyo3::intern!(py, "screw"), c.screw)?;
+    d.set_item(pyo3::intern!(py, "screw_a"), c.screw_a)?;
+    d.set_item(pyo3::intern!(py, "screw_b"), c.screw_b)?;
+    d.set_item(
+        pyo3::intern!(py, "force_displacement_deg"),
+        c.force_displacement_deg,
+    )?;
+    d.set_item(
+        pyo3::intern!(py, "moment_rotation_deg"),
+        c.moment_rotation_deg,
+    )?;
+    d.set_item(pyo3::intern!(py, "axes_deg"), c.axes_deg)?;
+    d.set_item(pyo3::intern!(py, "axes_distance"), c.axes_distance)?;
+    d.set_item(
+        pyo3::intern!(py, "wrench_axis_distance"),
+        c.wrench_axis_distance,
+    )?;
+    d.set_item(
+        pyo3::intern!(py, "twist_axis_distance"),
+        c.twist_axis_distance,
+    )?;
+    d.set_item(pyo3::intern!(py, "wrench_pitch"), c.wrench_pitch)?;
+    d.set_item(pyo3::intern!(py, "twist_pitch"), c.twist_pitch)?;
     Ok(d)
 }
 
 pub(crate) fn report_dict<'py>(py: Python<'py>, s: &Synthesis) -> PyResult<Bound<'py, PyDict>> {
     let r: &Report = &s.report;
     let d = PyDict::new(py);
-    d.set_item("kind", kind_name(r.kind))?;
-    d.set_item("arrangement", arrangement_name(r.arrangement))?;
-    d.set_item("dof", r.dof)?;
-    d.set_item("jacobian_cond", r.jacobian_cond)?;
-    d.set_item("target_residual", r.target_residual)?;
-    d.set_item("all_checks_hold", r.all_checks_hold)?;
+    d.set_item(pyo3::intern!(py, "kind"), kind_name(r.kind))?;
+    d.set_item(
+        pyo3::intern!(py, "arrangement"),
+        arrangement_name(r.arrangement),
+    )?;
+    d.set_item(pyo3::intern!(py, "dof"), r.dof)?;
+    d.set_item(pyo3::intern!(py, "jacobian_cond"), r.jacobian_cond)?;
+    d.set_item(pyo3::intern!(py, "target_residual"), r.target_residual)?;
+    d.set_item(pyo3::intern!(py, "all_checks_hold"), r.all_checks_hold)?;
     let checks = PyList::empty(py);
     for c in &r.checks {
         let cd = PyDict::new(py);
-        cd.set_item("label", c.label)?;
-        cd.set_item("holds", c.holds)?;
-        cd.set_item("angle_deg", c.angle_deg)?;
-        cd.set_item("distance", c.distance)?;
+        cd.set_item(pyo3::intern!(py, "label"), c.label)?;
+        cd.set_item(pyo3::intern!(py, "holds"), c.holds)?;
+        cd.set_item(pyo3::intern!(py, "angle_deg"), c.angle_deg)?;
+        cd.set_item(pyo3::intern!(py, "distance"), c.distance)?;
         cd.set_item(
-            "classification",
+            pyo3::intern!(py, "classification"),
             classification_dict(py, &c.classification)?,
         )?;
         checks.append(cd)?;
     }
-    d.set_item("checks", checks)?;
+    d.set_item(pyo3::intern!(py, "checks"), checks)?;
     d.set_item(
-        "joint_sym_eigenvalues",
-        vector_to_py(py, r.joint_sym_eigenvalues.as_slice()),
+        pyo3::intern!(py, "joint_sym_eigenvalues"),
+        PyArray1::from_slice(py, r.joint_sym_eigenvalues.as_slice()),
     )?;
-    d.set_item("min_joint_eigenvalue", r.min_joint_eigenvalue)?;
-    d.set_item("stable", r.stable)?;
-    d.set_item("kc_cartesian", sym_skew_dict(py, &r.kc_cartesian)?)?;
-    d.set_item("kc_joint", sym_skew_dict(py, &r.kc_joint)?)?;
-    d.set_item("non_conservative", r.non_conservative)?;
-    d.set_item("wrench_pitch", s.target.wrench_pitch)?;
-    d.set_item("twist_pitch", s.target.twist_pitch)?;
     d.set_item(
-        "wrench_axis_offset",
+        pyo3::intern!(py, "min_joint_eigenvalue"),
+        r.min_joint_eigenvalue,
+    )?;
+    d.set_item(pyo3::intern!(py, "stable"), r.stable)?;
+    d.set_item(
+        pyo3::intern!(py, "kc_cartesian"),
+        sym_skew_dict(py, &r.kc_cartesian)?,
+    )?;
+    d.set_item(
+        pyo3::intern!(py, "kc_joint"),
+        sym_skew_dict(py, &r.kc_joint)?,
+    )?;
+    d.set_item(pyo3::intern!(py, "non_conservative"), r.non_conservative)?;
+    d.set_item(pyo3::intern!(py, "wrench_pitch"), s.target.wrench_pitch)?;
+    d.set_item(pyo3::intern!(py, "twist_pitch"), s.target.twist_pitch)?;
+    d.set_item(
+        pyo3::intern!(py, "wrench_axis_offset"),
         opt_vec3(py, s.target.wrench_axis_offset),
     )?;
     d.set_item(
-        "twist_axis_offset",
+        pyo3::intern!(py, "twist_axis_offset"),
         opt_vec3(py, s.target.twist_axis_offset),
     )?;
     Ok(d)

@@ -415,3 +415,60 @@ def test_batch_spanning_blocks_is_the_batch_of_its_pieces():
     # A Fortran-ordered Q is copied to rows first: the same results.
     fortran = synth.synthesize_batch(np.asfortranarray(Q), outputs=("kc",), on_error="mask")
     assert np.array_equal(fortran.kc, whole.kc, equal_nan=True)
+
+
+# ---------------------------------------------------------------- properties (hypothesis)
+
+from hypothesis import HealthCheck, given, settings  # noqa: E402
+from hypothesis import strategies as st  # noqa: E402
+from hypothesis.extra.numpy import arrays  # noqa: E402
+
+PROPERTY = settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+
+
+@PROPERTY
+@given(
+    Q=arrays(np.float64, (5, 6), elements=st.floats(-np.pi, np.pi)),
+    kp=arrays(np.float64, 6, elements=st.floats(50.0, 2000.0)),
+    cd=st.floats(1e-4, 1e-2),
+    cr=st.floats(1e-4, 1e-2),
+    case=st.sampled_from(KIND_CASES),
+    arrangement=st.sampled_from(["parallel", "serial"]),
+)
+def test_every_name_gives_the_same_synthesis(Q, kp, cd, cr, case, arrangement):
+    """ks.synthesize, ks.Synthesizer.synthesize and each row of the batch are one synthesis: the same refusals
+    (class and message), bit-identical single calls, the batch within rounding; k_c = Jᵀ K_c J; the refusal
+    test's condition number bounds the report's."""
+    kind, extra = case
+    bat = ks.synthesize_batch(EX.arm, Q, kp, cd, cr, kind, arrangement, on_error="mask",
+                              outputs=ks.BATCH_OUTPUTS, **extra)
+    refusals = dict(bat.refusals)
+    try:
+        synth = ks.Synthesizer(EX.arm, kp, cd, cr, kind, arrangement, **extra)
+    except ks.KinestatError:
+        synth = None
+    for i, q in enumerate(Q):
+        try:
+            one = ks.synthesize(EX.arm, q, kp, cd, cr, kind, arrangement, **extra)
+        except ks.KinestatError as e:
+            assert not bat.ok[i] and type(refusals[i]) is type(e) and str(refusals[i]) == str(e)
+            assert np.isnan(bat.kc[i]).all()
+            if synth is not None:
+                with pytest.raises(type(e)):
+                    synth.synthesize(q)
+            continue
+        assert bat.ok[i] and synth is not None
+        again = synth.synthesize(q)
+        # The batch's packs round differently (fused multiply-adds): serial K_c = C_c⁻¹ and k_c inherit cond(C_c).
+        cc_cond = np.linalg.cond(one.Cc) if arrangement == "serial" else 1.0
+        for name in ks.BATCH_OUTPUTS:
+            a, b = getattr(one, name), getattr(bat, name)[i]
+            assert np.array_equal(getattr(again, name), a), name
+            tol = max(1e-10, 1e2 * 2.2e-16 * cc_cond) if name in ("Kc", "kc") else 1e-10
+            assert np.abs(a - b).max() <= tol * max(np.abs(a).max(), 1e-300), name
+        # k_c = Jᵀ K_c J up to the rounding of the product (K_c ~ cond² |k_c|).
+        err = np.abs(one.kc - one.J.T @ one.Kc @ one.J).max() / np.abs(one.kc).max()
+        assert err <= 1e-13 * one.cond**2, (err, one.cond)
+        # The refusal test's bound and the report's exact condition number: cond₂ ≤ cond_F ≤ 6 cond₂.
+        exact = one.report["jacobian_cond"]
+        assert exact <= one.cond * (1 + 1e-9) and one.cond <= 6 * exact * (1 + 1e-9)
