@@ -12,7 +12,9 @@ array([0., 2., 0.])
 0.5
 
 Subpackages: :mod:`kinestat.examples` (the papers' worked examples), :mod:`kinestat.impedance`,
-:mod:`kinestat.hybrid`, :mod:`kinestat.sim` (imported on first use), :mod:`kinestat.plot` (needs matplotlib).
+:mod:`kinestat.hybrid`, :mod:`kinestat.sim`, :mod:`kinestat.preload` (imported on first use), :mod:`kinestat.plot`
+(needs matplotlib), :mod:`kinestat.testing` (hypothesis strategies and assertions for property tests of your own
+arms).
 """
 
 from __future__ import annotations
@@ -30,7 +32,11 @@ from ._native import (
     reciprocal_product,
     screw_of_twist,
     screw_of_wrench,
+    se3_exp,
+    se3_log,
     skew,
+    so3_exp,
+    so3_log,
     stiffness_at,
     twist_at,
     twist_shift,
@@ -50,6 +56,16 @@ from .synthesis import (
     synthesize,
     synthesize_batch,
 )
+from .loaded import (
+    LoadedStiffness,
+    PreloadedSynthesisResult,
+    loaded,
+    loaded_compliance,
+    loaded_compliance_batch,
+    loaded_stiffness,
+    loaded_stiffness_batch,
+    synthesize_preloaded,
+)
 from .errors import (
     ConvergenceError,
     DegenerateGeometryError,
@@ -61,6 +77,8 @@ from .errors import (
     SingularMatrixError,
     SingularPostureError,
     UrdfError,
+    UrdfNonFiniteError,
+    UrdfNumberError,
 )
 
 __version__: str = _native.__version__
@@ -81,6 +99,10 @@ __all__ = [
     "adjoint",
     "adjoint_dual",
     "reciprocal_product",
+    "se3_exp",
+    "se3_log",
+    "so3_exp",
+    "so3_log",
     "synthesize",
     "synthesize_batch",
     "Synthesizer",
@@ -92,6 +114,14 @@ __all__ = [
     "ARRANGEMENTS",
     "OUTPUTS",
     "BATCH_OUTPUTS",
+    "loaded",
+    "loaded_compliance",
+    "loaded_compliance_batch",
+    "loaded_stiffness",
+    "loaded_stiffness_batch",
+    "synthesize_preloaded",
+    "LoadedStiffness",
+    "PreloadedSynthesisResult",
     "examples",
     "errors",
     "KinestatError",
@@ -102,13 +132,15 @@ __all__ = [
     "SingularPostureError",
     "SingularMatrixError",
     "UrdfError",
+    "UrdfNumberError",
+    "UrdfNonFiniteError",
     "ConvergenceError",
     "InternalError",
 ]
 
 # Submodules imported on first attribute access: they may pull in optional dependencies (matplotlib, mujoco)
 # or be developed independently, and `import kinestat` must stay light and never fail because of them.
-_LAZY_SUBMODULES = ("impedance", "hybrid", "sim", "plot", "cli")
+_LAZY_SUBMODULES = ("impedance", "hybrid", "sim", "plot", "cli", "preload", "testing")
 
 
 def __getattr__(name: str) -> Any:

@@ -16,6 +16,7 @@ use numpy::{PyArray1, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 use rayon::prelude::*;
+use screw_core::names::UnknownName;
 use screw_core::{Compliance, Wrench};
 
 /// The conversion of `isocomp::IsotropyError`.
@@ -64,7 +65,7 @@ pub fn isotropy_error(e: IsotropyError) -> PyErr {
             msg,
             &[
                 ("what", "wrench".into()),
-                ("isotropy_kind", kind_name(kind).into()),
+                ("isotropy_kind", kind.name().into()),
             ],
         ),
         IsotropyError::ZeroWrench => raise(ErrorClass::DegenerateGeometry, "ZeroWrench", msg, &[]),
@@ -100,44 +101,16 @@ impl<T> OrRaise<T> for Result<T, IsotropyError> {
     }
 }
 
-pub(crate) fn kind_name(k: IsotropyKind) -> &'static str {
-    match k {
-        IsotropyKind::Local => "local",
-        IsotropyKind::Screw => "screw",
-        IsotropyKind::ScrewA => "screw-a",
-        IsotropyKind::ScrewB => "screw-b",
-    }
-}
-
-pub(crate) fn arrangement_name(a: Arrangement) -> &'static str {
-    match a {
-        Arrangement::Parallel => "parallel",
-        Arrangement::Serial => "serial",
-    }
-}
-
+/// `kind` as an [`IsotropyKind`] (its `FromStr`: any ASCII case, `_` for `-`); `InvalidInputError` otherwise.
 pub(crate) fn parse_kind(s: &str) -> PyResult<IsotropyKind> {
-    match s.to_ascii_lowercase().replace('_', "-").as_str() {
-        "local" => Ok(IsotropyKind::Local),
-        "screw" => Ok(IsotropyKind::Screw),
-        "screw-a" | "screwa" => Ok(IsotropyKind::ScrewA),
-        "screw-b" | "screwb" => Ok(IsotropyKind::ScrewB),
-        _ => Err(invalid_input(
-            "kind",
-            format!("kind {s:?}: expected one of 'local', 'screw', 'screw-a', 'screw-b'"),
-        )),
-    }
+    s.parse()
+        .map_err(|e: UnknownName| invalid_input("kind", e.to_string()))
 }
 
+/// `arrangement` as an [`Arrangement`] (its `FromStr`); `InvalidInputError` otherwise.
 pub(crate) fn parse_arrangement(s: &str) -> PyResult<Arrangement> {
-    match s.to_ascii_lowercase().as_str() {
-        "parallel" => Ok(Arrangement::Parallel),
-        "serial" | "series" => Ok(Arrangement::Serial),
-        _ => Err(invalid_input(
-            "arrangement",
-            format!("arrangement {s:?}: expected 'parallel' or 'serial'"),
-        )),
-    }
+    s.parse()
+        .map_err(|e: UnknownName| invalid_input("arrangement", e.to_string()))
 }
 
 /// `kp` as a joint stiffness: `(n,)` → `diag(kp)`, `(n, n)` → a full (symmetric positive-definite) matrix.
@@ -207,14 +180,15 @@ fn classification_dict<'py>(py: Python<'py>, c: &Classification) -> PyResult<Bou
     Ok(d)
 }
 
-pub(crate) fn report_dict<'py>(py: Python<'py>, s: &Synthesis) -> PyResult<Bound<'py, PyDict>> {
-    let r: &Report = &s.report;
+/// The report `r` of the synthesis `s` as a dict (the screw data are the resolved target's).
+pub(crate) fn report_dict<'py>(
+    py: Python<'py>,
+    s: &Synthesis,
+    r: &Report,
+) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
-    d.set_item(pyo3::intern!(py, "kind"), kind_name(r.kind))?;
-    d.set_item(
-        pyo3::intern!(py, "arrangement"),
-        arrangement_name(r.arrangement),
-    )?;
+    d.set_item(pyo3::intern!(py, "kind"), r.kind.name())?;
+    d.set_item(pyo3::intern!(py, "arrangement"), r.arrangement.name())?;
     d.set_item(pyo3::intern!(py, "dof"), r.dof)?;
     d.set_item(pyo3::intern!(py, "jacobian_cond"), r.jacobian_cond)?;
     d.set_item(pyo3::intern!(py, "target_residual"), r.target_residual)?;

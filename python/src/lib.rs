@@ -4,6 +4,8 @@
 //! The public Python API is the pure-Python package `kinestat`, which re-exports these names. Shared pieces:
 //! [`convert`] (numpy ⇄ nalgebra, shape/dtype/finiteness checks) and [`errors`] (Rust error enums → the
 //! exception classes of `kinestat/errors.py`).
+// Binding code neither unwraps nor expects: every failure reaches Python as a typed exception.
+#![cfg_attr(not(test), deny(clippy::unwrap_used, clippy::expect_used))]
 use pyo3::prelude::*;
 
 pub mod convert;
@@ -13,6 +15,8 @@ pub mod examples;
 pub mod hybrid;
 pub mod impedance;
 pub mod isocomp;
+pub mod lie;
+pub mod loaded;
 pub mod screw;
 pub mod synthesis;
 
@@ -24,8 +28,10 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     isocomp::register(m)?;
     synthesis::register(m)?;
     equilibrium::register(m)?;
+    loaded::register(m)?;
     impedance::register(m)?;
     hybrid::register(m)?;
     examples::register(m)?;
+    lie::register(m)?;
     Ok(())
 }

@@ -1,27 +1,24 @@
 //! The synthesis front door: `synthesize`, `synthesize_batch`, `Synthesizer` and their frozen result classes
 //! `SynthesisResult` and `BatchResult` (Verotti et al. 2016 §9–10).
 //!
-//! A 6-joint arm runs the fixed-size engine `isocomp::fast::Synthesizer6` (one LU of `J`, every kind, both
-//! arrangements; its SIMD packs in the batch); any other arm runs `isocomp::synthesis::synthesize`. For 6 joints
-//! the realised compliance, the total joint stiffness and the report are computed on first access by
-//! `isocomp::synthesis::synthesize` at the result's posture, and cached. Matrices cross to Python as read-only
-//! numpy arrays made on first access (a result that is never read costs no array).
+//! Every posture runs `isocomp::synthesis` (the fixed-size kernels for 6 joints, the n-joint route otherwise:
+//! the Rust type picks). A result holds the Rust `Synthesis`; the realised compliance, the total joint stiffness
+//! and the report are `Synthesis::realise` / `Synthesis::report` on first access, cached. Matrices cross to
+//! Python as read-only numpy arrays made on first access (a result that is never read costs no array).
 
 use crate::convert::{point3, vector, vector3, vector6, with_rows};
 use crate::errors::{catch_panic, dimension, internal, invalid_input, OrRaise};
-use crate::isocomp::{
-    arrangement_name, isotropy_error, joint_stiffness, kind_name, parse_arrangement, parse_kind,
-    report_dict,
-};
+use crate::isocomp::{isotropy_error, joint_stiffness, parse_arrangement, parse_kind, report_dict};
 use crate::screw::PySerialChain;
-use isocomp::fast::{BatchOutputs, Synthesis6, Synthesizer6};
+use isocomp::classify::ClassifyParams;
 use isocomp::mapping::JointStiffness;
 use isocomp::synthesis::{
-    resolve_target, synthesize as synthesize_general, Arrangement, IsotropyKind, Synthesis,
-    SynthesisParams, Target,
+    resolve_target, synthesize as synthesize_rs, synthesize_from_jacobian, Arrangement,
+    BatchOutputs, BatchStatus, IsotropyKind, Realisation, Report, Synthesis, SynthesisParams,
+    Synthesizer, Target,
 };
 use isocomp::IsotropyError;
-use nalgebra::{DMatrix, Point3, Vector3, Vector6};
+use nalgebra::{DMatrix, Matrix6xX, Point3, Vector3, Vector6};
 use numpy::ndarray::{Array1, ArrayView2, ShapeBuilder};
 use numpy::{PyArray1, PyArray2, PyArray3, PyArrayMethods, PyUntypedArrayMethods};
 use pyo3::exceptions::PyAttributeError;
@@ -37,21 +34,22 @@ use std::sync::{Arc, OnceLock};
 /// `wrench_point` (base coordinates) or, when that is not given, to the tool point `P` of each posture.
 pub(crate) struct Spec {
     arm: Py<PySerialChain>,
-    kp: JointStiffness,
+    pub(crate) kp: JointStiffness,
     kind: IsotropyKind,
-    arrangement: Arrangement,
+    pub(crate) arrangement: Arrangement,
     c_d: f64,
     c_r: f64,
     wrench: Option<Vector6<f64>>,
     wrench_point: Option<Point3<f64>>,
     twist_axis_offset: Vector3<f64>,
-    tool_point: Point3<f64>,
-    params: SynthesisParams,
+    pub(crate) tool_point: Point3<f64>,
+    pub(crate) params: SynthesisParams,
 }
 
 impl Spec {
+    /// The arguments of `synthesize` (all but the posture), converted and checked.
     #[allow(clippy::too_many_arguments)]
-    fn parse(
+    pub(crate) fn parse(
         arm: &Bound<'_, PySerialChain>,
         kp: &Bound<'_, PyAny>,
         cd: f64,
@@ -106,8 +104,12 @@ impl Spec {
         })
     }
 
+    fn chain(&self) -> &screw_core::SerialChain {
+        &self.arm.get().chain
+    }
+
     fn dof(&self) -> usize {
-        self.arm.get().chain.dof()
+        self.chain().dof()
     }
 
     /// The target with the task wrench referred to `p` when it was given at the tool point.
@@ -129,9 +131,64 @@ impl Spec {
         self.kind.needs_wrench() && self.wrench.is_some() && self.wrench_point.is_none()
     }
 
-    /// `P` at posture `q` (base coordinates).
-    fn tool_point_at(&self, q: &[f64]) -> Result<Point3<f64>, IsotropyError> {
-        Ok(self.arm.get().chain.base_from_tip(q)? * self.tool_point)
+    /// The target at posture `q`: the task wrench at the tool point `P` there when it was given at the tool point.
+    pub(crate) fn target(&self, q: &[f64]) -> Result<Target, IsotropyError> {
+        let p = if self.moving_target() {
+            self.chain().base_from_tip(q)? * self.tool_point
+        } else {
+            Point3::origin()
+        };
+        Ok(self.target_at(p))
+    }
+
+    /// The synthesizer of a target that does not move with the posture, validated once (`None` for a moving
+    /// one, after the checks that do not depend on `P`: `k_p`, the thresholds, the tool point and the wrench
+    /// itself, whose pitch and axis relative to `P` do not depend on where `P` is when it is given at `P`).
+    fn synthesizer(&self) -> Result<Option<Synthesizer>, IsotropyError> {
+        let target = self.target_at(Point3::origin());
+        let s = Synthesizer::new(
+            self.chain(),
+            &self.kp,
+            &target,
+            self.arrangement,
+            &self.params,
+        )?;
+        if self.moving_target() {
+            resolve_target(&target, Point3::origin(), &self.params)?;
+            return Ok(None);
+        }
+        Ok(Some(s))
+    }
+
+    /// One posture, by `fixed` (this spec's synthesizer) when the target does not move. A moving target is
+    /// resolved at this posture's `P`: `isocomp`'s target holds a wrench at a fixed base point, so each posture
+    /// builds its own (one FK pass: `J` and `P` together, then the synthesis from that `J`; no copy of the arm).
+    fn run(&self, fixed: Option<&Synthesizer>, q: &[f64]) -> Result<Synthesis, IsotropyError> {
+        let chain = self.chain();
+        if self.moving_target() {
+            let mut j = Matrix6xX::zeros(chain.dof());
+            let tip = chain.jacobian_into(q, &self.tool_point, &mut j)?;
+            let p = tip * self.tool_point;
+            return synthesize_from_jacobian(
+                j,
+                p,
+                &self.kp,
+                &self.target_at(p),
+                self.arrangement,
+                &self.params,
+            );
+        }
+        match fixed {
+            Some(s) => s.synthesize(q),
+            None => synthesize_rs(
+                chain,
+                q,
+                &self.kp,
+                &self.target_at(Point3::origin()),
+                self.arrangement,
+                &self.params,
+            ),
+        }
     }
 
     /// The positional and keyword arguments of `synthesize` that rebuild this request at `q` (for pickling).
@@ -156,10 +213,8 @@ impl Spec {
                 kp,
                 self.c_d.into_pyobject(py)?.into_any(),
                 self.c_r.into_pyobject(py)?.into_any(),
-                kind_name(self.kind).into_pyobject(py)?.into_any(),
-                arrangement_name(self.arrangement)
-                    .into_pyobject(py)?
-                    .into_any(),
+                self.kind.name().into_pyobject(py)?.into_any(),
+                self.arrangement.name().into_pyobject(py)?.into_any(),
                 match &self.wrench {
                     Some(w) => vec(w.as_slice()),
                     None => py.None().into_bound(py),
@@ -179,152 +234,18 @@ impl Spec {
     }
 }
 
-/// How a request is computed.
-pub(crate) enum Engine {
-    /// 6 joints, a target that does not move with the posture: one validated fast synthesizer.
-    Fixed(Box<Synthesizer6>),
-    /// 6 joints, a screw kind's wrench at the tool point: the fast synthesizer for the target at each `P`.
-    Moving,
-    /// Any other number of joints: the general n-joint synthesis.
-    General,
-}
-
-impl Engine {
-    /// The engine of `spec`; `validate` checks once what every posture would check (for `Synthesizer`).
-    fn of(spec: &Spec, validate: bool) -> Result<Self, IsotropyError> {
-        let chain = &spec.arm.get().chain;
-        let n = chain.dof();
-        if n < 6 {
-            return Err(IsotropyError::TooFewJoints { n });
-        }
-        if n != 6 {
-            if validate {
-                if spec.kp.dim() != n {
-                    return Err(IsotropyError::DimensionMismatch {
-                        what: "passive joint stiffness",
-                        expected: n,
-                        found: spec.kp.dim(),
-                    });
-                }
-                spec.kp.validate()?;
-                if !spec.kind.needs_wrench() {
-                    resolve_target(
-                        &spec.target_at(Point3::origin()),
-                        Point3::origin(),
-                        &spec.params,
-                    )?;
-                }
-            }
-            return Ok(Engine::General);
-        }
-        let target = spec.target_at(Point3::origin());
-        if spec.moving_target() {
-            if validate {
-                // The posture-independent checks: k_p, the thresholds, the tool point and the wrench itself (its
-                // pitch and axis relative to P do not depend on where P is when it is given at P).
-                Synthesizer6::new(chain, &spec.kp, &target, spec.arrangement, &spec.params)?;
-                resolve_target(&target, Point3::origin(), &spec.params)?;
-            }
-            return Ok(Engine::Moving);
-        }
-        Ok(Engine::Fixed(Box::new(Synthesizer6::new(
-            chain,
-            &spec.kp,
-            &target,
-            spec.arrangement,
-            &spec.params,
-        )?)))
-    }
-
-    /// One posture.
-    fn run(&self, spec: &Spec, q: &[f64]) -> Result<Outcome, IsotropyError> {
-        match self {
-            Engine::Fixed(s) => s.synthesize(q).map(Outcome::Six),
-            Engine::Moving => {
-                let p = spec.tool_point_at(q)?;
-                let chain = &spec.arm.get().chain;
-                Synthesizer6::new(
-                    chain,
-                    &spec.kp,
-                    &spec.target_at(p),
-                    spec.arrangement,
-                    &spec.params,
-                )?
-                .synthesize(q)
-                .map(Outcome::Six)
-            }
-            Engine::General => {
-                let p = if spec.moving_target() {
-                    spec.tool_point_at(q)?
-                } else {
-                    Point3::origin()
-                };
-                let chain = &spec.arm.get().chain;
-                synthesize_general(
-                    chain,
-                    q,
-                    &spec.kp,
-                    &spec.target_at(p),
-                    spec.arrangement,
-                    &spec.params,
-                )
-                .map(|s| Outcome::General(Box::new(s)))
-            }
-        }
-    }
-}
-
-/// One posture's synthesis.
-// The fixed-size value is the point (no heap per posture); a result holds it inside its own Python object.
-#[allow(clippy::large_enum_variant)]
-pub(crate) enum Outcome {
-    /// From the fixed-size engine.
-    Six(Synthesis6),
-    /// From the general engine (every field and the report).
-    General(Box<Synthesis>),
-}
-
-impl Outcome {
-    /// `(column-major entries, rows, columns)` of batch output `k` (`J, Cp, Kp, Kc, kc`).
-    fn output(&self, k: usize) -> (&[f64], usize, usize) {
-        match self {
-            Outcome::Six(s) => {
-                let m = [
-                    &s.j,
-                    &s.c_p.matrix,
-                    &s.k_p.matrix,
-                    &s.k_c.matrix,
-                    &s.kc_joint,
-                ][k];
-                (m.as_slice(), 6, 6)
-            }
-            Outcome::General(s) => match k {
-                0 => (s.j.as_slice(), 6, s.j.ncols()),
-                1 => (s.c_p.matrix.as_slice(), 6, 6),
-                2 => (s.k_p.matrix.as_slice(), 6, 6),
-                3 => (s.k_c.matrix.as_slice(), 6, 6),
-                _ => (
-                    s.kc_joint.as_slice(),
-                    s.kc_joint.nrows(),
-                    s.kc_joint.ncols(),
-                ),
-            },
-        }
-    }
-
-    fn point(&self) -> Point3<f64> {
-        match self {
-            Outcome::Six(s) => s.point,
-            Outcome::General(s) => s.point,
-        }
-    }
-
-    /// The condition number of the refusal test (see `SynthesisResult.cond`).
-    fn cond(&self) -> f64 {
-        match self {
-            Outcome::Six(s) => s.cond_frobenius,
-            Outcome::General(s) => s.report.jacobian_cond,
-        }
+/// `(column-major entries, rows, columns)` of batch output `k` (`J, Cp, Kp, Kc, kc`) of a synthesis.
+fn output(s: &Synthesis, k: usize) -> (&[f64], usize, usize) {
+    match k {
+        0 => (s.j.as_slice(), 6, s.j.ncols()),
+        1 => (s.c_p.matrix.as_slice(), 6, 6),
+        2 => (s.k_p.matrix.as_slice(), 6, 6),
+        3 => (s.k_c.matrix.as_slice(), 6, 6),
+        _ => (
+            s.kc_joint.as_slice(),
+            s.kc_joint.nrows(),
+            s.kc_joint.ncols(),
+        ),
     }
 }
 
@@ -500,14 +421,14 @@ impl Field {
 /// and read-only.
 ///
 /// - `J` (6, n) the Jacobian at P; `Cp`, `Kp` the passive compliance `J k_p⁻¹ Jᵀ` and stiffness `C_p⁻¹`;
-///   `Kc` the Cartesian control stiffness; `Cc` its compliance (serial `C_target − C_p`; parallel `K_c⁻¹`, `None`
-///   when singular); `kc` (n, n) the joint control stiffness `Jᵀ K_c J` (eq. 70);
+///   `Kc` the Cartesian control stiffness; `Cc` the serial arrangement's control compliance `C_target − C_p`
+///   (`None` for parallel); `kc` (n, n) the joint control stiffness `Jᵀ K_c J` (eq. 70); `K_target`,
+///   `C_target` the target at P; `kp` (n, n) the passive joint stiffness;
 /// - `cond` the condition number of `J` of the refusal test: for 6 joints the bound `‖J‖_F ‖J⁻¹‖_F`
 ///   (`cond₂ ≤ cond ≤ 6 cond₂`), for n ≠ 6 `cond₂(J)`; `report["jacobian_cond"]` is always `cond₂(J)`;
-/// - computed on first access (for 6 joints by the general synthesis at the same posture) and cached: `C`, `K`
-///   the realised compliance and stiffness (from joint space), `K_target`, `C_target`, `kp`, `cc` (serial joint
-///   control compliance), `total` (joint stiffness) and `report` (a new dict on each access: the parallelism
-///   checks, eigenvalues, sym/skew split).
+/// - computed from this synthesis on first access and cached: `C`, `K` the realised compliance and stiffness
+///   (from joint space), `cc` (serial joint control compliance), `total` (joint stiffness) and `report` (a new
+///   dict on each access: the parallelism checks, eigenvalues, sym/skew split).
 ///
 /// With `outputs=` only the named matrices are built; the others raise `AttributeError`. Pickles (by the
 /// arguments that made it).
@@ -526,56 +447,56 @@ impl Field {
 pub struct PySynthesisResult {
     spec: Arc<Spec>,
     q: Vec<f64>,
-    outcome: Outcome,
+    synthesis: Synthesis,
     /// `None`: every output, made on access; else the outputs named (made at the call).
     wanted: Option<[bool; 7]>,
-    /// The general synthesis from the fast engine's `J` (the realisation and the report), on first access.
-    general: OnceLock<Result<Box<Synthesis>, IsotropyError>>,
+    /// `Synthesis::realise`, on first access.
+    realised: OnceLock<Result<Realisation, IsotropyError>>,
+    /// `Synthesis::report`, on first access.
+    report: OnceLock<Result<Report, IsotropyError>>,
     cache: [OnceLock<Py<PyAny>>; FIELDS],
 }
 
+/// The value of `cell`, computed by `f` with the GIL released on first access (another thread may compute it
+/// meanwhile: the same value, the first one kept); its error as the Python exception.
+fn once<'a, T: Send + Sync>(
+    py: Python<'_>,
+    cell: &'a OnceLock<Result<T, IsotropyError>>,
+    f: impl FnOnce() -> Result<T, IsotropyError> + Send,
+) -> PyResult<&'a T> {
+    if cell.get().is_none() {
+        let computed = py.detach(|| catch_panic(f)).map_err(internal)?;
+        let _ = cell.set(computed);
+    }
+    cell.get()
+        .ok_or_else(|| internal("result cache"))?
+        .as_ref()
+        .map_err(|e| isotropy_error(e.clone()))
+}
+
 impl PySynthesisResult {
-    fn new(spec: Arc<Spec>, q: Vec<f64>, outcome: Outcome, wanted: Option<[bool; 7]>) -> Self {
+    fn new(spec: Arc<Spec>, q: Vec<f64>, synthesis: Synthesis, wanted: Option<[bool; 7]>) -> Self {
         Self {
             spec,
             q,
-            outcome,
+            synthesis,
             wanted,
-            general: OnceLock::new(),
+            realised: OnceLock::new(),
+            report: OnceLock::new(),
             cache: std::array::from_fn(|_| OnceLock::new()),
         }
     }
 
-    /// The full synthesis: the general engine's own, or computed once (GIL released) by the general path at the
-    /// same posture.
-    fn general<'a>(&'a self, py: Python<'_>) -> PyResult<&'a Synthesis> {
-        if let Outcome::General(s) = &self.outcome {
-            return Ok(s);
-        }
-        let r = match self.general.get() {
-            Some(r) => r,
-            None => {
-                // The general synthesis at the same posture: the realisation and the report of the general
-                // path, bit for bit (its J equals the engine's to rounding).
-                let (spec, q) = (&self.spec, &self.q);
-                let computed = py
-                    .detach(|| {
-                        catch_panic(|| match Engine::General.run(spec, q)? {
-                            Outcome::General(s) => Ok(s),
-                            Outcome::Six(_) => Err(IsotropyError::NonFinite {
-                                what: "general synthesis (unexpected engine)",
-                            }),
-                        })
-                    })
-                    .map_err(internal)?;
-                // Another thread may have set it meanwhile: the same value.
-                let _ = self.general.set(computed);
-                self.general.get().ok_or_else(|| internal("report cache"))?
-            }
-        };
-        r.as_ref()
-            .map(|b| &**b)
-            .map_err(|e| isotropy_error(e.clone()))
+    /// The realisation in joint space (`Synthesis::realise`), computed once.
+    fn realised(&self, py: Python<'_>) -> PyResult<&Realisation> {
+        let s = &self.synthesis;
+        once(py, &self.realised, || s.realise())
+    }
+
+    /// The report (`Synthesis::report` with the default tolerances), computed once.
+    fn report_of(&self, py: Python<'_>) -> PyResult<&Report> {
+        let s = &self.synthesis;
+        once(py, &self.report, || s.report(&ClassifyParams::default()))
     }
 
     /// The Python value of `f`, made once.
@@ -606,43 +527,38 @@ impl PySynthesisResult {
     }
 
     fn make<'py>(&self, py: Python<'py>, f: Field) -> PyResult<Bound<'py, PyAny>> {
-        let m = |(s, r, c): (&[f64], usize, usize)| frozen_matrix(py, s, r, c);
+        let s = &self.synthesis;
+        let m = |(e, r, c): (&[f64], usize, usize)| frozen_matrix(py, e, r, c);
         let dm = |d: &DMatrix<f64>| frozen_matrix(py, d.as_slice(), d.nrows(), d.ncols());
         let m6 = |d: &nalgebra::Matrix6<f64>| frozen_matrix(py, d.as_slice(), 6, 6);
         Ok(match f {
-            Field::J => m(self.outcome.output(0)),
-            Field::Cp => m(self.outcome.output(1)),
-            Field::Kp => m(self.outcome.output(2)),
-            Field::Kc => m(self.outcome.output(3)),
-            Field::Kcj => m(self.outcome.output(4)),
+            Field::J => m(output(s, 0)),
+            Field::Cp => m(output(s, 1)),
+            Field::Kp => m(output(s, 2)),
+            Field::Kc => m(output(s, 3)),
+            Field::Kcj => m(output(s, 4)),
             Field::Point => {
                 let a = PyArray1::from_owned_array(
                     py,
-                    Array1::from(self.outcome.point().coords.as_slice().to_vec()),
+                    Array1::from(s.point.coords.as_slice().to_vec()),
                 );
                 freeze(&a);
                 a.into_any()
             }
-            Field::Cc => match &self.outcome {
-                Outcome::Six(s) if self.spec.arrangement == Arrangement::Serial => s
-                    .c_c
-                    .map(|c| m6(&c.matrix))
-                    .unwrap_or_else(|| py.None().into_bound(py)),
-                _ => match &self.general(py)?.c_c {
-                    Some(c) => m6(&c.matrix),
-                    None => py.None().into_bound(py),
-                },
+            Field::Cc => match &s.c_c {
+                Some(c) => m6(&c.matrix),
+                None => py.None().into_bound(py),
             },
-            Field::KpJoint => dm(&self.spec.kp.to_matrix()),
-            Field::C => m6(&self.general(py)?.c.matrix),
-            Field::K => m6(&self.general(py)?.k.matrix),
-            Field::KTarget => m6(&self.general(py)?.target.stiffness.matrix),
-            Field::CTarget => m6(&self.general(py)?.target.compliance.matrix),
-            Field::CcJoint => match &self.general(py)?.cc_joint {
+            Field::KpJoint => dm(&s.kp_joint),
+            Field::KTarget => m6(&s.target.stiffness.matrix),
+            Field::CTarget => m6(&s.target.compliance.matrix),
+            Field::C => m6(&self.realised(py)?.c.matrix),
+            Field::K => m6(&self.realised(py)?.k.matrix),
+            Field::CcJoint => match &self.realised(py)?.cc_joint {
                 Some(c) => dm(c),
                 None => py.None().into_bound(py),
             },
-            Field::Total => dm(&self.general(py)?.total_joint),
+            Field::Total => dm(&self.realised(py)?.total_joint),
         })
     }
 
@@ -746,19 +662,19 @@ impl PySynthesisResult {
     /// else `cond₂(J)`.
     #[getter]
     fn cond(&self) -> f64 {
-        self.outcome.cond()
+        self.synthesis.cond
     }
 
     /// The kind of isotropy (`"local"`, `"screw"`, `"screw-a"`, `"screw-b"`).
     #[getter]
     fn kind(&self) -> &'static str {
-        kind_name(self.spec.kind)
+        self.spec.kind.name()
     }
 
     /// The arrangement (`"parallel"` or `"serial"`).
     #[getter]
     fn arrangement(&self) -> &'static str {
-        arrangement_name(self.spec.arrangement)
+        self.spec.arrangement.name()
     }
 
     /// The number of joints n.
@@ -778,7 +694,7 @@ impl PySynthesisResult {
     /// `min_joint_eigenvalue`, `stable`, `kc_cartesian`, `kc_joint`, `non_conservative`, the screw data.
     #[getter]
     fn report<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        report_dict(py, self.general(py)?)
+        report_dict(py, &self.synthesis, self.report_of(py)?)
     }
 
     /// Plain nested lists and floats (JSON-ready): every available field and `report`.
@@ -789,7 +705,7 @@ impl PySynthesisResult {
                 d.set_item(f.name(), jsonable(&self.field(py, f)?.into_bound(py))?)?;
             }
         }
-        d.set_item("cond", self.outcome.cond())?;
+        d.set_item("cond", self.synthesis.cond)?;
         d.set_item("report", jsonable(self.report(py)?.as_any())?)?;
         Ok(d)
     }
@@ -797,14 +713,13 @@ impl PySynthesisResult {
     fn __repr__(&self, py: Python<'_>) -> String {
         let head = format!(
             "SynthesisResult(kind={:?}, arrangement={:?}, dof={}",
-            kind_name(self.spec.kind),
-            arrangement_name(self.spec.arrangement),
+            self.spec.kind.name(),
+            self.spec.arrangement.name(),
             self.spec.dof()
         )
         .replace('"', "'");
-        match self.general(py) {
-            Ok(s) => {
-                let r = &s.report;
+        match self.report_of(py) {
+            Ok(r) => {
                 let b = |x: bool| if x { "True" } else { "False" };
                 format!(
                     "{head}, cond(J)={}, residual={}, all_checks_hold={}, stable={}, non_conservative={})",
@@ -817,7 +732,7 @@ impl PySynthesisResult {
             }
             Err(e) => format!(
                 "{head}, cond={}, report unavailable: {e})",
-                py_format(py, self.outcome.cond(), ".4g")
+                py_format(py, self.synthesis.cond, ".4g")
             ),
         }
     }
@@ -875,17 +790,17 @@ fn jsonable<'py>(obj: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
 fn synthesize_one<'py>(
     py: Python<'py>,
     spec: Arc<Spec>,
-    engine: &Engine,
+    fixed: Option<&Synthesizer>,
     q: &Bound<'py, PyAny>,
     outputs: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PySynthesisResult>> {
     let wanted = outputs.map(|o| wanted_of(o, &OUTPUTS)).transpose()?;
     let q = vector(q, "q", Some(spec.dof()))?;
-    let outcome = py
-        .detach(|| catch_panic(|| engine.run(&spec, &q)))
+    let synthesis = py
+        .detach(|| catch_panic(|| spec.run(fixed, &q)))
         .map_err(internal)?
         .or_raise()?;
-    let r = Bound::new(py, PySynthesisResult::new(spec, q, outcome, wanted))?;
+    let r = Bound::new(py, PySynthesisResult::new(spec, q, synthesis, wanted))?;
     if let Some(w) = wanted {
         // Named outputs are built at the call (so their errors are the call's).
         for (name, w) in OUTPUTS.iter().zip(w) {
@@ -966,10 +881,8 @@ pub fn synthesize<'py>(
         max_cond,
         project_offset,
     )?;
-    let spec = Arc::new(spec);
-    // The engine of one call: a moving target is resolved at this posture's P by the engine itself.
-    let engine = Engine::of(&spec, false).or_raise()?;
-    synthesize_one(py, spec, &engine, q, outputs)
+    // One call: the free function (its checks, no synthesizer and no copy of the arm).
+    synthesize_one(py, Arc::new(spec), None, q, outputs)
 }
 
 // ------------------------------------------------------------------------------------------------ batch
@@ -1186,8 +1099,8 @@ pub fn _batch_result_from_state(
         cond: cond.clone().unbind(),
         errors: Vec::new(),
         refusals: OnceLock::from(refusals.clone().unbind()),
-        kind: kind_name(parse_kind(kind)?),
-        arrangement: arrangement_name(parse_arrangement(arrangement)?),
+        kind: parse_kind(kind)?.name(),
+        arrangement: parse_arrangement(arrangement)?.name(),
         dof,
         count,
     })
@@ -1230,60 +1143,13 @@ fn empty_batch_output(py: Python<'_>, shape: [usize; 3]) -> PyResult<Bound<'_, P
     Ok(a.cast_into::<PyArray3<f64>>()?)
 }
 
-/// Postures per block of the fixed engine's batch: 64 rayon chunks (both cores busy), statuses in cache.
-const FAST_BATCH_BLOCK: usize = 16_384;
-
-/// Postures per rayon task of the per-posture engines.
+/// Postures per rayon task of a moving target's batch.
 const POSTURE_CHUNK: usize = 64;
 
-/// The batch of a fixed engine: `synthesize_batch_into` (SIMD packs) in blocks of postures with one small status
-/// buffer. A status per posture for the whole batch (48 bytes each) would be fresh memory for the kernel to zero
-/// on every call (4.8 MB per 100,000 postures, page faults inside the workers, measured with `perf`); a block's
-/// statuses stay in cache while they are turned into `ok`, `cond` and the refusals.
-fn fixed_batch(
-    fast: &Synthesizer6,
-    flat: &[f64],
-    slices: [&mut [f64]; 5],
-    ok: &mut [bool],
-    cond: &mut [f64],
-) -> Result<Vec<(usize, IsotropyError)>, IsotropyError> {
-    let mut refused = Vec::new();
-    let block = ok.len().min(FAST_BATCH_BLOCK);
-    let mut status: Vec<Result<f64, IsotropyError>> = vec![Ok(0.0); block];
-    let mut rest = slices;
-    for (b, q) in flat.chunks(6 * FAST_BATCH_BLOCK).enumerate() {
-        let n = q.len() / 6;
-        let status = &mut status[..n];
-        // This block's 36 n entries of each wanted output (an unwanted one stays empty).
-        let [j, cp, kpc, kc, kcj] = rest.map(|o| {
-            let split = if o.is_empty() { 0 } else { 36 * n };
-            o.split_at_mut(split)
-        });
-        rest = [j.1, cp.1, kpc.1, kc.1, kcj.1];
-        let out = BatchOutputs {
-            jacobian: j.0,
-            c_p: cp.0,
-            k_p: kpc.0,
-            k_c: kc.0,
-            kc_joint: kcj.0,
-        };
-        fast.synthesize_batch_into(q, out, status)?;
-        let first = b * FAST_BATCH_BLOCK;
-        for (i, s) in status.iter_mut().enumerate() {
-            ok[first + i] = s.is_ok();
-            cond[first + i] = s.as_ref().copied().unwrap_or(f64::NAN);
-            if let Err(e) = std::mem::replace(s, Ok(0.0)) {
-                refused.push((first + i, e));
-            }
-        }
-    }
-    Ok(refused)
-}
-
-/// The batch of the per-posture engines (a moving target, or n ≠ 6), on the rayon pool.
-fn per_posture_batch(
+/// The batch of a moving target (a screw kind's wrench at the tool point), one synthesis per posture on the
+/// rayon pool (`Synthesizer::synthesize_batch_into` holds one target for the whole batch).
+fn moving_target_batch(
     spec: &Spec,
-    engine: &Engine,
     n: usize,
     flat: &[f64],
     slices: [&mut [f64]; 5],
@@ -1309,14 +1175,14 @@ fn per_posture_batch(
             let mut refused = Vec::new();
             for i in 0..ok.len() {
                 let index = c * POSTURE_CHUNK + i;
-                let result = engine.run(spec, &flat[index * n..(index + 1) * n]);
+                let result = spec.run(None, &flat[index * n..(index + 1) * n]);
                 ok[i] = result.is_ok();
-                cond[i] = result.as_ref().map(Outcome::cond).unwrap_or(f64::NAN);
+                cond[i] = result.as_ref().map(|s| s.cond).unwrap_or(f64::NAN);
                 for (k, out) in outs.iter_mut().enumerate() {
                     if let Some(out) = out {
                         let slot = &mut out[i * sizes[k]..(i + 1) * sizes[k]];
                         match &result {
-                            Ok(o) => put_row_major(slot, o.output(k)),
+                            Ok(s) => put_row_major(slot, output(s, k)),
                             Err(_) => slot.fill(f64::NAN),
                         }
                     }
@@ -1331,11 +1197,11 @@ fn per_posture_batch(
     refused.into_iter().flatten().collect()
 }
 
-/// `synthesize_batch` of a built request.
+/// `synthesize_batch` of a built request: `fixed` its synthesizer (`None` for a moving target).
 fn synthesize_many<'py>(
     py: Python<'py>,
     spec: &Spec,
-    engine: &Engine,
+    fixed: Option<&Synthesizer>,
     qs: &Bound<'py, PyAny>,
     on_error: &str,
     outputs: Option<&Bound<'py, PyAny>>,
@@ -1411,11 +1277,34 @@ fn synthesize_many<'py>(
         let mut cond = vec![f64::NAN; count];
         let errors = py
             .detach(|| {
-                catch_panic(|| match engine {
-                    Engine::Fixed(fast) => fixed_batch(fast, flat, slices, &mut ok, &mut cond),
-                    _ => Ok(per_posture_batch(
-                        spec, engine, n, flat, slices, &mut ok, &mut cond,
-                    )),
+                catch_panic(|| -> Result<isocomp::synthesis::Refusals, IsotropyError> {
+                    match fixed {
+                        Some(synth) => {
+                            let [j, c_p, k_p, k_c, kc_joint] = slices;
+                            let out = BatchOutputs {
+                                jacobian: j,
+                                c_p,
+                                k_p,
+                                k_c,
+                                kc_joint,
+                            };
+                            let status = BatchStatus {
+                                ok: &mut ok,
+                                cond: &mut cond,
+                            };
+                            let refused = synth.synthesize_batch_into(flat, out, status)?;
+                            // NaN where refused (a refusal's condition number is in its error).
+                            for (c, accepted) in cond.iter_mut().zip(&ok) {
+                                if !accepted {
+                                    *c = f64::NAN;
+                                }
+                            }
+                            Ok(refused)
+                        }
+                        None => Ok(moving_target_batch(
+                            spec, n, flat, slices, &mut ok, &mut cond,
+                        )),
+                    }
                 })
             })
             .map_err(internal)?
@@ -1453,8 +1342,8 @@ fn synthesize_many<'py>(
         cond: cond.into_any().unbind(),
         errors,
         refusals: OnceLock::new(),
-        kind: kind_name(spec.kind),
-        arrangement: arrangement_name(spec.arrangement),
+        kind: spec.kind.name(),
+        arrangement: spec.arrangement.name(),
         dof: n,
         count,
     })
@@ -1515,8 +1404,9 @@ pub fn synthesize_batch<'py>(
         max_cond,
         project_offset,
     )?;
-    let engine = Engine::of(&spec, false).or_raise()?;
-    synthesize_many(py, &spec, &engine, Q, on_error, outputs, out)
+    // One synthesizer for the whole batch (the Rust batch runs the SIMD packs for 6 joints).
+    let fixed = spec.synthesizer().or_raise()?;
+    synthesize_many(py, &spec, fixed.as_ref(), Q, on_error, outputs, out)
 }
 
 // ------------------------------------------------------------------------------------------------ validated once
@@ -1536,7 +1426,8 @@ pub fn synthesize_batch<'py>(
 #[pyclass(name = "Synthesizer", module = "kinestat._native", frozen)]
 pub struct PySynthesizer {
     spec: Arc<Spec>,
-    engine: Engine,
+    /// `isocomp`'s synthesizer; `None` for a moving target (see [`Spec::run`]).
+    fixed: Option<Synthesizer>,
 }
 
 #[pymethods]
@@ -1579,10 +1470,10 @@ impl PySynthesizer {
                 kind: spec.kind,
             }));
         }
-        let engine = Engine::of(&spec, true).or_raise()?;
+        let fixed = spec.synthesizer().or_raise()?;
         Ok(Self {
             spec: Arc::new(spec),
-            engine,
+            fixed,
         })
     }
 
@@ -1594,7 +1485,7 @@ impl PySynthesizer {
         q: &Bound<'py, PyAny>,
         outputs: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PySynthesisResult>> {
-        synthesize_one(py, self.spec.clone(), &self.engine, q, outputs)
+        synthesize_one(py, self.spec.clone(), self.fixed.as_ref(), q, outputs)
     }
 
     /// Every row of `Q (N, n)`: a `BatchResult`. `outputs`, `out`, `on_error` as for `kinestat.synthesize_batch`.
@@ -1608,19 +1499,27 @@ impl PySynthesizer {
         out: Option<&Bound<'py, PyDict>>,
         on_error: &str,
     ) -> PyResult<PyBatchResult> {
-        synthesize_many(py, &self.spec, &self.engine, Q, on_error, outputs, out)
+        synthesize_many(
+            py,
+            &self.spec,
+            self.fixed.as_ref(),
+            Q,
+            on_error,
+            outputs,
+            out,
+        )
     }
 
     /// The kind of isotropy.
     #[getter]
     fn kind(&self) -> &'static str {
-        kind_name(self.spec.kind)
+        self.spec.kind.name()
     }
 
     /// The arrangement.
     #[getter]
     fn arrangement(&self) -> &'static str {
-        arrangement_name(self.spec.arrangement)
+        self.spec.arrangement.name()
     }
 
     /// The number of joints n.
@@ -1632,8 +1531,8 @@ impl PySynthesizer {
     fn __repr__(&self) -> String {
         format!(
             "Synthesizer(kind='{}', arrangement='{}', dof={}, cd={:?}, cr={:?}, max_cond={:?})",
-            kind_name(self.spec.kind),
-            arrangement_name(self.spec.arrangement),
+            self.spec.kind.name(),
+            self.spec.arrangement.name(),
             self.spec.dof(),
             self.spec.c_d,
             self.spec.c_r,

@@ -389,8 +389,8 @@ def test_batch_writes_into_the_callers_arrays():
 
 
 def test_batch_spanning_blocks_is_the_batch_of_its_pieces():
-    # The binding runs a long batch in blocks of 16,384 postures (one small status buffer): refusals on
-    # either side of a block boundary keep their indices, and every output is what shorter batches give.
+    # A long batch (many rayon chunks of the Rust batch, refusals at the edges of 16,384-posture spans) is
+    # the batch of its pieces: the refusals keep their indices, and every output is what shorter batches give.
     synth = ks.Synthesizer(EX.arm, EX.kp, EX.cd, EX.cr)
     rng = np.random.default_rng(3)
     n, block = 2 * 16_384 + 7, 16_384

@@ -28,17 +28,31 @@
 //!   magnitude, with pure couples / translations and zero as values; [`reciprocal_product`].
 //! - [`chain`]: [`SerialChain`] from standard/modified DH or URDF ([`SerialChain::from_urdf_str`]); forward
 //!   kinematics, Jacobians at any tool point (allocation-free [`SerialChain::jacobian_into`]), body Jacobian.
+//! - [`hessian`]: the kinematic Hessian `∂J_i/∂q_j` ([`SerialChain::jacobian_hessian`], allocation-free
+//!   [`SerialChain::jacobian_hessian_into`], [`hessian_column`]).
 //! - [`lanes`]: SIMD lanes across postures ([`lanes::Lanes`], [`lanes::F64x4`]), a lane-wise `sin_cos`, and the
 //!   run-time choice of the widest lanes ([`lanes::with_widest_lanes`]).
-//! - [`planar`]: the planar twists, wrenches, lines and frame changes of seed 002.
+//! - [`names`]: the names of the public enums as users write them (`FromStr`, `Display`).
+//! - [`lie`]: the exponential and logarithm of SO(3), SE(3) and SE(2), linear-first twists.
+//! - [`planar`]: the planar twists, wrenches, lines and frame changes of the 3-RPR wrist (hybrid force/position
+//!   control course module, §5).
+//! - joint limits: [`JointLimits`], [`SerialChain::limits`], [`SerialChain::with_limits`] and
+//!   [`SerialChain::sample_within_limits`] (postures drawn inside the limits).
 //! - `strategies` (feature `proptest-support`): proptest strategies for downstream property tests.
 //!
 //! Every fallible function returns [`ScrewError`]; no public function panics on user input.
+// Library code neither unwraps nor expects: a failure is a typed error, and an invariant that cannot fail says
+// why in an `allow` with its reason. Tests may unwrap.
+#![cfg_attr(not(test), deny(clippy::unwrap_used, clippy::expect_used))]
 #![cfg_attr(docsrs, feature(doc_cfg))]
 
 pub mod chain;
 mod error;
+pub mod hessian;
 pub mod lanes;
+pub mod lie;
+mod limits;
+pub mod names;
 pub mod planar;
 pub mod screw;
 pub mod spatial;
@@ -47,7 +61,9 @@ pub mod strategies;
 mod urdf;
 
 pub use chain::{DhOptions, Joint, JointKind, SerialChain};
-pub use error::ScrewError;
+pub use error::{NumberProblem, ScrewError};
+pub use hessian::{hessian_column, hessian_from_jacobian_into};
+pub use limits::JointLimits;
 pub use screw::{reciprocal_product, Line, Screw};
 pub use spatial::{
     adjoint, adjoint_dual, skew, twist_shift, wrench_shift, Compliance, Stiffness, Twist, Wrench,
