@@ -602,8 +602,8 @@ impl PySynthesisResult {
         self.field(py, Field::Kc)
     }
 
-    /// `Cc` (6, 6) or `None`: the Cartesian control compliance (serial `C_target − C_p`, parallel `K_c⁻¹` when
-    /// `K_c` is invertible).
+    /// `Cc` (6, 6) or `None`: the serial arrangement's Cartesian control compliance `C_target − C_p` (`None`
+    /// for parallel, whose control is the stiffness `Kc`).
     #[getter(Cc)]
     fn cc_cartesian(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
         self.field(py, Field::Cc)

@@ -190,6 +190,38 @@ def test_seven_joints_run_the_general_path_under_the_same_names():
         ks.Synthesizer(ks.SerialChain.from_dh([0.0] * 2, [1.0] * 2, [0.0] * 2), [1.0, 1.0], EX.cd, EX.cr)
 
 
+@pytest.mark.parametrize("arrangement", ["parallel", "serial"])
+@pytest.mark.parametrize("n", [6, 7])
+@pytest.mark.parametrize("kind, extra", KIND_CASES)
+def test_the_realisation_and_the_report_are_those_of_the_result(kind, extra, arrangement, n):
+    """C, K, cc, total and the report come from the result's own synthesis (no second one): the joint-space
+    formulas on its J, kp, kc and Cc, with the target reached and the report's numbers those matrices give."""
+    arm, q, kp = (EX.arm, EX.q, coupled_kp(6, 4)) if n == 6 else (arm7(), Q7, coupled_kp(7, 4))
+    res = ks.synthesize(arm, q, kp, EX.cd, EX.cr, kind, arrangement, **extra)
+    J, kc = res.J, res.kc
+    np.testing.assert_array_equal(res.kp, kp)
+    if arrangement == "parallel":
+        assert res.Cc is None and res.cc is None
+        np.testing.assert_array_equal(res.total, kp + kc)
+        np.testing.assert_allclose(res.C, J @ np.linalg.inv(kp + kc) @ J.T, rtol=1e-9, atol=1e-15)
+    else:
+        np.testing.assert_allclose(res.Cc, res.C_target - res.Cp, atol=1e-15)
+        np.testing.assert_allclose(J @ res.cc @ J.T, res.Cc, rtol=1e-8, atol=1e-12)
+        # Entries that cancel to ~0 carry the rounding of the largest ones: compare on the matrix's scale.
+        want = np.linalg.inv(np.linalg.inv(kp) + res.cc)
+        np.testing.assert_allclose(res.total, want, rtol=1e-8, atol=1e-12 * np.abs(want).max())
+    np.testing.assert_allclose(res.K @ res.C, np.eye(6), atol=1e-8)
+    np.testing.assert_allclose(res.C, res.C_target, rtol=1e-8, atol=1e-12)
+    np.testing.assert_allclose(res.K_target @ res.C_target, np.eye(6), atol=1e-8)
+    r = res.report
+    residual = np.linalg.norm(res.C - res.C_target) / np.linalg.norm(res.C_target)
+    assert r["target_residual"] == pytest.approx(residual, rel=1e-6, abs=1e-15)
+    sym = 0.5 * (res.total + res.total.T)
+    np.testing.assert_allclose(r["joint_sym_eigenvalues"], np.linalg.eigvalsh(sym), rtol=1e-9)
+    assert r["jacobian_cond"] == pytest.approx(np.linalg.cond(J), rel=1e-9)
+    assert r["all_checks_hold"] and r["dof"] == n and r["kind"] == kind and r["arrangement"] == arrangement
+
+
 # ---------------------------------------------------------------- results: outputs, laziness, immutability
 
 
