@@ -94,7 +94,7 @@ def np_synthesis_batch(J: np.ndarray, kp: np.ndarray, kt: np.ndarray) -> Dict[st
 
 
 def np_textbook_batch(J: np.ndarray, kp: np.ndarray, kt: np.ndarray) -> Dict[str, np.ndarray]:
-    """Seed 000 as written, stacked: C_p = J k_p⁻¹ Jᵀ, K_p = inv(C_p), K_c = K_t − K_p, k_c = Jᵀ K_c J."""
+    """Verotti et al. 2016 as written, stacked: C_p = J k_p⁻¹ Jᵀ, K_p = inv(C_p), K_c = K_t − K_p, k_c = Jᵀ K_c J."""
     Cp = np.matmul(J / kp[None, None, :], J.transpose(0, 2, 1))
     Kp = np.linalg.inv(Cp)
     Kc = np.diag(kt)[None] - Kp

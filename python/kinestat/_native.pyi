@@ -312,6 +312,32 @@ def equilibrium_linear_response(
     tool_point: Optional[_ArrayLike] = None,
 ) -> _F64Array: ...
 
+# isocomp::identify: stiffness from measurements (wrapped by kinestat.identify)
+def identify_fit_stiffness(
+    d: _ArrayLike, w: _ArrayLike, point: Optional[_ArrayLike] = None
+) -> dict[str, Any]: ...
+def identify_joint_stiffness_native(
+    chain: SerialChain,
+    q: _ArrayLike,
+    w: _ArrayLike,
+    d: _ArrayLike,
+    tool_point: Optional[_ArrayLike] = None,
+    loaded: bool = False,
+    robust: bool = False,
+    *,
+    huber_threshold: Optional[float] = None,
+    max_iterations: int = 100,
+) -> dict[str, Any]: ...
+def identify_design_postures(
+    chain: SerialChain,
+    candidates: _ArrayLike,
+    count: int,
+    loads: Optional[_ArrayLike] = None,
+    tool_point: Optional[_ArrayLike] = None,
+    angular_weight: float = 1.0,
+    k: Optional[_ArrayLike] = None,
+) -> dict[str, Any]: ...
+
 # isocomp::impedance (python/src/impedance.rs, re-exported by kinestat.impedance)
 @final
 class SpatialCompliance:
@@ -337,6 +363,8 @@ class SpatialCompliance:
     def hessian(self, H_r: _ArrayLike, H_v: _ArrayLike) -> _F64Array: ...
     def stiffness(self, H_r: _ArrayLike, H_v: _ArrayLike) -> _F64Array: ...
     def critical_points(self, H_v: _ArrayLike) -> _F64Array: ...
+    def stored_energy(self, H_r: _ArrayLike, H_v: _ArrayLike) -> float: ...
+    def interpolate(self, other: SpatialCompliance, s: float, method: str = "log-euclidean") -> SpatialCompliance: ...
     def __reduce__(self) -> Tuple[Any, ...]: ...
 
 @final
@@ -392,6 +420,71 @@ class ImpedanceController:
     ) -> _F64Array: ...
 
 def centre_of_compliance(K: _ArrayLike, point: Optional[_ArrayLike] = None) -> dict[str, _F64Array]: ...
+
+# impedance for real arms (python/src/impedance_arms.rs, re-exported by kinestat.impedance)
+@final
+class ArmImpedanceController:
+    def __new__(
+        cls,
+        controller: ImpedanceController,
+        null_space_stiffness: Optional[_ArrayLike] = None,
+        null_space_damping: Optional[_ArrayLike] = None,
+        rest: Optional[_ArrayLike] = None,
+        task_damping: Optional[str] = None,
+        damping_ratio: Optional[Union[float, _ArrayLike]] = None,
+        regularisation: float = 1e-4,
+    ) -> ArmImpedanceController: ...
+    @property
+    def dof(self) -> int: ...
+    @property
+    def regularisation(self) -> float: ...
+    def torque(
+        self,
+        q: _ArrayLike,
+        qdot: _ArrayLike,
+        H_v: _ArrayLike,
+        v_v: Optional[_ArrayLike] = None,
+        M: Optional[_ArrayLike] = None,
+        sensed_wrench: Optional[_ArrayLike] = None,
+        gravity: Optional[_ArrayLike] = None,
+        friction: Optional[_ArrayLike] = None,
+    ) -> _F64Array: ...
+    def tick(
+        self,
+        q: _ArrayLike,
+        qdot: _ArrayLike,
+        H_v: _ArrayLike,
+        v_v: Optional[_ArrayLike] = None,
+        M: Optional[_ArrayLike] = None,
+        sensed_wrench: Optional[_ArrayLike] = None,
+        gravity: Optional[_ArrayLike] = None,
+        friction: Optional[_ArrayLike] = None,
+    ) -> dict[str, _F64Array]: ...
+    def damping_design(self, q: _ArrayLike, H_v: _ArrayLike, M: _ArrayLike) -> dict[str, _F64Array]: ...
+
+@final
+class EnergyTank:
+    def __new__(cls, energy: float, min: float = 0.0, max: float = ...) -> EnergyTank: ...
+    @property
+    def energy(self) -> float: ...
+    @property
+    def min(self) -> float: ...
+    @property
+    def max(self) -> float: ...
+    def request(self, delta: float) -> bool: ...
+    def dissipated(self, energy: float) -> None: ...
+
+def task_space_inertia(J: _ArrayLike, M: _ArrayLike, regularisation: float = 1e-4) -> _F64Array: ...
+def null_space_projector(J: _ArrayLike, M: Optional[_ArrayLike] = None, regularisation: float = 0.0) -> _F64Array: ...
+def damping_double_diagonalization(
+    K: _ArrayLike, Lambda: _ArrayLike, zeta: Optional[Union[float, _ArrayLike]] = None
+) -> dict[str, _F64Array]: ...
+def damping_constant_ratio(K: _ArrayLike, Lambda: _ArrayLike, zeta: float = 1.0) -> _F64Array: ...
+def orientation_torque(law: str, R_r: _ArrayLike, R_v: _ArrayLike, stiffness: _ArrayLike) -> _F64Array: ...
+def orientation_stiffness(law: str, R_r: _ArrayLike, R_v: _ArrayLike, stiffness: _ArrayLike) -> _F64Array: ...
+def matched_orientation_stiffness(lambda_o: _ArrayLike, R_v: _ArrayLike) -> _F64Array: ...
+def quaternion_error(q_r: _ArrayLike, q_v: _ArrayLike) -> _F64Array: ...
+def spd_interpolate(K0: _ArrayLike, K1: _ArrayLike, s: float, method: str = "affine-invariant") -> _F64Array: ...
 def _panic_for_tests(where_: str) -> None: ...
 
 # hybrid3rpr (python/src/hybrid.rs, re-exported by kinestat.hybrid)
@@ -458,3 +551,29 @@ def hybrid_step(
 ) -> dict[str, _F64Array]: ...
 def hybrid_decompose(K: _ArrayLike, contact: ContactModel, delta_D_G: _ArrayLike) -> dict[str, _F64Array]: ...
 def hybrid_press_and_slide(contact: str = "frictionless-point", cycles: int = 25, gain: float = 1.0) -> dict[str, Any]: ...
+
+# isocomp::sweep (python/src/sweep.rs, used by kinestat.sweep)
+@final
+class SweepKernel:
+    def __new__(
+        cls,
+        arm: SerialChain,
+        kp: _ArrayLike,
+        cd: float,
+        cr: float,
+        kind: str = "local",
+        arrangement: str = "parallel",
+        tool_point: Optional[_ArrayLike] = None,
+        max_cond: float = 1e4,
+        wrench: Optional[_ArrayLike] = None,
+        wrench_point: Optional[_ArrayLike] = None,
+        twist_axis_offset: Optional[_ArrayLike] = None,
+        reproducible: bool = False,
+    ) -> SweepKernel: ...
+    @property
+    def dof(self) -> int: ...
+    @property
+    def reproducible(self) -> bool: ...
+    @staticmethod
+    def metric_names() -> list[str]: ...
+    def run(self, qs: _ArrayLike, metrics: Optional[Sequence[str]] = None) -> dict[str, Any]: ...

@@ -13,11 +13,14 @@ pub mod equilibrium;
 pub mod errors;
 pub mod examples;
 pub mod hybrid;
+pub mod identify;
 pub mod impedance;
+pub mod impedance_arms;
 pub mod isocomp;
 pub mod lie;
 pub mod loaded;
 pub mod screw;
+pub mod sweep;
 pub mod synthesis;
 
 /// The native module: every area registers its own classes and functions.
@@ -33,5 +36,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     hybrid::register(m)?;
     examples::register(m)?;
     lie::register(m)?;
+    sweep::register(m)?;
+    identify::register(m)?;
     Ok(())
 }
