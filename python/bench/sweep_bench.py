@@ -5,7 +5,7 @@
     python python/bench/sweep_bench.py zarr  [--n 100000000] [--path /tmp/sweep.zarr]   # streamed, peak RSS
 
 ``local`` times, on the same PUMA postures (Verotti et al. 2016 §11 arm, uniform in [−π, π]⁶), chunk by chunk:
-the bare fast batch (``ks.FastSynthesizer.synthesize_batch`` with the one output ``kc``), ``ks.sweep`` with
+the bare batch (``ks.Synthesizer.synthesize_batch`` with the one output ``kc``), ``ks.sweep`` with
 the synthesis metrics (``feasible``, ``stability_margin``, ``kc_max``, ``passive_angle``) and with every metric;
 it prints postures/s, per core, and the ratio to the bare batch. ``dask`` runs ``ks.sweep`` on a
 ``LocalCluster(n_workers=2, processes=True, host="127.0.0.1")`` with one rayon thread per worker (one core
@@ -52,13 +52,13 @@ def bench_local(n: int, chunk: int, each: bool) -> None:
     src = ks.samples(ex.arm, n, seed=0)
     Q = src.block(0, n)
     print(f"{n} PUMA postures, chunks of {chunk}, {cores()} rayon threads")
-    fast = ks.FastSynthesizer(ex.arm, ex.kp, ex.cd, ex.cr)
+    synth = ks.Synthesizer(ex.arm, ex.kp, ex.cd, ex.cr)
     buf = np.empty((chunk, 6, 6))
 
     def bare() -> None:
         for s in range(0, n, chunk):
             q = Q[s:s + chunk]
-            fast.synthesize_batch(q, outputs=["kc"], out={"kc": buf[: len(q)]})
+            synth.synthesize_batch(q, outputs=["kc"], out={"kc": buf[: len(q)]}, on_error="mask")
 
     def sweep(metrics: Any) -> Any:
         return ks.sweep(ex.arm, Q, ex.kp, ex.cd, ex.cr, metrics=metrics, chunk=chunk, progress=False)

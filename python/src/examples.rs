@@ -3,8 +3,8 @@ use crate::errors::invalid_input;
 use crate::screw::PySerialChain;
 use pyo3::prelude::*;
 
-/// `(arm, kp, q, cd, cr)`: a robot example as the Python layer builds its `RobotExample` from.
-type ExampleParts = (PySerialChain, Vec<f64>, Vec<f64>, f64, f64);
+/// `(arm, kp, q, cd, cr)`: an example's arm, passive joint stiffness, posture and target coefficients.
+pub type ExampleParts = (PySerialChain, Vec<f64>, Vec<f64>, f64, f64);
 
 /// `(arm, kp, q, cd, cr)` of the example called `name` (`"puma"`, `"panda"`, `"iiwa14"`).
 #[pyfunction]

@@ -20,6 +20,7 @@ pub mod lie;
 pub mod loaded;
 pub mod screw;
 pub mod sweep;
+pub mod synthesis;
 
 /// The native module: every area registers its own classes and functions.
 #[pymodule]
@@ -27,6 +28,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     screw::register(m)?;
     isocomp::register(m)?;
+    synthesis::register(m)?;
     equilibrium::register(m)?;
     loaded::register(m)?;
     impedance::register(m)?;

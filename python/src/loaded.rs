@@ -10,8 +10,9 @@ use crate::errors::{
     catch_panic, core_dimension_mismatch, core_non_finite, internal, invalid_input, raise,
     screw_error, ErrorClass, OrRaise,
 };
-use crate::isocomp::{isotropy_error, Request};
+use crate::isocomp::isotropy_error;
 use crate::screw::PySerialChain;
+use crate::synthesis::Spec;
 use isocomp::loaded::{
     loaded_compliance, loaded_compliance_batch, synthesize_preloaded, LoadedError, LoadedParams,
     LoadedStiffness,
@@ -309,8 +310,8 @@ pub fn _synthesize_preloaded<'py>(
 ) -> PyResult<Bound<'py, PyDict>> {
     let chain = &arm.get().chain;
     let q = vector(q, "q", Some(chain.dof()))?;
-    let req = Request::parse(
-        chain,
+    let req = Spec::parse(
+        arm,
         kp,
         cd,
         cr,
@@ -331,7 +332,7 @@ pub fn _synthesize_preloaded<'py>(
     let s = py
         .detach(|| {
             catch_panic(|| {
-                let target = req.target(chain, &q).map_err(LoadedError::from)?;
+                let target = req.target(&q).map_err(LoadedError::from)?;
                 synthesize_preloaded(
                     chain,
                     &q,
