@@ -65,7 +65,9 @@ rm -rf "$VENV"
 "$VENV/bin/python" -m pip install --quiet --upgrade pip
 WHEEL_DIR="$ROOT/target/python-wheels"
 rm -rf "$WHEEL_DIR"
-"$VENV/bin/python" -m pip wheel --no-deps --wheel-dir "$WHEEL_DIR" "$ROOT/python"
+# The test suite's deliberate-panic hook is a cargo feature that release wheels do not enable.
+MATURIN_PEP517_ARGS="--features test-hooks" \
+  "$VENV/bin/python" -m pip wheel --no-deps --wheel-dir "$WHEEL_DIR" "$ROOT/python"
 WHEEL="$(ls "$WHEEL_DIR"/kinestat-*.whl)"
 
 step "install kinestat[test,docs] into $VENV"

@@ -4,8 +4,8 @@
 
 use crate::convert::{as_f64_array, dmatrix, matrix6, point3, vector, vector6};
 use crate::errors::{
-    catch_panic, core_dimension_mismatch, core_non_finite, guard, internal, invalid_input, raise,
-    screw_error, ErrorClass, OrRaise,
+    core_dimension_mismatch, core_non_finite, guard, invalid_input, raise, screw_error, ErrorClass,
+    OrRaise,
 };
 use isocomp::classify::{classify as classify_rs, Classification, ClassifyParams};
 use isocomp::mapping::JointStiffness;
@@ -15,7 +15,6 @@ use nalgebra::{Point3, Vector3};
 use numpy::{PyArray1, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
-use rayon::prelude::*;
 use screw_core::names::UnknownName;
 use screw_core::{Compliance, Wrench};
 
@@ -274,33 +273,8 @@ pub fn _classify<'py>(
     Ok(d)
 }
 
-/// For the test suite only: panic deliberately (`where_` = `"gil"`: while holding the GIL; `"pool"`: in a
-/// rayon worker with the GIL released), to check that a panic surfaces as `kinestat.InternalError`.
-#[pyfunction]
-pub fn _panic_for_tests(py: Python<'_>, where_: &str) -> PyResult<()> {
-    match where_ {
-        "gil" => guard(|| -> PyResult<()> { panic!("deliberate panic (GIL held)") }),
-        "pool" => py
-            .detach(|| {
-                catch_panic(|| {
-                    (0..64usize).into_par_iter().for_each(|i| {
-                        if i == 37 {
-                            panic!("deliberate panic in a rayon worker");
-                        }
-                    })
-                })
-            })
-            .map_err(internal),
-        other => Err(invalid_input(
-            "where_",
-            format!("{other:?}: expected 'gil' or 'pool'"),
-        )),
-    }
-}
-
 /// Add the isocomp functions to the native module.
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(_classify, m)?)?;
-    m.add_function(wrap_pyfunction!(_panic_for_tests, m)?)?;
     Ok(())
 }

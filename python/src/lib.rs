@@ -21,6 +21,8 @@ pub mod loaded;
 pub mod screw;
 pub mod sweep;
 pub mod synthesis;
+#[cfg(feature = "test-hooks")]
+pub mod test_hooks;
 
 /// The native module: every area registers its own classes and functions.
 #[pymodule]
@@ -36,5 +38,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     examples::register(m)?;
     lie::register(m)?;
     sweep::register(m)?;
+    #[cfg(feature = "test-hooks")]
+    test_hooks::register(m)?;
     Ok(())
 }

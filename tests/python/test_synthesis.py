@@ -398,5 +398,7 @@ def test_many_python_threads(puma):
 @pytest.mark.parametrize("where", ["gil", "pool"])
 def test_a_rust_panic_becomes_internal_error(where):
     """No Rust panic reaches Python as pyo3's PanicException (a BaseException): it is a KinestatError."""
+    if not hasattr(ks._native, "_panic_for_tests"):
+        pytest.skip("the wheel was built without the test-hooks feature (scripts/test.sh enables it)")
     with pytest.raises(ks.InternalError, match="deliberate panic"):
         ks._native._panic_for_tests(where)
