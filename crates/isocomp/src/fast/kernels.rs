@@ -1,7 +1,6 @@
 //! The 6×6 kernels of the fast path, written once over [`Lanes`]: `L = f64` for one posture
-//! ([`super::Synthesizer6::synthesize`], compiled for AVX2 by `on_widest_target` where the CPU has it, same
-//! bits), four-lane packs for the batch. (A variant of the single-posture kernels with the columns of a row in
-//! the lanes was measured slower on Zen 1 — 1,010 ns against 850 ns per synthesis — and dropped.) With [`screw_core::lanes::F64x4`]
+//! ([`crate::synthesis::Synthesizer::synthesize`], compiled for AVX2 by `on_widest_target` where the CPU has it, same
+//! bits), four-lane packs for the batch. With [`screw_core::lanes::F64x4`]
 //! every lane performs exactly the scalar operations (bit-for-bit the same results); with
 //! [`screw_core::lanes::F64x4Fma`] the multiply-adds are fused (one rounding instead of two).
 //!
