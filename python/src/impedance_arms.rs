@@ -58,7 +58,7 @@ fn optional_matrix(
 /// `τ_0 = −K_n (q − q_rest) − D_n q̇` (diagonal, (n,) each; `rest` defaults to zeros) projected with
 /// `I − Jᵀ J^{#ᵀ}` (kinematic without `M`, dynamically consistent with it); `task_damping` `"double"` (double
 /// diagonalisation, `damping_ratio` a float or (6,) per principal direction in ascending frequency) or
-/// `"constant"` (`D = ζ (Λ^½ K^½ + K^½ Λ^½)`), which then needs `M` at every call.
+/// `"constant"` (`D = 2ζ (K # Λ)`, the matrix geometric mean), which then needs `M` at every call.
 #[pyclass(name = "ArmImpedanceController", module = "kinestat._native", frozen)]
 pub struct PyArmImpedanceController {
     inner: ArmImpedanceController,
@@ -354,7 +354,7 @@ fn damping_double_diagonalization_py<'py>(
     design_dict(py, &d)
 }
 
-/// Damping with one ratio, `D = ζ (Λ^½ K^½ + K^½ Λ^½)` (6×6).
+/// Damping with one ratio, `D = 2ζ (K # Λ) = 2ζ K^½ (K^-½ Λ K^-½)^½ K^½` (6×6), positive definite.
 #[pyfunction]
 #[pyo3(name = "damping_constant_ratio", signature = (K, Lambda, zeta=1.0))]
 #[allow(non_snake_case)]

@@ -5,7 +5,7 @@
 //! double diagonalisation:  K φ_i = ω_i² Λ φ_i,  Φᵀ Λ Φ = I,  Φᵀ K Φ = diag(ω_i²),
 //!                          D = Φ⁻ᵀ diag(2 ζ_i ω_i) Φ⁻¹ = K^½ V diag(2 ζ_i √μ_i) Vᵀ K^½
 //!                          with K^−½ Λ K^−½ = V diag(μ_i) Vᵀ, ω_i = 1/√μ_i
-//! constant ratio:          D = ζ (Λ^½ K^½ + K^½ Λ^½)
+//! constant ratio:          D = 2ζ (K # Λ),  K # Λ = K^½ (K^-½ Λ K^-½)^½ K^½   (the matrix geometric mean)
 //! ```
 //! (Albu-Schäffer, Ott, Frese, Hirzinger 2003, "Cartesian impedance control of redundant robots".)
 //!
@@ -46,7 +46,9 @@ pub struct DampingDesign {
 pub enum TaskDamping {
     /// A damping ratio per principal direction of `(K, Λ)`, in ascending order of natural frequency.
     DoubleDiagonalization(Vector6<f64>),
-    /// `D = ζ (Λ^½ K^½ + K^½ Λ^½)` with one damping ratio `ζ`.
+    /// `D = 2ζ (K # Λ)` (the matrix geometric mean) with one damping ratio `ζ`: positive definite for any SPD
+    /// `K`, `Λ`, and `ζ (Λ^½ K^½ + K^½ Λ^½)` when they commute (that factorisation form itself can be indefinite
+    /// when they do not).
     ConstantRatio(f64),
 }
 
@@ -397,8 +399,13 @@ pub(crate) fn constant_ratio_kernel(
     lambda: &Matrix6<f64>,
     zeta: f64,
 ) -> Matrix6<f64> {
-    let l_half = apply(&SymmetricEigen::new(*lambda), |x| x.max(0.0).sqrt());
-    let d = (l_half * roots.half + roots.half * l_half) * zeta;
+    // 2ζ (K # Λ) with the geometric mean K # Λ = K^½ (K^-½ Λ K^-½)^½ K^½: positive definite for any SPD K, Λ.
+    let inner = roots.inv_half * lambda * roots.inv_half;
+    let inner_half = apply(
+        &SymmetricEigen::new((inner + inner.transpose()) * 0.5),
+        |x| x.max(0.0).sqrt(),
+    );
+    let d = roots.half * inner_half * roots.half * (2.0 * zeta);
     (d + d.transpose()) * 0.5
 }
 
@@ -438,7 +445,8 @@ pub fn damping_double_diagonalization(
     Ok(double_diagonalization_kernel(&roots, lambda, zeta))
 }
 
-/// Damping with one ratio, `D = ζ (Λ^½ K^½ + K^½ Λ^½)` (see the module docs).
+/// Damping with one ratio, `D = 2ζ (K # Λ) = 2ζ K^½ (K^-½ Λ K^-½)^½ K^½` (see the module docs): symmetric
+/// positive definite for any SPD `K`, `Λ`; for commuting `K`, `Λ` it is `2ζ (KΛ)^½ = ζ (Λ^½ K^½ + K^½ Λ^½)`.
 ///
 /// # Errors
 /// As [`damping_double_diagonalization`].
