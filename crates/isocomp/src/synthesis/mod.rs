@@ -52,9 +52,11 @@
 //! assert!(s.report.all_checks_hold && s.report.stable);
 //! ```
 
+mod nullspace;
 mod report;
 mod target;
 
+pub use nullspace::{null_basis, self_motion_drift, self_motion_stiffness, NullspaceStiffness};
 pub use report::{AxisCheck, Report, SymSkew, NON_CONSERVATIVE_TOL};
 pub use target::{resolve_target, ResolvedTarget, Target};
 
@@ -246,6 +248,60 @@ pub fn synthesize_from_jacobian(
     arrangement: Arrangement,
     params: &SynthesisParams,
 ) -> Result<Synthesis, IsotropyError> {
+    synthesize_core(j, point, kp, target, arrangement, params, None)
+}
+
+/// [`synthesize`] for a redundant arm (`n > 6`) with the self-motion stiffness `Nᵀ k N` set to `nullspace`
+/// while the tool compliance stays the target (the formulas are in [`NullspaceStiffness`]'s module, see
+/// [`null_basis`]). [`Report::self_motion_stiffness`] gives the resulting `Nᵀ k N`. `k_c` is then no longer
+/// `Jᵀ K_c J`: it has a null-space part and a row-space correction (parallel), or the serial joint control
+/// compliance a null-space part.
+///
+/// # Errors
+/// As [`synthesize`], and those of [`NullspaceStiffness::resolve`] (a 6-joint arm has no self-motion).
+///
+/// ```
+/// use isocomp::mapping::JointStiffness;
+/// use isocomp::synthesis::{synthesize_with_nullspace, Arrangement, NullspaceStiffness, SynthesisParams, Target};
+/// let ex = isocomp::examples::panda();
+/// let kp = JointStiffness::diagonal(&ex.kp).unwrap();
+/// let s = synthesize_with_nullspace(&ex.arm, &ex.q, &kp, &Target::local(ex.cd, ex.cr), Arrangement::Serial,
+///     &SynthesisParams::default(), &NullspaceStiffness::Scalar(300.0)).unwrap();
+/// assert!((s.report.self_motion_stiffness.unwrap()[(0, 0)] - 300.0).abs() < 1e-9 * 300.0);
+/// ```
+pub fn synthesize_with_nullspace(
+    arm: &SerialChain,
+    q: &[f64],
+    kp: &JointStiffness,
+    target: &Target,
+    arrangement: Arrangement,
+    params: &SynthesisParams,
+    nullspace: &NullspaceStiffness,
+) -> Result<Synthesis, IsotropyError> {
+    let n = arm.dof();
+    if n < 6 {
+        return Err(IsotropyError::TooFewJoints { n });
+    }
+    nullspace.resolve(n - 6)?;
+    if !target.tool_point.coords.iter().all(|x| x.is_finite()) {
+        return Err(IsotropyError::NonFinite { what: "tool point" });
+    }
+    let mut j = Matrix6xX::zeros(n);
+    let tip = arm.jacobian_into(q, &target.tool_point, &mut j)?;
+    let point = tip * target.tool_point;
+    synthesize_core(j, point, kp, target, arrangement, params, Some(nullspace))
+}
+
+/// The synthesis, with an optional self-motion stiffness.
+fn synthesize_core(
+    j: Matrix6xX<f64>,
+    point: Point3<f64>,
+    kp: &JointStiffness,
+    target: &Target,
+    arrangement: Arrangement,
+    params: &SynthesisParams,
+    nullspace: Option<&NullspaceStiffness>,
+) -> Result<Synthesis, IsotropyError> {
     let n = j.ncols();
     if n < 6 {
         return Err(IsotropyError::TooFewJoints { n });
@@ -265,6 +321,7 @@ pub fn synthesize_from_jacobian(
             return Err(IsotropyError::NonPositive { what, value });
         }
     }
+    let kn = nullspace.map(|k| k.resolve(n - 6)).transpose()?;
     // Step 1: the target (validates c_d, c_r, the wrench and r before any heavy work).
     let resolved = resolve_target(target, point, params)?;
     // Step 2: J and the passive compliance.
@@ -322,6 +379,14 @@ pub fn synthesize_from_jacobian(
     } else {
         joint_stiffness(&j, &k_c)
     };
+    // The self-motion basis of a redundant arm (the report gives N^T k N either way).
+    let basis = (n > 6).then(|| null_basis(&j));
+    let kc_joint = match (&kn, &basis, arrangement) {
+        (Some(kn), Some(b), Arrangement::Parallel) => {
+            nullspace::parallel_control(&kc_joint, &kp_joint, b, kn)?
+        }
+        _ => kc_joint,
+    };
     let (cc_joint, total_joint, c) = match arrangement {
         Arrangement::Parallel => {
             let total = &kp_joint + &kc_joint;
@@ -349,7 +414,17 @@ pub fn synthesize_from_jacobian(
             // ε·cond(C_p)². C_p is symmetric positive definite: k_p was validated and rank(J) = 6 checked above.
             let jw_pinv_t: Matrix6xX<f64> = chol.solve(&(&j * &kp_inv));
             let cc = c_c.map(|m| m.matrix).unwrap_or_else(Matrix6::zeros);
-            let cc_joint: DMatrix<f64> = jw_pinv_t.transpose() * cc * &jw_pinv_t;
+            let mut cc_joint: DMatrix<f64> = jw_pinv_t.transpose() * cc * &jw_pinv_t;
+            if let (Some(kn), Some(b)) = (&kn, &basis) {
+                let default_total =
+                    (&kp_inv + &cc_joint)
+                        .try_inverse()
+                        .ok_or(IsotropyError::Singular {
+                            what: "total joint compliance k_p^-1 + c_c,joint",
+                            cond: f64::INFINITY,
+                        })?;
+                cc_joint = nullspace::serial_control_compliance(&cc_joint, &default_total, b, kn)?;
+            }
             let total_compliance = &kp_inv + &cc_joint;
             let jc: Matrix6<f64> = &j * &total_compliance * j.transpose();
             let c = Compliance::new(jc, point);
@@ -390,7 +465,7 @@ pub fn synthesize_from_jacobian(
             what: "synthesis (overflow)",
         });
     }
-    let report = report::build(
+    let mut report = report::build(
         target.kind,
         arrangement,
         cond,
@@ -401,6 +476,7 @@ pub fn synthesize_from_jacobian(
         &kc_joint,
         &params.classify,
     )?;
+    report.self_motion_stiffness = basis.map(|b| self_motion_stiffness(&b, &total_joint));
     Ok(Synthesis {
         j,
         point,
