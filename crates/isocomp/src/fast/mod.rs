@@ -59,6 +59,9 @@ use screw_core::{Compliance, SerialChain, Stiffness};
 
 mod batch;
 mod kernels;
+mod seven;
+
+pub use seven::{BatchOutputs7, Matrix6x7, Matrix7, Synthesis7, Synthesizer7, Vector7};
 
 use batch::LaneChoice;
 
