@@ -20,7 +20,7 @@ from __future__ import annotations
 import importlib
 from typing import Any, List
 
-from . import _native, errors, examples
+from . import _native, errors, examples, redundant
 from ._native import (
     Screw,
     SerialChain,
@@ -50,6 +50,7 @@ from .synthesis import (
     FastSynthesizer,
     FastBatchResult,
 )
+from .redundant import Synthesizer7
 from .errors import (
     ConvergenceError,
     DegenerateGeometryError,
@@ -86,6 +87,7 @@ __all__ = [
     "synthesize_batch_fast",
     "FastSynthesizer",
     "FastBatchResult",
+    "Synthesizer7",
     "classify",
     "SynthesisResult",
     "BatchResult",
@@ -93,6 +95,7 @@ __all__ = [
     "KINDS",
     "ARRANGEMENTS",
     "examples",
+    "redundant",
     "errors",
     "KinestatError",
     "InvalidInputError",

@@ -149,6 +149,45 @@ def _synthesize_fast_batch(
     max_cond: float = 1e4,
     outputs: list[str] = ...,
 ) -> dict[str, Any]: ...
+def _synthesize_nullspace(
+    arm: SerialChain,
+    q: _ArrayLike,
+    kp: _ArrayLike,
+    cd: float,
+    cr: float,
+    nullspace_stiffness: Union[float, _ArrayLike],
+    kind: str = "local",
+    arrangement: str = "parallel",
+    wrench: Optional[_ArrayLike] = None,
+    twist_axis_offset: Optional[_ArrayLike] = None,
+    wrench_point: Optional[_ArrayLike] = None,
+    tool_point: Optional[_ArrayLike] = None,
+    max_cond: float = 1e4,
+    project_offset: bool = False,
+) -> dict[str, Any]: ...
+@final
+class Synthesizer7:
+    def __new__(
+        cls,
+        arm: SerialChain,
+        kp: _ArrayLike,
+        cd: float,
+        cr: float,
+        kind: str = "local",
+        arrangement: str = "parallel",
+        wrench: Optional[_ArrayLike] = None,
+        twist_axis_offset: Optional[_ArrayLike] = None,
+        wrench_point: Optional[_ArrayLike] = None,
+        tool_point: Optional[_ArrayLike] = None,
+        max_cond: float = 1e4,
+        project_offset: bool = False,
+        nullspace_stiffness: Optional[Union[float, _ArrayLike]] = None,
+    ) -> Synthesizer7: ...
+    def synthesize(self, q: _ArrayLike) -> dict[str, Any]: ...
+    def synthesize_batch(self, qs: _ArrayLike) -> dict[str, Any]: ...
+
+def _null_basis(j: _ArrayLike) -> _F64Array: ...
+def _self_motion_drift(j: _ArrayLike, basis: _ArrayLike, k: _ArrayLike, w: _ArrayLike) -> _F64Array: ...
 def _classify(
     c: _ArrayLike,
     w: _ArrayLike,

@@ -16,13 +16,14 @@ import sys
 from typing import List, Optional
 
 # Subcommands implemented in other modules: name -> module whose ``main(argv) -> int`` runs them.
-_DISPATCH = {"simulate": "sim", "hybrid": "hybrid", "impedance": "impedance"}
+_DISPATCH = {"simulate": "sim", "hybrid": "hybrid", "impedance": "impedance", "panda-study": "panda_study"}
 
 _USAGE = """usage: kinestat <command> [options]
 
 commands:
   synth       control-stiffness synthesis for isotropic compliance (seed 000); default: the PUMA example
   simulate    closed-loop simulations
+  panda-study the Franka Panda in MuJoCo: isotropic tool compliance, elbow drift vs nullspace_stiffness
   hybrid      3-RPR wrist: rigidity, hybrid force/position control (seed 002)
   impedance   spatial impedance control (seed 001)
 

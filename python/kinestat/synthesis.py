@@ -211,6 +211,7 @@ def synthesize(
     tool_point: Optional[Any] = None,
     max_cond: float = 1e4,
     project_offset: bool = False,
+    nullspace_stiffness: Optional[Any] = None,
 ) -> SynthesisResult:
     """Synthesise the control stiffness giving ``arm`` at posture ``q`` (rad) an isotropic compliance.
 
@@ -220,6 +221,11 @@ def synthesize(
     ``wrench_point``, base coordinates). ``twist_axis_offset``: r (3,), base axes, from P, ⊥ f (kind
     ``"screw"``; ``project_offset=True`` projects it). ``tool_point``: P in tip coordinates (default the tip
     origin). Postures with ``cond(J) > max_cond`` are refused.
+
+    Redundant arms (n > 6): ``nullspace_stiffness`` (a float ``k_n`` or an ``(n−6, n−6)`` SPD array, N m/rad)
+    sets the self-motion stiffness ``Nᵀ k N`` (``N`` an orthonormal null basis of ``J``, ``k`` the total joint
+    stiffness) while ``C`` stays the target; ``report["self_motion_stiffness"]`` gives the result either way
+    (``None`` for n = 6, where passing ``nullspace_stiffness`` raises :class:`~kinestat.DimensionError`).
 
     Raises :class:`~kinestat.SingularPostureError` (near-singular posture, ``e.cond``),
     :class:`~kinestat.SingularMatrixError` (serial: ``C_c`` singular), :class:`~kinestat.DimensionError`,
@@ -236,22 +242,18 @@ def synthesize(
     Traceback (most recent call last):
     ...
     kinestat.errors.SingularPostureError: posture too close to a singularity: cond(J) = inf > 1.000e4
+    >>> panda = ks.examples.panda()
+    >>> res = ks.synthesize(panda.arm, panda.q, panda.kp, panda.cd, panda.cr, nullspace_stiffness=300.0)
+    >>> round(float(res.report["self_motion_stiffness"][0, 0]), 6), res.report["target_residual"] < 1e-12
+    (300.0, True)
     """
-    d = _native._synthesize(
-        arm,
-        q,
-        kp,
-        float(cd),
-        float(cr),
-        kind,
-        arrangement,
-        wrench,
-        twist_axis_offset,
-        wrench_point,
-        tool_point,
-        float(max_cond),
-        bool(project_offset),
-    )
+    head = (arm, q, kp, float(cd), float(cr))
+    tail = (kind, arrangement, wrench, twist_axis_offset, wrench_point, tool_point, float(max_cond),
+            bool(project_offset))
+    if nullspace_stiffness is None:
+        d = _native._synthesize(*head, *tail)
+    else:
+        d = _native._synthesize_nullspace(*head, nullspace_stiffness, *tail)
     return SynthesisResult(**d)
 
 

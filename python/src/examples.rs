@@ -3,7 +3,7 @@ use crate::errors::invalid_input;
 use crate::screw::PySerialChain;
 use pyo3::prelude::*;
 
-/// `(arm, kp, q, cd, cr)` of the example called `name` (`"puma"`, `"panda"`, `"iiwa14"`).
+/// `(arm, kp, q, cd, cr)` of the example called `name` (`"puma"`, `"panda"`, `"xarm7"`).
 #[pyfunction]
 pub fn _example(name: &str) -> PyResult<(PySerialChain, Vec<f64>, Vec<f64>, f64, f64)> {
     let ex = isocomp::examples::by_name(name).ok_or_else(|| {

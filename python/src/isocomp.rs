@@ -161,22 +161,22 @@ fn joint_stiffness(obj: &Bound<'_, PyAny>, n: usize) -> PyResult<JointStiffness>
 
 /// Everything the synthesis needs except the posture; the task wrench may be given at the tool point, which
 /// moves with the posture, so the target is built per posture by [`Request::target`].
-struct Request {
-    kp: JointStiffness,
-    kind: IsotropyKind,
-    arrangement: Arrangement,
-    c_d: f64,
-    c_r: f64,
+pub(crate) struct Request {
+    pub(crate) kp: JointStiffness,
+    pub(crate) kind: IsotropyKind,
+    pub(crate) arrangement: Arrangement,
+    pub(crate) c_d: f64,
+    pub(crate) c_r: f64,
     /// `[f; m]` and, if given, the base-frame point it is referred to (else the tool point `P`).
-    wrench: Option<(nalgebra::Vector6<f64>, Option<Point3<f64>>)>,
-    twist_axis_offset: Vector3<f64>,
-    tool_point: Point3<f64>,
-    params: SynthesisParams,
+    pub(crate) wrench: Option<(nalgebra::Vector6<f64>, Option<Point3<f64>>)>,
+    pub(crate) twist_axis_offset: Vector3<f64>,
+    pub(crate) tool_point: Point3<f64>,
+    pub(crate) params: SynthesisParams,
 }
 
 impl Request {
     #[allow(clippy::too_many_arguments)]
-    fn parse(
+    pub(crate) fn parse(
         arm: &SerialChain,
         kp: &Bound<'_, PyAny>,
         cd: f64,
@@ -235,7 +235,7 @@ impl Request {
     }
 
     /// The target at posture `q` (the task wrench defaults to being referred to the tool point there).
-    fn target(&self, arm: &SerialChain, q: &[f64]) -> Result<Target, IsotropyError> {
+    pub(crate) fn target(&self, arm: &SerialChain, q: &[f64]) -> Result<Target, IsotropyError> {
         let wrench = match &self.wrench {
             None => None,
             Some((v, Some(p))) => Some(Wrench::from_vector(v, *p)),
@@ -327,6 +327,12 @@ fn report_dict<'py>(py: Python<'py>, s: &Synthesis) -> PyResult<Bound<'py, PyDic
     d.set_item("kc_cartesian", sym_skew_dict(py, &r.kc_cartesian)?)?;
     d.set_item("kc_joint", sym_skew_dict(py, &r.kc_joint)?)?;
     d.set_item("non_conservative", r.non_conservative)?;
+    d.set_item(
+        "self_motion_stiffness",
+        r.self_motion_stiffness
+            .as_ref()
+            .map(|m| matrix_to_py(py, m)),
+    )?;
     d.set_item("wrench_pitch", s.target.wrench_pitch)?;
     d.set_item("twist_pitch", s.target.twist_pitch)?;
     d.set_item(
@@ -340,7 +346,7 @@ fn report_dict<'py>(py: Python<'py>, s: &Synthesis) -> PyResult<Bound<'py, PyDic
     Ok(d)
 }
 
-fn synthesis_dict<'py>(py: Python<'py>, s: &Synthesis) -> PyResult<Bound<'py, PyDict>> {
+pub(crate) fn synthesis_dict<'py>(py: Python<'py>, s: &Synthesis) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
     d.set_item("J", matrix_to_py(py, &s.j))?;
     d.set_item("point", vector_to_py(py, s.point.coords.as_slice()))?;

@@ -13,6 +13,7 @@ pub mod examples;
 pub mod hybrid;
 pub mod impedance;
 pub mod isocomp;
+pub mod redundant;
 pub mod screw;
 
 /// The native module: every area registers its own classes and functions.
@@ -25,5 +26,6 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     impedance::register(m)?;
     hybrid::register(m)?;
     examples::register(m)?;
+    redundant::register(m)?;
     Ok(())
 }

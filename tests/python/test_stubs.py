@@ -36,7 +36,8 @@ def test_package_is_mypy_strict_clean(tmp_path):
     """The pure-Python layer type-checks against the stubs (mypy --strict)."""
     pytest.importorskip("mypy")
     modules = ["kinestat", "kinestat.errors", "kinestat.examples", "kinestat.synthesis", "kinestat.cli",
-               "kinestat._synth_cli", "kinestat.plot", "kinestat.impedance", "kinestat.hybrid", "kinestat.sim"]
+               "kinestat._synth_cli", "kinestat.plot", "kinestat.impedance", "kinestat.hybrid", "kinestat.sim",
+               "kinestat.redundant", "kinestat.panda_study"]
     args = [sys.executable, "-m", "mypy", "--strict", "--no-incremental", "--ignore-missing-imports"]
     for m in modules:
         args += ["-m", m]

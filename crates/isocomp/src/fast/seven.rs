@@ -9,7 +9,7 @@
 //! cond(J) ≤ sqrt(‖C_p‖_F ‖K_p‖_F cond(k_p))         (refusal test; exact cond(J) only when it cannot decide)
 //! parallel:  K_c = K_target − K_p,  k_c = Jᵀ K_c J                                  (eq. 56–70)
 //! serial:    C_c = C_target − C_p,  K_c = C_c⁻¹,  k_c = Jᵀ K_c J,  c_c,joint = J_w⁺ C_c J_w⁺ᵀ   (eq. 71–84)
-//! n̂          = last column of the full Q of the Householder QR of Jᵀ
+//! n̂          = the normalised column of largest diagonal entry of the projector I − k_p⁻¹ Jᵀ K_p J, refined once
 //! self-motion stiffness k_n = n̂ᵀ k n̂ of the total joint stiffness; with a request k_n* (see
 //! synthesis::NullspaceStiffness): parallel k_c += (1/k_n* − 1/s) u uᵀ + (k_n* − s) n̂ n̂ᵀ, s = n̂ᵀ k_p n̂,
 //! u = k_p n̂ − s n̂; serial c_c,joint += (1/k_n* − 1/s_c) n̂ n̂ᵀ, s_c the default's n̂ᵀ k n̂
@@ -42,7 +42,7 @@ use crate::synthesis::{
     resolve_target, Arrangement, IsotropyKind, NullspaceStiffness, SynthesisParams, Target,
 };
 use crate::IsotropyError;
-use nalgebra::{Matrix6, Point3, SMatrix, SVector, QR};
+use nalgebra::{Matrix6, Point3, SMatrix, SVector};
 use rayon::prelude::*;
 use screw_core::{Compliance, SerialChain, Stiffness};
 
@@ -275,7 +275,7 @@ impl Synthesizer7 {
                 (t.stiffness.matrix, t.compliance.matrix)
             }
         };
-        let null = null_vector(&j);
+        let null = null_vector(&j, &jk, &k_p);
         let (k_c, c_c, mut kc_joint, cc_joint) = match self.arrangement {
             Arrangement::Parallel => {
                 let k_c = k_target - k_p;
@@ -539,13 +539,26 @@ pub struct BatchOutputs7<'a> {
     pub self_motion_stiffness: &'a mut [f64],
 }
 
-/// The unit null vector of a rank-6 `J` (6×7): the last column of the full `Q` of the Householder QR of
-/// `Jᵀ`, as [`crate::synthesis::null_basis`] computes it, on the stack.
+/// The unit null vector of a rank-6 `J` (6×7), from the oblique projector on the null space whose factors
+/// the synthesis already has: `P = I − k_p⁻¹ Jᵀ K_p J = n̂ (k_p n̂)ᵀ / (n̂ᵀ k_p n̂)` (joint `k_p`, Cartesian
+/// `K_p = C_p⁻¹`, `jk = J k_p⁻¹`). `P` has rank one and trace one, so its column of largest diagonal entry
+/// (`≥ 1/7`) is a well-scaled multiple of `n̂`; one more application of `P` removes the rounding left in the
+/// range of `k_p⁻¹ Jᵀ`. Cheaper than a Householder QR of `Jᵀ` with its full `Q`; the sign is that of `P`'s
+/// column (every quantity here is invariant under it).
 #[inline]
-fn null_vector(j: &Matrix6x7) -> Vector7 {
-    let qr = QR::new(j.transpose());
-    // Qᵀ I = Qᵀ: its last row is the last column of Q.
-    let mut qt = Matrix7::identity();
-    qr.q_tr_mul(&mut qt);
-    qt.row(6).transpose()
+fn null_vector(j: &Matrix6x7, jk: &Matrix6x7, k_p: &Matrix6<f64>) -> Vector7 {
+    let m = k_p * j; // K_p J (6×7): P = I − jkᵀ M
+    let mut best = (0, f64::NEG_INFINITY);
+    for i in 0..7 {
+        let p_ii = 1.0 - jk.column(i).dot(&m.column(i));
+        if p_ii > best.1 {
+            best = (i, p_ii);
+        }
+    }
+    let mut v = -(jk.tr_mul(&m.column(best.0)));
+    v[best.0] += 1.0;
+    // One refinement: v ← P v = v − jkᵀ K_p (J v).
+    let r = j * v;
+    v -= jk.tr_mul(&(k_p * r));
+    v / v.norm()
 }
