@@ -62,8 +62,8 @@ def by_name(name: str) -> RobotExample:
     ...
     kinestat.errors.InvalidInputError: unknown example "ur5"; expected one of "puma", "panda", "xarm7"
     """
-    arm, kp, q, cd, cr = _example(name)
-    q = np.asarray(q, dtype=float)
+    arm, kp, q_list, cd, cr = _example(name)
+    q = np.asarray(q_list, dtype=float)
     return RobotExample(
         name=name,
         arm=arm,

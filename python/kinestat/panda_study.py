@@ -45,10 +45,21 @@ __all__ = [
     "plot_study",
     "main",
     "PUSH",
+    "DAMPING_FACTOR",
+    "LINK_MASSES",
 ]
 
-#: The push of the elbow-drift study: 10 N straight down at the flange, ``[f; m]`` in base axes.
-PUSH = (0.0, 0.0, -10.0, 0.0, 0.0, 0.0)
+#: Joint damping as a fraction of ``k_p`` (s) and the link masses (kg) of the Panda's MuJoCo model. The Panda's
+#: passive joint springs are some 20 times stiffer than the PUMA's while the controlled arm is as soft, so the
+#: paper's damping ``1e-3·k_p`` would leave the soft modes of ``k_p + k_c`` (eigenvalues near 1 N m/rad) to
+#: settle over tens of seconds; ``1e-5·k_p`` and links of 0.2 to 0.02 kg settle each hold to about 0.1 %.
+DAMPING_FACTOR = 1e-5
+LINK_MASSES = tuple(float(m) for m in 0.2 * np.linspace(1.0, 0.1, 7))
+
+#: The push of the elbow-drift study: 10 N sideways (base y, out of the plane of the arm at its nominal
+#: posture) at the flange, ``[f; m]`` in base axes. A push in that plane (x or z) moves no self-motion there,
+#: by the symmetry of the posture.
+PUSH = (0.0, 10.0, 0.0, 0.0, 0.0, 0.0)
 
 
 @dataclass(frozen=True)
@@ -83,7 +94,7 @@ def panda_setup(nullspace_stiffness: Optional[float] = None) -> PandaSetup:
 
 
 def load_sequence_study(
-    force: float = 0.2, moment: float = 0.5, timestep: float = 5e-4
+    force: float = 0.2, moment: float = 0.5, timestep: float = 2e-4
 ) -> Dict[str, Any]:
     """The paper's load sequence on the controlled Panda at its nominal posture (MuJoCo and quasi-static).
 
@@ -94,7 +105,8 @@ def load_sequence_study(
     """
     setup = panda_setup()
     seq = sim.paper_load_sequence(force=force, moment=moment)
-    run = sim.simulate(setup.arm, setup.q_e, setup.k_p, setup.k_c, seq, timestep=timestep)
+    run = sim.simulate(setup.arm, setup.q_e, setup.k_p, setup.k_c, seq, timestep=timestep,
+                       damping_factor=DAMPING_FACTOR, link_masses=LINK_MASSES)
     rows = sim.summarize(setup, [run], seq)
     forces = [r["with_control"]["mujoco"] for r in rows if r["load"].startswith("F")]
     moments = [r["with_control"]["mujoco"] for r in rows if r["load"].startswith("M")]
@@ -116,7 +128,7 @@ def elbow_drift_study(
     push: Sequence[float] = PUSH,
     timestep: float = 2e-4,
     ramp: float = 0.4,
-    hold: float = 0.8,
+    hold: float = 1.6,
 ) -> List[Dict[str, Any]]:
     """The elbow drift ``n̂ᵀ(q − q_e)`` (rad) under the tool wrench ``push`` for each self-motion stiffness.
 
@@ -134,7 +146,8 @@ def elbow_drift_study(
         k = setup.k_total
         predicted = float(self_motion_drift(J, setup.null[:, None], k, w)[0])
         qs = sim.quasi_static(setup.arm, setup.q_e, k, w[:3], w[3:])
-        run = sim.simulate(setup.arm, setup.q_e, setup.k_p, setup.k_c, seq, timestep=timestep)
+        run = sim.simulate(setup.arm, setup.q_e, setup.k_p, setup.k_c, seq, timestep=timestep,
+                           damping_factor=DAMPING_FACTOR, link_masses=LINK_MASSES)
         t0, t1 = load.hold_window
         sel = (run.t >= t0) & (run.t <= t1)
         q_mj = run.q[sel].mean(axis=0)
@@ -191,7 +204,7 @@ def plot_study(load: Dict[str, Any], drift: Sequence[Dict[str, Any]], path: str)
                         textcoords="offset points", xytext=(8, 8), fontsize=8)
     ax.set_xlabel("self-motion stiffness k_n = n̂ᵀ k n̂ (N m/rad)")
     ax.set_ylabel("elbow drift |n̂ᵀ(q − q_e)| (mrad)")
-    ax.set_title("10 N push at the flange: elbow drift against nullspace_stiffness", fontsize=9)
+    ax.set_title("10 N sideways push at the flange: elbow drift against nullspace_stiffness", fontsize=9)
     ax.grid(True, which="both", alpha=0.3)
     ax.legend(fontsize=8)
     fig.tight_layout()

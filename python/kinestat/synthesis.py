@@ -247,13 +247,15 @@ def synthesize(
     >>> round(float(res.report["self_motion_stiffness"][0, 0]), 6), res.report["target_residual"] < 1e-12
     (300.0, True)
     """
-    head = (arm, q, kp, float(cd), float(cr))
-    tail = (kind, arrangement, wrench, twist_axis_offset, wrench_point, tool_point, float(max_cond),
-            bool(project_offset))
+    options: Dict[str, Any] = dict(
+        kind=kind, arrangement=arrangement, wrench=wrench, twist_axis_offset=twist_axis_offset,
+        wrench_point=wrench_point, tool_point=tool_point, max_cond=float(max_cond),
+        project_offset=bool(project_offset),
+    )
     if nullspace_stiffness is None:
-        d = _native._synthesize(*head, *tail)
+        d = _native._synthesize(arm, q, kp, float(cd), float(cr), **options)
     else:
-        d = _native._synthesize_nullspace(*head, nullspace_stiffness, *tail)
+        d = _native._synthesize_nullspace(arm, q, kp, float(cd), float(cr), nullspace_stiffness, **options)
     return SynthesisResult(**d)
 
 

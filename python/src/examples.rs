@@ -9,7 +9,7 @@ pub fn _example(name: &str) -> PyResult<(PySerialChain, Vec<f64>, Vec<f64>, f64,
     let ex = isocomp::examples::by_name(name).ok_or_else(|| {
         invalid_input(
             "name",
-            format!("unknown example {name:?}; expected one of \"puma\", \"panda\", \"iiwa14\""),
+            format!("unknown example {name:?}; expected one of \"puma\", \"panda\", \"xarm7\""),
         )
     })?;
     Ok((PySerialChain { chain: ex.arm }, ex.kp, ex.q, ex.cd, ex.cr))

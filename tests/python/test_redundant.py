@@ -144,7 +144,7 @@ def test_nullspace_stiffness_is_met_and_the_compliance_kept(name: str, arrangeme
 
 def test_parallel_drift_is_inversely_proportional_to_the_self_motion_stiffness() -> None:
     ex = ks.examples.panda()
-    w = np.array([0.0, 0.0, -10.0, 0.0, 0.0, 0.0])  # a 10 N push down at the flange
+    w = np.array([0.0, 10.0, 0.0, 0.0, 0.0, 0.0])  # a 10 N sideways push at the flange
     k_times_drift = []
     for kn in [300.0, 1e3, 3e3, 1e4]:
         r = ks.synthesize(ex.arm, ex.q, ex.kp, ex.cd, ex.cr, nullspace_stiffness=kn)
@@ -211,3 +211,34 @@ def test_bad_requests_get_typed_errors() -> None:
         fast.synthesize(np.zeros(6))
     with pytest.raises(ks.DimensionError):
         fast.synthesize_batch(np.zeros((3, 6)))
+
+
+def test_cli_synth_robot_panda_with_nullspace_stiffness(capsys: pytest.CaptureFixture[str]) -> None:
+    import json
+
+    from kinestat.cli import main
+
+    assert main(["synth", "--robot", "panda", "--nullspace-stiffness", "2000", "--json"]) == 0
+    doc = json.loads(capsys.readouterr().out)
+    assert abs(doc["report"]["self_motion_stiffness"][0][0] - 2000.0) <= 1e-9 * 2000.0
+    assert doc["report"]["target_residual"] <= 1e-12 and len(doc["kc"]) == 7
+    assert main(["synth", "--robot", "xarm7"]) == 0
+    out = capsys.readouterr().out
+    assert "xArm7" in out and "self-motion stiffness" in out
+    assert main(["synth", "--robot", "puma", "--nullspace-stiffness", "10"]) == 1
+    assert "no self-motion" in capsys.readouterr().err
+
+
+def test_cli_synth_urdf_panda(capsys: pytest.CaptureFixture[str]) -> None:
+    path = robots_dir() / "panda_description/urdf/panda.urdf"
+    ex = ks.examples.panda()
+    from kinestat.cli import main
+
+    args = ["synth", "--urdf", str(path), "--base", "panda_link0", "--tip", "panda_link8", "--q",
+            *map(str, np.degrees(ex.q)), "--kp", *map(str, ex.kp), "--cd", "1e-3", "--cr", "2e-2", "--json"]
+    assert main(args) == 0
+    import json
+
+    doc = json.loads(capsys.readouterr().out)
+    ref = ks.synthesize(ex.arm, ex.q, ex.kp, ex.cd, ex.cr)
+    assert np.abs(np.array(doc["kc"]) - ref.kc).max() <= 1e-9 * np.abs(ref.kc).max()
