@@ -3,9 +3,12 @@ use crate::errors::invalid_input;
 use crate::screw::PySerialChain;
 use pyo3::prelude::*;
 
+/// An example as Python receives it: `(arm, kp, q, cd, cr)`.
+type ExampleParts = (PySerialChain, Vec<f64>, Vec<f64>, f64, f64);
+
 /// `(arm, kp, q, cd, cr)` of the example called `name` (`"puma"`, `"panda"`, `"xarm7"`).
 #[pyfunction]
-pub fn _example(name: &str) -> PyResult<(PySerialChain, Vec<f64>, Vec<f64>, f64, f64)> {
+pub fn _example(name: &str) -> PyResult<ExampleParts> {
     let ex = isocomp::examples::by_name(name).ok_or_else(|| {
         invalid_input(
             "name",

@@ -125,15 +125,18 @@ pub fn panda() -> RobotExample {
 /// assert!((tip.translation.vector.x - 0.206).abs() < 1e-4);
 /// ```
 pub fn xarm7() -> RobotExample {
+    // The URDF's quarter turn, written to four decimals there: kept so that J is the URDF's to rounding.
+    #[allow(clippy::approx_constant)]
+    const Q: f64 = 1.5708;
     // (x, y, z, roll) of each joint origin, from the URDF.
     const ORIGINS: [[f64; 4]; 7] = [
         [0.0, 0.0, 0.267, 0.0],
-        [0.0, 0.0, 0.0, -1.5708],
-        [0.0, -0.293, 0.0, 1.5708],
-        [0.0525, 0.0, 0.0, 1.5708],
-        [0.0775, -0.3425, 0.0, 1.5708],
-        [0.0, 0.0, 0.0, 1.5708],
-        [0.076, 0.097, 0.0, -1.5708],
+        [0.0, 0.0, 0.0, -Q],
+        [0.0, -0.293, 0.0, Q],
+        [0.0525, 0.0, 0.0, Q],
+        [0.0775, -0.3425, 0.0, Q],
+        [0.0, 0.0, 0.0, Q],
+        [0.076, 0.097, 0.0, -Q],
     ];
     let joints = ORIGINS
         .iter()
