@@ -37,9 +37,9 @@
 //! let panda = examples::panda();
 //! let kp = JointStiffness::diagonal(&panda.kp).unwrap();
 //! let s = synthesize_with_nullspace(&panda.arm, &panda.q, &kp, &Target::local(panda.cd, panda.cr),
-//!     Arrangement::Parallel, &SynthesisParams::default(), &NullspaceStiffness::Scalar(50.0)).unwrap();
+//!     Arrangement::Parallel, &SynthesisParams::default(), &NullspaceStiffness::Scalar(2000.0)).unwrap();
 //! let kn = s.report.self_motion_stiffness.as_ref().unwrap();
-//! assert!((kn[(0, 0)] - 50.0).abs() < 1e-9 * 50.0);
+//! assert!((kn[(0, 0)] - 2000.0).abs() < 1e-9 * 2000.0);
 //! assert!(s.report.target_residual < 1e-12);
 //! ```
 
