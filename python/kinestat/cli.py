@@ -22,10 +22,10 @@ _USAGE = """usage: kinestat <command> [options]
 
 commands:
   synth       control-stiffness synthesis for isotropic compliance (seed 000); default: the PUMA example
-  simulate    closed-loop simulations
+  simulate    closed-loop simulations (`simulate --preload 50`: isotropy about a preloaded posture)
   panda-study the Franka Panda in MuJoCo: isotropic tool compliance, elbow drift vs nullspace_stiffness
   hybrid      3-RPR wrist: rigidity, hybrid force/position control (seed 002)
-  impedance   spatial impedance control (seed 001)
+  impedance   spatial impedance control (Fasse & Broenink 1997); --robot panda: closed loop in MuJoCo
 
 Run `kinestat <command> --help` for the options of a command.
 """
@@ -47,6 +47,10 @@ def main(argv: Optional[List[str]] = None) -> int:
         from ._synth_cli import run_synth
 
         return run_synth(rest)
+    if command == "simulate" and any(a == "--preload" or a.startswith("--preload=") for a in rest):
+        from .preload import main as preload_main
+
+        return int(preload_main(rest))
     if command in _DISPATCH:
         module = importlib.import_module(f"kinestat.{_DISPATCH[command]}")
         return int(module.main(rest))

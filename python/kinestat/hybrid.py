@@ -1,6 +1,6 @@
-"""The 3-RPR compliant wrist and hybrid force/position control (seed 002), in closed loop.
+"""The 3-RPR compliant wrist and hybrid force/position control (Module 5), in closed loop.
 
-Planar conventions (MATH.md §1, §6): poses ``(x, y, φ)``; twists / small displacements ``[δr_ox, δr_oy, δφ]``
+Planar conventions (docs/math.md §1, §6): poses ``(x, y, φ)``; twists / small displacements ``[δr_ox, δr_oy, δφ]``
 (the displacement of the origin first); wrenches ``[f_x, f_y, m_O]``; everything in ground coordinates about the
 ground origin ``O``. Lengths in metres, forces in newtons.
 
@@ -139,7 +139,7 @@ class Run:
 def press_and_slide(contact: str = "frictionless-point", cycles: int = 25, gain: float = 1.0) -> Run:
     """Run the seed's scenario in closed loop: press the workpiece to a target force while moving it.
 
-    The world (Rust ``hybrid3rpr::sim::press_and_slide``): a 3R arm (base ``(0, 0.6)``, links 0.45, 0.40,
+    The world (Rust ``hybrid3rpr::closed_loop::press_and_slide``): a 3R arm (base ``(0, 0.6)``, links 0.45, 0.40,
     0.10 m) carries :meth:`Wrist3RPR.example`; the gripped workpiece touches the ground line ``y = 0`` 0.08 m
     below the platform. Targets: normal force 20 N and, by contact, slide +5 cm / rotate +0.1 rad (see the Rust
     docs for the table). Each cycle: leg lengths → forward kinematics → wrench and ``K``; camera → ``q``;

@@ -3,9 +3,10 @@
 For ``n > 6`` joints the target compliance fixes only part of the joint stiffness; the stiffness of the
 self-motion, ``Nᵀ k N`` for an orthonormal basis ``N`` of the null space of ``J`` (``k = k_p + k_c`` in the
 parallel arrangement), is free. ``ks.synthesize(..., nullspace_stiffness=k_n)`` sets it while the tool
-compliance stays exactly the target. :class:`Synthesizer7` is the fixed-size 7-joint engine (every kind, both
-arrangements, an optional ``nullspace_stiffness``), with ``synthesize(q)`` and ``synthesize_batch(Q)`` over
-``(N, 7)`` postures on every core.
+compliance stays exactly the target. For 7 joints the Rust front door (``isocomp::synthesis::Synthesizer``)
+runs a fixed-size engine (every kind, both arrangements, an optional ``nullspace_stiffness``); until
+``ks.Synthesizer`` serves every joint count it is reached through the private ``_native._Synthesizer7``, with
+``synthesize(q)`` and ``synthesize_batch(Q)`` over ``(N, 7)`` postures on every core.
 
 Under a tool wrench ``w`` the joints move by ``δq = k⁻¹ Jᵀ w``; its self-motion part ``Nᵀ δq`` (the elbow
 drift) is :func:`self_motion_drift`. In the parallel arrangement it is inversely proportional to the
@@ -13,9 +14,9 @@ requested self-motion stiffness.
 
 >>> import numpy as np, kinestat as ks
 >>> panda = ks.examples.panda()
->>> fast = ks.Synthesizer7(panda.arm, panda.kp, panda.cd, panda.cr, nullspace_stiffness=500.0)
+>>> fast = ks._native._Synthesizer7(panda.arm, panda.kp, panda.cd, panda.cr, nullspace_stiffness=500.0)
 >>> fast
-Synthesizer7(kind="local", arrangement="parallel", cd=0.001, cr=0.02, nullspace_stiffness=500)
+_Synthesizer7(kind="local", arrangement="parallel", cd=0.001, cr=0.02, nullspace_stiffness=500)
 >>> s = fast.synthesize(panda.q)
 >>> round(s["self_motion_stiffness"], 6)
 500.0
@@ -36,9 +37,8 @@ from typing import Any
 import numpy as np
 
 from . import _native
-from ._native import Synthesizer7
 
-__all__ = ["Synthesizer7", "null_basis", "self_motion_drift"]
+__all__ = ["null_basis", "self_motion_drift"]
 
 
 def null_basis(J: Any) -> np.ndarray:

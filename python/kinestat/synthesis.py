@@ -243,9 +243,9 @@ def synthesize(
     ...
     kinestat.errors.SingularPostureError: posture too close to a singularity: cond(J) = inf > 1.000e4
     >>> panda = ks.examples.panda()
-    >>> res = ks.synthesize(panda.arm, panda.q, panda.kp, panda.cd, panda.cr, nullspace_stiffness=300.0)
+    >>> res = ks.synthesize(panda.arm, panda.q, panda.kp, panda.cd, panda.cr, nullspace_stiffness=2000.0)
     >>> round(float(res.report["self_motion_stiffness"][0, 0]), 6), res.report["target_residual"] < 1e-12
-    (300.0, True)
+    (2000.0, True)
     """
     options: Dict[str, Any] = dict(
         kind=kind, arrangement=arrangement, wrench=wrench, twist_axis_offset=twist_axis_offset,

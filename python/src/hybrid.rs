@@ -1,11 +1,11 @@
-//! Bindings of `hybrid3rpr` (seed 002): the 3-RPR spring wrist, contact models, the hybrid step and its
+//! Bindings of `hybrid3rpr` (Module 5): the 3-RPR spring wrist, contact models, the hybrid step and its
 //! decomposition, the planar 3R arm, and the closed-loop press-and-slide run. Re-exported by `kinestat.hybrid`.
 //!
 //! Planar conventions: poses `(x, y, φ)`, twists `[δr_ox, δr_oy, δφ]` (displacement of the origin first),
 //! wrenches `[f_x, f_y, m_O]`, all in the coordinates of the frame the points are given in (the ground).
 use crate::convert::{matrix3, matrix_to_py, rows, vector, vector3, vector_to_py};
 use crate::errors::{core_dimension_mismatch, core_non_finite, raise, ErrorClass};
-use hybrid3rpr::sim::{press_and_slide, run_closed_loop, ContactKind, LoopOptions};
+use hybrid3rpr::closed_loop::{press_and_slide, run_closed_loop, ContactKind, LoopOptions};
 use hybrid3rpr::{
     Arm3R, ContactModel, Elbow, HybridController, HybridError, OutsidePolicy, PlanarPose, Wrist3RPR,
 };
@@ -131,7 +131,7 @@ fn array3(v: &Vector3<f64>) -> [f64; 3] {
     [v.x, v.y, v.z]
 }
 
-/// The planar 3-RPR spring wrist (seed 002 §5.3).
+/// The planar 3-RPR spring wrist (Module 5 §5.3).
 ///
 /// `Wrist3RPR(base_points (3, 2), platform_points (3, 2), k (3,), l0 (3,))`: base pivots `B_i` in the ground
 /// (wrist-base) frame, platform pivots `c_i` in the platform frame, spring constants `k_i > 0` [N/m], rest lengths
@@ -307,7 +307,7 @@ impl PyWrist3RPR {
     }
 }
 
-/// A contact model (seed 002 Table 1): bases `T` (3, dim T) of the twists of freedom and `W` (3, dim W) of the
+/// A contact model (Module 5 Table 1): bases `T` (3, dim T) of the twists of freedom and `W` (3, dim W) of the
 /// wrenches of constraint, ground coordinates. Build with the static constructors.
 #[pyclass(name = "ContactModel", module = "kinestat._native", frozen)]
 pub struct PyContactModel {
@@ -620,22 +620,12 @@ impl PyArm3R {
 }
 
 fn contact_kind(name: &str) -> PyResult<ContactKind> {
-    match name {
-        "frictionless-point" | "frictionless_point" => Ok(ContactKind::FrictionlessPoint),
-        "point-with-friction" | "point_with_friction" => Ok(ContactKind::PointWithFriction),
-        "frictionless-planar" | "frictionless_planar" => Ok(ContactKind::FrictionlessPlanar),
-        "anchored" => Ok(ContactKind::Anchored),
-        other => Err(crate::errors::invalid_input(
-            "contact",
-            format!(
-                "contact: expected 'frictionless-point', 'point-with-friction', 'frictionless-planar' or \
-                 'anchored', got {other:?}"
-            ),
-        )),
-    }
+    name.parse().map_err(|e: screw_core::names::UnknownName| {
+        crate::errors::invalid_input("contact", e.to_string())
+    })
 }
 
-/// The seed-002 scenario in closed loop (`hybrid3rpr::sim::press_and_slide`): press the workpiece to a target
+/// The Module 5 scenario in closed loop (`hybrid3rpr::closed_loop::press_and_slide`): press the workpiece to a target
 /// force while moving it to a target position, under `contact`, for `cycles` cycles with gain `gain`.
 ///
 /// Returns a dict of per-cycle arrays (`cycles + 1` rows, cycle 0 the initial state): `cycle` (n,),
@@ -662,10 +652,10 @@ pub fn hybrid_press_and_slide<'py>(
         .or_raise()?;
     let n = run.records.len();
     let (dt, dw) = (run.dim_t, run.dim_w);
-    let col = |f: &dyn Fn(&hybrid3rpr::sim::CycleRecord) -> f64| -> Vec<f64> {
+    let col = |f: &dyn Fn(&hybrid3rpr::closed_loop::CycleRecord) -> f64| -> Vec<f64> {
         run.records.iter().map(f).collect()
     };
-    let table = |width: usize, f: &dyn Fn(&hybrid3rpr::sim::CycleRecord, usize) -> f64| {
+    let table = |width: usize, f: &dyn Fn(&hybrid3rpr::closed_loop::CycleRecord, usize) -> f64| {
         PyArray2::from_owned_array(
             py,
             Array2::from_shape_fn((n, width), |(i, j)| f(&run.records[i], j)),

@@ -4,6 +4,8 @@
 //! The public Python API is the pure-Python package `kinestat`, which re-exports these names. Shared pieces:
 //! [`convert`] (numpy ⇄ nalgebra, shape/dtype/finiteness checks) and [`errors`] (Rust error enums → the
 //! exception classes of `kinestat/errors.py`).
+// Binding code neither unwraps nor expects: every failure reaches Python as a typed exception.
+#![cfg_attr(not(test), deny(clippy::unwrap_used, clippy::expect_used))]
 use pyo3::prelude::*;
 
 pub mod convert;
@@ -12,7 +14,10 @@ pub mod errors;
 pub mod examples;
 pub mod hybrid;
 pub mod impedance;
+pub mod impedance_arms;
 pub mod isocomp;
+pub mod lie;
+pub mod loaded;
 pub mod redundant;
 pub mod screw;
 
@@ -23,9 +28,11 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     screw::register(m)?;
     isocomp::register(m)?;
     equilibrium::register(m)?;
+    loaded::register(m)?;
     impedance::register(m)?;
     hybrid::register(m)?;
     examples::register(m)?;
     redundant::register(m)?;
+    lie::register(m)?;
     Ok(())
 }

@@ -1,14 +1,15 @@
 //! Redundant (7-DoF) arms for `kinestat`: the synthesis with a chosen self-motion stiffness
-//! (`isocomp::synthesis::synthesize_with_nullspace`), the 7-joint fixed-size fast path
-//! (`isocomp::fast::Synthesizer7`) and its batch (rayon, GIL released), the null-space basis and the
+//! (`isocomp::synthesis::SynthesisParams::nullspace_stiffness`), the front door
+//! `isocomp::synthesis::Synthesizer` for 7 joints (its fixed-size engine) and its batch (rayon, GIL released)
+//! as the private `_Synthesizer7` until `ks.Synthesizer` serves every joint count, the null-space basis and the
 //! self-motion drift under a tool wrench.
 use crate::convert::{dmatrix, matrix_to_py, rows, vector, vector_to_py};
 use crate::errors::{catch_panic, internal, invalid_input, OrRaise};
 use crate::isocomp::{synthesis_dict, Request};
 use crate::screw::PySerialChain;
-use isocomp::fast::{BatchOutputs7, Synthesis7, Synthesizer7};
 use isocomp::synthesis::{
-    null_basis, self_motion_drift, synthesize_with_nullspace, NullspaceStiffness,
+    null_basis, self_motion_drift, self_motion_stiffness, BatchOutputs, BatchStatus,
+    NullspaceStiffness, Synthesis, Synthesizer,
 };
 use nalgebra::{DVector, Matrix6xX};
 use numpy::ndarray::{Array1, Array3};
@@ -56,7 +57,7 @@ pub fn _synthesize_nullspace<'py>(
     let chain = &arm.get().chain;
     let q = vector(q, "q", Some(chain.dof()))?;
     let kn = nullspace_arg(nullspace_stiffness)?;
-    let req = Request::parse(
+    let mut req = Request::parse(
         chain,
         kp,
         cd,
@@ -70,35 +71,25 @@ pub fn _synthesize_nullspace<'py>(
         max_cond,
         project_offset,
     )?;
-    let s = py
-        .detach(|| {
-            catch_panic(|| {
-                let target = req.target(chain, &q)?;
-                synthesize_with_nullspace(
-                    chain,
-                    &q,
-                    &req.kp,
-                    &target,
-                    req.arrangement,
-                    &req.params,
-                    &kn,
-                )
-            })
-        })
+    req.params.nullspace_stiffness = Some(kn);
+    let full = py
+        .detach(|| catch_panic(|| req.run_full(chain, &q)))
         .map_err(internal)?
         .or_raise()?;
-    synthesis_dict(py, &s)
+    synthesis_dict(py, &full)
 }
 
-/// The 7-DoF fast synthesizer (`isocomp::fast::Synthesizer7`): inputs validated once, then `synthesize(q)`
-/// per posture (no allocation in the computation) or `synthesize_batch(Q)` over `(N, 7)` postures.
-#[pyclass(frozen, name = "Synthesizer7", module = "kinestat._native")]
+/// The front door `isocomp::synthesis::Synthesizer` for a 7-DoF arm (its fixed-size 7-joint engine): inputs
+/// validated once, then `synthesize(q)` per posture or `synthesize_batch(Q)` over `(N, 7)` postures.
+#[pyclass(frozen, name = "_Synthesizer7", module = "kinestat._native")]
 pub struct PySynthesizer7 {
-    inner: Synthesizer7,
+    inner: Synthesizer,
     text: String,
 }
 
-fn synthesis7_dict<'py>(py: Python<'py>, s: &Synthesis7) -> PyResult<Bound<'py, PyDict>> {
+fn synthesis7_dict<'py>(py: Python<'py>, s: &Synthesis) -> PyResult<Bound<'py, PyDict>> {
+    let r = s.realise().or_raise()?;
+    let smf = self_motion_stiffness(&null_basis(&s.j), &r.total_joint)[(0, 0)];
     let d = PyDict::new(py);
     d.set_item("J", matrix_to_py(py, &s.j))?;
     d.set_item("point", vector_to_py(py, s.point.coords.as_slice()))?;
@@ -107,10 +98,9 @@ fn synthesis7_dict<'py>(py: Python<'py>, s: &Synthesis7) -> PyResult<Bound<'py, 
     d.set_item("Kc", matrix_to_py(py, &s.k_c.matrix))?;
     d.set_item("Cc", s.c_c.as_ref().map(|c| matrix_to_py(py, &c.matrix)))?;
     d.set_item("kc", matrix_to_py(py, &s.kc_joint))?;
-    d.set_item("cc", s.cc_joint.as_ref().map(|c| matrix_to_py(py, c)))?;
-    d.set_item("null", vector_to_py(py, s.null.as_slice()))?;
-    d.set_item("self_motion_stiffness", s.self_motion_stiffness)?;
-    d.set_item("cond_bound", s.cond_bound)?;
+    d.set_item("cc", r.cc_joint.as_ref().map(|c| matrix_to_py(py, c)))?;
+    d.set_item("self_motion_stiffness", smf)?;
+    d.set_item("cond", s.cond)?;
     Ok(d)
 }
 
@@ -157,7 +147,7 @@ impl PySynthesizer7 {
         if wrench.is_some() && wrench_point.is_none() {
             return Err(invalid_input(
                 "wrench_point",
-                "Synthesizer7 is built once for every posture: give the task wrench's point wrench_point \
+                "_Synthesizer7 is built once for every posture: give the task wrench's point wrench_point \
                  (base coordinates)",
             ));
         }
@@ -178,17 +168,14 @@ impl PySynthesizer7 {
         let kn = nullspace_stiffness.map(nullspace_arg).transpose()?;
         // With wrench_point given, the target does not depend on the posture.
         let target = req.target(chain, &[0.0; 7]).or_raise()?;
-        let inner = Synthesizer7::new(
-            chain,
-            &req.kp,
-            &target,
-            req.arrangement,
-            &req.params,
-            kn.as_ref(),
-        )
-        .or_raise()?;
+        let params = isocomp::synthesis::SynthesisParams {
+            nullspace_stiffness: kn.clone(),
+            ..req.params.clone()
+        };
+        let inner =
+            Synthesizer::new(chain, &req.kp, &target, req.arrangement, &params).or_raise()?;
         let text = format!(
-            "Synthesizer7(kind={kind:?}, arrangement={arrangement:?}, cd={cd}, cr={cr}, nullspace_stiffness={})",
+            "_Synthesizer7(kind={kind:?}, arrangement={arrangement:?}, cd={cd}, cr={cr}, nullspace_stiffness={})",
             match &kn {
                 None => "None".to_string(),
                 Some(NullspaceStiffness::Scalar(x)) => format!("{x}"),
@@ -199,7 +186,7 @@ impl PySynthesizer7 {
     }
 
     /// Synthesise at posture `q` (7,): a dict `J (6,7), point, Cp, Kp, Kc, Cc (serial) (6,6), kc (7,7),
-    /// cc (serial) (7,7), null (7,), self_motion_stiffness, cond_bound`.
+    /// cc (serial) (7,7), self_motion_stiffness, cond`.
     fn synthesize<'py>(
         &self,
         py: Python<'py>,
@@ -214,8 +201,8 @@ impl PySynthesizer7 {
     }
 
     /// Synthesise over `Q` (N, 7) on every core with the GIL released: a dict `J (N,6,7)`, `Cp, Kp, Kc
-    /// (N,6,6)`, `kc (N,7,7)`, `self_motion_stiffness, cond_bound (N,)`, `ok (N,)` and `errors` (a list,
-    /// `None` where `ok`; refused rows are NaN).
+    /// (N,6,6)`, `kc (N,7,7)`, `cond (N,)`, `ok (N,)` and `errors` (a list, `None` where `ok`; refused rows
+    /// are NaN).
     fn synthesize_batch<'py>(
         &self,
         py: Python<'py>,
@@ -227,52 +214,43 @@ impl PySynthesizer7 {
         let mut kp = vec![0.0; 36 * count];
         let mut kc = vec![0.0; 36 * count];
         let mut kcj = vec![0.0; 49 * count];
-        let mut kn = vec![0.0; count];
-        let mut status = vec![Ok(0.0); count];
-        py.detach(|| {
-            catch_panic(|| {
-                self.inner.synthesize_batch_into(
-                    &flat,
-                    BatchOutputs7 {
-                        jacobian: &mut j,
-                        c_p: &mut cp,
-                        k_p: &mut kp,
-                        k_c: &mut kc,
-                        kc_joint: &mut kcj,
-                        self_motion_stiffness: &mut kn,
-                    },
-                    &mut status,
-                )
+        let (mut ok, mut cond) = (vec![false; count], vec![0.0; count]);
+        let refusals = py
+            .detach(|| {
+                catch_panic(|| {
+                    self.inner.synthesize_batch_into(
+                        &flat,
+                        BatchOutputs {
+                            jacobian: &mut j,
+                            c_p: &mut cp,
+                            k_p: &mut kp,
+                            k_c: &mut kc,
+                            kc_joint: &mut kcj,
+                        },
+                        BatchStatus {
+                            ok: &mut ok,
+                            cond: &mut cond,
+                        },
+                    )
+                })
             })
-        })
-        .map_err(internal)?
-        .or_raise()?;
+            .map_err(internal)?
+            .or_raise()?;
         let d = PyDict::new(py);
         d.set_item("J", array3(py, j, (count, 6, 7))?)?;
         d.set_item("Cp", array3(py, cp, (count, 6, 6))?)?;
         d.set_item("Kp", array3(py, kp, (count, 6, 6))?)?;
         d.set_item("Kc", array3(py, kc, (count, 6, 6))?)?;
         d.set_item("kc", array3(py, kcj, (count, 7, 7))?)?;
-        d.set_item(
-            "self_motion_stiffness",
-            PyArray1::from_owned_array(py, Array1::from(kn)),
-        )?;
-        let cond: Vec<f64> = status
-            .iter()
-            .map(|s| *s.as_ref().unwrap_or(&f64::NAN))
-            .collect();
-        d.set_item(
-            "cond_bound",
-            PyArray1::from_owned_array(py, Array1::from(cond)),
-        )?;
-        let ok: Vec<bool> = status.iter().map(|s| s.is_ok()).collect();
+        d.set_item("cond", PyArray1::from_owned_array(py, Array1::from(cond)))?;
         d.set_item("ok", PyArray1::from_owned_array(py, Array1::from(ok)))?;
+        let mut messages: Vec<Option<String>> = vec![None; count];
+        for (i, e) in &refusals {
+            messages[*i] = Some(e.to_string());
+        }
         let errors = PyList::empty(py);
-        for s in &status {
-            match s {
-                Ok(_) => errors.append(py.None())?,
-                Err(e) => errors.append(e.to_string())?,
-            }
+        for m in messages {
+            errors.append(m)?;
         }
         d.set_item("errors", errors)?;
         Ok(d)

@@ -1,6 +1,6 @@
 """7-DoF arms end to end: the example arms' Jacobians against the URDFs of the ``example-robot-data``
 package (an independent numpy forward kinematics of the URDF text, and Pinocchio where installed) to 1e-12;
-the self-motion stiffness of ``ks.synthesize(..., nullspace_stiffness=)`` and of ``ks.Synthesizer7``
+the self-motion stiffness of ``ks.synthesize(..., nullspace_stiffness=)`` and of the 7-joint engine of the Rust front door (``_native._Synthesizer7``)
 (request met to 1e-9, tool compliance the target to 1e-12, both arrangements); the 7-joint fast path against
 the general path; the batch against single calls; typed errors for bad requests."""
 
@@ -16,6 +16,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import kinestat as ks
+from kinestat._native import _Synthesizer7
 from kinestat.redundant import null_basis, self_motion_drift
 
 # example, URDF under example-robot-data's robots/, base link, tip link
@@ -136,7 +137,7 @@ def test_nullspace_stiffness_is_met_and_the_compliance_kept(name: str, arrangeme
         assert np.linalg.norm(r.C - r.C_target) / np.linalg.norm(r.C_target) <= 1e-12
         assert r.report["stable"] and r.report["all_checks_hold"]
         # The same from the 7-joint fast path.
-        fast = ks.Synthesizer7(ex.arm, ex.kp, ex.cd, ex.cr, arrangement=arrangement, nullspace_stiffness=kn)
+        fast = _Synthesizer7(ex.arm, ex.kp, ex.cd, ex.cr, arrangement=arrangement, nullspace_stiffness=kn)
         f = fast.synthesize(ex.q)
         assert abs(f["self_motion_stiffness"] - kn) <= 1e-9 * kn
         assert np.abs(f["kc"] - r.kc).max() <= 1e-9 * np.abs(r.kc).max()
@@ -164,7 +165,7 @@ def test_fast7_agrees_with_the_general_path(dq: list[float], kn: float, arrangem
     ex = ks.examples.panda()
     q = ex.q + np.array(dq)
     r = ks.synthesize(ex.arm, q, ex.kp, ex.cd, ex.cr, arrangement=arrangement, nullspace_stiffness=kn)
-    f = ks.Synthesizer7(ex.arm, ex.kp, ex.cd, ex.cr, arrangement=arrangement, nullspace_stiffness=kn).synthesize(q)
+    f = _Synthesizer7(ex.arm, ex.kp, ex.cd, ex.cr, arrangement=arrangement, nullspace_stiffness=kn).synthesize(q)
     for key in ("J", "Cp", "Kp", "Kc", "kc"):
         a, b = f[key], getattr(r, key)
         assert np.abs(a - b).max() <= 1e-8 * np.abs(b).max(), key
@@ -173,7 +174,7 @@ def test_fast7_agrees_with_the_general_path(dq: list[float], kn: float, arrangem
 
 def test_batch_is_the_single_call_and_masks_refusals() -> None:
     ex = ks.examples.panda()
-    fast = ks.Synthesizer7(ex.arm, ex.kp, ex.cd, ex.cr, nullspace_stiffness=400.0)
+    fast = _Synthesizer7(ex.arm, ex.kp, ex.cd, ex.cr, nullspace_stiffness=400.0)
     Q = ex.q + 0.05 * np.sin(np.arange(7 * 50).reshape(50, 7))
     Q[3] = 0.0  # stretched upright: singular
     out = fast.synthesize_batch(Q)
@@ -184,7 +185,7 @@ def test_batch_is_the_single_call_and_masks_refusals() -> None:
         s = fast.synthesize(Q[i])
         np.testing.assert_array_equal(out["kc"][i], s["kc"])
         np.testing.assert_array_equal(out["J"][i], s["J"])
-        assert out["self_motion_stiffness"][i] == s["self_motion_stiffness"]
+        assert out["cond"][i] == s["cond"]
 
 
 def test_bad_requests_get_typed_errors() -> None:
@@ -201,10 +202,10 @@ def test_bad_requests_get_typed_errors() -> None:
     with pytest.raises(ks.InvalidInputError):
         ks.synthesize(ex.arm, ex.q, ex.kp, ex.cd, ex.cr, nullspace_stiffness=-np.eye(1))
     with pytest.raises(ks.DimensionError):
-        ks.Synthesizer7(puma.arm, puma.kp, puma.cd, puma.cr)
+        _Synthesizer7(puma.arm, puma.kp, puma.cd, puma.cr)
     with pytest.raises(ks.InvalidInputError):
-        ks.Synthesizer7(ex.arm, ex.kp, ex.cd, ex.cr, kind="screw-a", wrench=[0, 0, 1, 0, 0, 0.05])
-    fast = ks.Synthesizer7(ex.arm, ex.kp, ex.cd, ex.cr)
+        _Synthesizer7(ex.arm, ex.kp, ex.cd, ex.cr, kind="screw-a", wrench=[0, 0, 1, 0, 0, 0.05])
+    fast = _Synthesizer7(ex.arm, ex.kp, ex.cd, ex.cr)
     with pytest.raises(ks.SingularPostureError):
         fast.synthesize(np.zeros(7))
     with pytest.raises(ks.DimensionError):

@@ -1,6 +1,6 @@
 //! # hybrid3rpr
 //!
-//! The planar 3-RPR compliant wrist and hybrid force/position control (seed 002), on top of
+//! The planar 3-RPR compliant wrist and hybrid force/position control (Module 5), on top of
 //! [`screw_core::planar`]. Planar twists `[δr_ox, δr_oy, δφ]`, wrenches `[f_x, f_y, m_O]`.
 //!
 //! - [`Wrist3RPR`]: spring geometry, inverse kinematics, leg lines, wrench `ŵ = Σ k_i (l_i − l_0i) ŝ_i`
@@ -11,8 +11,8 @@
 //!   and normal, the anchored case, custom models; the split of any increment into its controllable part.
 //! - [`HybridController`]: the hybrid step `δD_G = −K⁻¹ δŵ_a + δD_E` (eq. 5.13, Table 2) and its unique
 //!   decomposition; [`Arm3R`]: the planar 3R arm with `δψ = J⁻¹ δD_G` (eq. 5.14).
-//! - [`sim`]: the closed loop in a quasi-static world (arm, wrist, workpiece, ground contact): sensor → step →
-//!   arm → equilibrium, per cycle; [`sim::press_and_slide`] is the seed's scenario for each contact model.
+//! - [`closed_loop`]: the closed loop in a quasi-static world (arm, wrist, workpiece, ground contact): sensor → step →
+//!   arm → equilibrium, per cycle; [`closed_loop::press_and_slide`] is the seed's scenario for each contact model.
 //!
 //! ```
 //! use hybrid3rpr::{PlanarPose, Wrist3RPR};
@@ -25,22 +25,25 @@
 //! let w2 = wrist.wrench(&pose.displaced_by(&d)).unwrap();
 //! assert!((w2 - w - k * d).norm() < 1e-6);
 //! ```
+// Library code neither unwraps nor expects: a failure is a typed error, and an invariant that cannot fail says
+// why in an `allow` with its reason. Tests may unwrap.
+#![cfg_attr(not(test), deny(clippy::unwrap_used, clippy::expect_used))]
 
 pub mod arm;
+pub mod closed_loop;
 pub mod contact;
 pub mod control;
 mod error;
 pub mod forward;
 mod linalg;
 pub mod pose;
-pub mod sim;
 pub mod wrist;
 
 pub use arm::{Arm3R, Elbow};
 pub use contact::{ContactModel, SUBSPACE_TOL};
 pub use control::{Decomposition, HybridController, HybridStep, OutsidePolicy};
 pub use error::HybridError;
-pub use forward::{AssemblyMode, AssemblyModes, FK_TOLERANCE};
+pub use forward::{AssemblyMode, AssemblyModes, FK_TOLERANCE, MAX_REGULAR_MODES};
 pub use pose::PlanarPose;
 pub use wrist::{LegLines, Legs, Wrist3RPR};
 

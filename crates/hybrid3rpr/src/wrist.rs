@@ -1,4 +1,4 @@
-//! The 3-RPR spring wrist: geometry, inverse kinematics, leg lines, spring wrench and rigidity (seed 002 §5.3).
+//! The 3-RPR spring wrist: geometry, inverse kinematics, leg lines, spring wrench and rigidity (Module 5 §5.3).
 //!
 //! ```text
 //! legs         C_i = X·c_i,  l_i = |C_i − B_i|,  θ_i = atan2(C_i − B_i)
@@ -18,7 +18,7 @@ use crate::{HybridError, PlanarPose, SINGULAR_COND};
 use nalgebra::{Matrix3, Vector2, Vector3};
 use screw_core::planar::PlanarWrench;
 
-/// A planar 3-RPR wrist whose prismatic joints are linear springs (seed 002 Fig. 5.7).
+/// A planar 3-RPR wrist whose prismatic joints are linear springs (Module 5 Fig. 5.7).
 ///
 /// Base pivots `B_i` are given in the wrist-base frame, platform pivots `c_i` in the platform frame; a platform
 /// pose `X = (x, y, φ)` places `C_i = X·c_i` in the wrist-base frame.
@@ -62,7 +62,7 @@ pub struct Legs {
     pub directions: [Vector2<f64>; 3],
 }
 
-/// The three matrices of lines of seed 002 §5.3, as columns: `j = [ŝ_i]`, `B = [ŝ_iB]`, `C = [ŝ_iC]`.
+/// The three matrices of lines of Module 5 §5.3, as columns: `j = [ŝ_i]`, `B = [ŝ_iB]`, `C = [ŝ_iC]`.
 ///
 /// `δl = jᵀ δD` and `[l_i δθ_i] = Cᵀ δD` (appendix B).
 ///
@@ -200,7 +200,8 @@ impl Wrist3RPR {
         let scale = base_points
             .iter()
             .chain(platform_points.iter())
-            .map(|p| p.norm())
+            // `hypot` neither overflows nor underflows where |p|² would (wrists in any unit).
+            .map(|p| p.x.hypot(p.y))
             .fold(0.0_f64, f64::max)
             .max(f64::MIN_POSITIVE);
         Ok(Self {
@@ -297,6 +298,23 @@ impl Wrist3RPR {
     /// ```
     pub fn scale(&self) -> f64 {
         self.scale
+    }
+
+    /// The same wrist in units of the length `unit`: every length divided by `unit`, the spring constants
+    /// (force per length) multiplied by it. Exact when `unit` is a power of two, so the kinematics of the copy
+    /// is the kinematics of `self` with every length scaled, bit for bit.
+    pub(crate) fn in_units_of(&self, unit: f64) -> Self {
+        let inv = 1.0 / unit;
+        Self {
+            base: self.base.map(|p| p * inv),
+            platform: self.platform.map(|p| p * inv),
+            // Not used by the kinematics; saturate rather than overflow to keep the copy finite.
+            k: self
+                .k
+                .map(|k| (k * unit).clamp(f64::MIN_POSITIVE, f64::MAX)),
+            l0: self.l0 * inv,
+            scale: (self.scale * inv).max(f64::MIN_POSITIVE),
+        }
     }
 
     /// Inverse kinematics: the legs at platform pose `pose` (wrist-base frame).

@@ -1,7 +1,7 @@
-//! 7-DoF synthesis cost per posture beside the 6-DoF one, in one run: the fixed-size fast paths
-//! (`isocomp::fast::Synthesizer7` on the Franka Panda, `Synthesizer6` on the PUMA of Verotti et al. 2016 §11),
-//! single call and batch, and the general path for 7 joints. The figure to read is the ratio of the 7-DoF to
-//! the 6-DoF cost per posture (target ≤ 1.4).
+//! 7-DoF synthesis cost per posture beside the 6-DoF one, in one run, through the front door
+//! `isocomp::synthesis::Synthesizer` (its fixed-size engines: 7 joints on the Franka Panda, 6 on the PUMA of
+//! Verotti et al. 2016 §11), single call (`synthesize_into`, no allocation) and batch, and the n-joint route for
+//! 7 joints. The figure to read is the ratio of the 7-DoF to the 6-DoF cost per posture (target ≤ 1.4).
 //!
 //! ```text
 //! cargo bench -p isocomp --bench seven -- --warm-up-time 1 --measurement-time 3
@@ -15,38 +15,42 @@
 
 use criterion::{BenchmarkId, Criterion, Throughput};
 use isocomp::examples;
-use isocomp::fast::{BatchOutputs, BatchOutputs7, Synthesizer6, Synthesizer7};
 use isocomp::mapping::JointStiffness;
 use isocomp::synthesis::{
-    synthesize_with_nullspace, Arrangement, NullspaceStiffness, SynthesisParams, Target,
+    synthesize_n_joint_route, Arrangement, BatchOutputs, BatchStatus, NullspaceStiffness,
+    SynthesisParams, Synthesizer, Target,
 };
 use std::hint::black_box;
 
-fn fast6(arrangement: Arrangement) -> Synthesizer6 {
-    let ex = examples::puma_verotti2016();
+fn params(kn: Option<f64>) -> SynthesisParams {
+    SynthesisParams {
+        nullspace_stiffness: kn.map(NullspaceStiffness::Scalar),
+        ..Default::default()
+    }
+}
+
+fn synthesizer(
+    ex: &examples::RobotExample,
+    arrangement: Arrangement,
+    kn: Option<f64>,
+) -> Synthesizer {
     let kp = JointStiffness::diagonal(&ex.kp).expect("positive");
-    Synthesizer6::new(
+    Synthesizer::new(
         &ex.arm,
         &kp,
         &Target::local(ex.cd, ex.cr),
         arrangement,
-        &SynthesisParams::default(),
+        &params(kn),
     )
     .expect("valid inputs")
 }
 
-fn fast7(arrangement: Arrangement, kn: Option<f64>) -> Synthesizer7 {
-    let ex = examples::panda();
-    let kp = JointStiffness::diagonal(&ex.kp).expect("positive");
-    Synthesizer7::new(
-        &ex.arm,
-        &kp,
-        &Target::local(ex.cd, ex.cr),
-        arrangement,
-        &SynthesisParams::default(),
-        kn.map(NullspaceStiffness::Scalar).as_ref(),
-    )
-    .expect("valid inputs")
+fn fast6(arrangement: Arrangement) -> Synthesizer {
+    synthesizer(&examples::puma_verotti2016(), arrangement, None)
+}
+
+fn fast7(arrangement: Arrangement, kn: Option<f64>) -> Synthesizer {
+    synthesizer(&examples::panda(), arrangement, kn)
 }
 
 /// `n` postures of `dof` joints around `q` (row-major), well away from singularity.
@@ -59,38 +63,29 @@ fn postures(q: &[f64], n: usize) -> Vec<f64> {
         .collect()
 }
 
-fn batch6(
-    f: &Synthesizer6,
-    qs: &[f64],
-    kc: &mut [f64],
-    status: &mut [Result<f64, isocomp::IsotropyError>],
-) {
+/// The batch writing `k_c` only.
+fn batch(f: &Synthesizer, qs: &[f64], kc: &mut [f64], ok: &mut [bool], cond: &mut [f64]) {
     f.synthesize_batch_into(
         qs,
         BatchOutputs {
             kc_joint: kc,
             ..BatchOutputs::default()
         },
-        status,
+        BatchStatus { ok, cond },
     )
     .expect("sizes match");
 }
 
-fn batch7(
-    f: &Synthesizer7,
-    qs: &[f64],
-    kc: &mut [f64],
-    status: &mut [Result<f64, isocomp::IsotropyError>],
-) {
-    f.synthesize_batch_into(
-        qs,
-        BatchOutputs7 {
-            kc_joint: kc,
-            ..BatchOutputs7::default()
-        },
-        status,
-    )
-    .expect("sizes match");
+/// The single call into a reused result (the control-loop form: no allocation).
+fn single(f: &Synthesizer, q: &[f64]) -> impl FnMut() {
+    let mut out = f.synthesize(q).expect("regular posture");
+    let q = q.to_vec();
+    let f = f.clone();
+    move || {
+        f.synthesize_into(black_box(&q), &mut out)
+            .expect("regular posture");
+        black_box(&out);
+    }
 }
 
 fn bench(c: &mut Criterion) {
@@ -98,40 +93,36 @@ fn bench(c: &mut Criterion) {
     let panda = examples::panda();
     let q7 = panda.q.clone();
     for arrangement in [Arrangement::Parallel, Arrangement::Serial] {
-        let (f6, f7, f7n) = (
-            fast6(arrangement),
-            fast7(arrangement, None),
-            fast7(arrangement, Some(300.0)),
-        );
+        let mut s6 = single(&fast6(arrangement), &q6);
+        let mut s7 = single(&fast7(arrangement, None), &q7);
+        let mut s7n = single(&fast7(arrangement, Some(300.0)), &q7);
         c.bench_function(
             &format!("6-DoF fast synthesize local {arrangement:?} (PUMA)"),
-            |b| b.iter(|| f6.synthesize(black_box(&q6))),
+            |b| b.iter(&mut s6),
         );
         c.bench_function(
             &format!("7-DoF fast synthesize local {arrangement:?} (Panda)"),
-            |b| b.iter(|| f7.synthesize(black_box(&q7))),
+            |b| b.iter(&mut s7),
         );
         c.bench_function(
             &format!("7-DoF fast synthesize local {arrangement:?} (Panda, nullspace_stiffness)"),
-            |b| b.iter(|| f7n.synthesize(black_box(&q7))),
+            |b| b.iter(&mut s7n),
         );
     }
     let kp = JointStiffness::diagonal(&panda.kp).expect("positive");
-    let kn = NullspaceStiffness::Scalar(300.0);
     let target = Target::local(panda.cd, panda.cr);
-    let params = SynthesisParams::default();
+    let p = params(Some(300.0));
     c.bench_function(
-        "7-DoF general synthesize_with_nullspace Parallel (Panda, with report)",
+        "7-DoF n-joint route Parallel (Panda, nullspace_stiffness)",
         |b| {
             b.iter(|| {
-                synthesize_with_nullspace(
+                synthesize_n_joint_route(
                     &panda.arm,
                     black_box(&q7),
                     &kp,
                     &target,
                     Arrangement::Parallel,
-                    &params,
-                    &kn,
+                    &p,
                 )
             })
         },
@@ -144,7 +135,7 @@ fn bench(c: &mut Criterion) {
         fast7(Arrangement::Parallel, Some(300.0)),
     );
     let (mut kc6, mut kc7) = (vec![0.0; 36 * n], vec![0.0; 49 * n]);
-    let mut status = vec![Ok(0.0); n];
+    let (mut ok, mut cond) = (vec![false; n], vec![0.0; n]);
     let mut group = c.benchmark_group("batch 1e5 postures local Parallel (k_c only)");
     group.throughput(Throughput::Elements(n as u64));
     group.sample_size(10);
@@ -156,7 +147,11 @@ fn bench(c: &mut Criterion) {
         group.bench_with_input(
             BenchmarkId::new("6-DoF PUMA", format!("{threads} threads")),
             &threads,
-            |b, _| b.iter(|| pool.install(|| batch6(&f6, black_box(&qs6), &mut kc6, &mut status))),
+            |b, _| {
+                b.iter(|| {
+                    pool.install(|| batch(&f6, black_box(&qs6), &mut kc6, &mut ok, &mut cond))
+                })
+            },
         );
         group.bench_with_input(
             BenchmarkId::new(
@@ -164,7 +159,11 @@ fn bench(c: &mut Criterion) {
                 format!("{threads} threads"),
             ),
             &threads,
-            |b, _| b.iter(|| pool.install(|| batch7(&f7, black_box(&qs7), &mut kc7, &mut status))),
+            |b, _| {
+                b.iter(|| {
+                    pool.install(|| batch(&f7, black_box(&qs7), &mut kc7, &mut ok, &mut cond))
+                })
+            },
         );
     }
     group.finish();
@@ -176,37 +175,27 @@ fn count(spec: &str) {
     let n: usize = n.parse().unwrap_or(1000);
     let q6 = examples::puma_verotti2016().q;
     let q7 = examples::panda().q;
-    let single6 =
-        |f: Synthesizer6| (0..n).for_each(|_| drop(black_box(f.synthesize(black_box(&q6)))));
-    let single7 =
-        |f: Synthesizer7| (0..n).for_each(|_| drop(black_box(f.synthesize(black_box(&q7)))));
+    let run = |f: Synthesizer, q: &[f64]| {
+        let mut s = single(&f, q);
+        (0..n).for_each(|_| s());
+    };
+    let many = |f: Synthesizer, q: &[f64], dof: usize| {
+        let m = n.max(1);
+        let qs = postures(q, m);
+        let (mut kc, mut ok, mut cond) = (vec![0.0; dof * dof * m], vec![false; m], vec![0.0; m]);
+        if n > 0 {
+            batch(&f, &qs, &mut kc, &mut ok, &mut cond);
+        }
+        black_box(&kc);
+    };
     match kernel {
-        "fast6_parallel" => single6(fast6(Arrangement::Parallel)),
-        "fast6_serial" => single6(fast6(Arrangement::Serial)),
-        "fast7_parallel" => single7(fast7(Arrangement::Parallel, None)),
-        "fast7_serial" => single7(fast7(Arrangement::Serial, None)),
-        "fast7_parallel_nullspace" => single7(fast7(Arrangement::Parallel, Some(300.0))),
-        "fast6_batch" => {
-            let qs = postures(&q6, n.max(1));
-            let (mut kc, mut st) = (vec![0.0; 36 * n.max(1)], vec![Ok(0.0); n.max(1)]);
-            if n > 0 {
-                batch6(&fast6(Arrangement::Parallel), &qs, &mut kc, &mut st);
-            }
-            black_box(&kc);
-        }
-        "fast7_batch" => {
-            let qs = postures(&q7, n.max(1));
-            let (mut kc, mut st) = (vec![0.0; 49 * n.max(1)], vec![Ok(0.0); n.max(1)]);
-            if n > 0 {
-                batch7(
-                    &fast7(Arrangement::Parallel, Some(300.0)),
-                    &qs,
-                    &mut kc,
-                    &mut st,
-                );
-            }
-            black_box(&kc);
-        }
+        "fast6_parallel" => run(fast6(Arrangement::Parallel), &q6),
+        "fast6_serial" => run(fast6(Arrangement::Serial), &q6),
+        "fast7_parallel" => run(fast7(Arrangement::Parallel, None), &q7),
+        "fast7_serial" => run(fast7(Arrangement::Serial, None), &q7),
+        "fast7_parallel_nullspace" => run(fast7(Arrangement::Parallel, Some(300.0)), &q7),
+        "fast6_batch" => many(fast6(Arrangement::Parallel), &q6, 6),
+        "fast7_batch" => many(fast7(Arrangement::Parallel, Some(300.0)), &q7, 7),
         other => eprintln!("unknown kernel {other}"),
     }
 }

@@ -1,14 +1,15 @@
-//! The 7-DoF fast path (`isocomp::fast::Synthesizer7`) against the general `synthesis::synthesize` /
-//! `synthesize_with_nullspace`: every output agrees to rounding on random 7R arms for every kind, both
-//! arrangements, diagonal and full `k_p`, with and without a self-motion stiffness; refusals are the same;
-//! the batch is the single call bit for bit; the example arms meet the figures.
+//! The 7-joint engine of the front door (`synthesis::synthesize`, `Synthesizer`, the batch) against the
+//! n-joint route (`synthesize_n_joint_route`): every output agrees to rounding on random 7R arms for every kind,
+//! both arrangements, diagonal and full `k_p`, with and without a self-motion stiffness
+//! (`SynthesisParams::nullspace_stiffness`); refusals are the same; the batch is the single call bit for bit;
+//! the example arms meet the figures.
 
+use isocomp::classify::ClassifyParams;
 use isocomp::examples;
-use isocomp::fast::{BatchOutputs7, Synthesis7, Synthesizer7};
 use isocomp::mapping::JointStiffness;
 use isocomp::synthesis::{
-    null_basis, synthesize, synthesize_with_nullspace, Arrangement, IsotropyKind,
-    NullspaceStiffness, Synthesis, SynthesisParams, Target,
+    synthesize, synthesize_n_joint_route, Arrangement, BatchOutputs, BatchStatus, IsotropyKind,
+    NullspaceStiffness, Synthesis, SynthesisParams, Synthesizer, Target,
 };
 use isocomp::IsotropyError;
 use nalgebra::{DMatrix, Matrix6, Point3, Vector3};
@@ -42,10 +43,17 @@ fn target(kind: IsotropyKind, point: Point3<f64>, u: Vector3<f64>, cd: f64, cr: 
     }
 }
 
-/// Compare every output of the fast path with the general one.
-fn agree(f: &Synthesis7, g: &Synthesis, tol: f64) -> Result<(), TestCaseError> {
-    let j = DMatrix::from_column_slice(6, 7, f.j.as_slice());
-    prop_assert!(reld(j.as_slice(), g.j.as_slice()) <= 1e-15);
+fn params_with(kn: Option<f64>) -> SynthesisParams {
+    SynthesisParams {
+        nullspace_stiffness: kn.map(NullspaceStiffness::Scalar),
+        ..Default::default()
+    }
+}
+
+/// Compare every output of the 7-joint engine (`f`) with the n-joint route (`g`), the realisations and the
+/// reported self-motion stiffness included.
+fn agree(f: &Synthesis, g: &Synthesis, tol: f64) -> Result<(), TestCaseError> {
+    prop_assert!(reld(f.j.as_slice(), g.j.as_slice()) <= 1e-15);
     for (what, a, b) in [
         ("C_p", &f.c_p.matrix, &g.c_p.matrix),
         ("K_p", &f.k_p.matrix, &g.k_p.matrix),
@@ -58,22 +66,20 @@ fn agree(f: &Synthesis7, g: &Synthesis, tol: f64) -> Result<(), TestCaseError> {
         "k_c: {}",
         reld(f.kc_joint.as_slice(), g.kc_joint.as_slice())
     );
-    if let (Some(a), Some(b)) = (&f.cc_joint, &g.cc_joint) {
+    prop_assert_eq!(f.c_c.is_some(), g.c_c.is_some());
+    prop_assert_eq!(&f.nullspace_stiffness, &g.nullspace_stiffness);
+    let (rf, rg) = (f.realise().unwrap(), g.realise().unwrap());
+    if let (Some(a), Some(b)) = (&rf.cc_joint, &rg.cc_joint) {
         prop_assert!(reld(a.as_slice(), b.as_slice()) <= tol, "c_c,joint");
     }
-    prop_assert_eq!(f.c_c.is_some(), g.c_c.is_some() && g.cc_joint.is_some());
-    let nb = null_basis(&g.j);
-    let dot: f64 = (0..7).map(|i| nb[(i, 0)] * f.null[i]).sum();
     prop_assert!(
-        (dot.abs() - 1.0).abs() <= 1e-12,
-        "null vectors differ: {dot}"
+        reld(rf.total_joint.as_slice(), rg.total_joint.as_slice()) <= tol,
+        "k total"
     );
-    let sm = g.report.self_motion_stiffness.as_ref().unwrap()[(0, 0)];
-    prop_assert!(
-        (f.self_motion_stiffness - sm).abs() <= tol * sm.abs(),
-        "{} vs {sm}",
-        f.self_motion_stiffness
-    );
+    let cp = ClassifyParams::default();
+    let smf = f.report(&cp).unwrap().self_motion_stiffness.unwrap()[(0, 0)];
+    let smg = g.report(&cp).unwrap().self_motion_stiffness.unwrap()[(0, 0)];
+    prop_assert!((smf - smg).abs() <= tol * smg.abs(), "{smf} vs {smg}");
     Ok(())
 }
 
@@ -101,19 +107,14 @@ proptest! {
         };
         let point = Point3::from(arm.base_from_tip(&q).unwrap().translation.vector);
         let t = target(kind, point, u, cd, cr);
-        let p = SynthesisParams::default();
-        let request = kn.map(|l| NullspaceStiffness::Scalar(10f64.powf(l)));
-        let fast = Synthesizer7::new(&arm, &kp, &t, arrangement, &p, request.as_ref()).unwrap();
-        let f = fast.synthesize(&q);
-        let g = match &request {
-            Some(r) => synthesize_with_nullspace(&arm, &q, &kp, &t, arrangement, &p, r),
-            None => synthesize(&arm, &q, &kp, &t, arrangement, &p),
-        };
+        let p = params_with(kn.map(|l| 10f64.powf(l)));
+        let f = synthesize(&arm, &q, &kp, &t, arrangement, &p);
+        let g = synthesize_n_joint_route(&arm, &q, &kp, &t, arrangement, &p);
         match (f, g) {
             (Ok(f), Ok(g)) => {
                 // Rounding of the general path's own products, which grows with cond(C_p) (and with the
                 // conditioning of the total joint stiffness when a self-motion stiffness is requested).
-                let tol = 1e-9 * g.report.jacobian_cond.powi(2).max(1.0);
+                let tol = 1e-9 * g.jacobian_cond().powi(2).max(1.0);
                 agree(&f, &g, tol)?;
             }
             (Err(IsotropyError::Singular { .. }), Err(IsotropyError::Singular { .. })) => {}
@@ -129,71 +130,66 @@ proptest! {
         count in 1usize..600,
     ) {
         let kp = JointStiffness::diagonal(&[300.0, 400.0, 500.0, 600.0, 200.0, 300.0, 250.0]).unwrap();
-        let fast = Synthesizer7::new(&arm, &kp, &Target::local(2e-3, 5e-3), arrangement,
-            &SynthesisParams::default(), Some(&NullspaceStiffness::Scalar(77.0))).unwrap();
+        let fast = Synthesizer::new(&arm, &kp, &Target::local(2e-3, 5e-3), arrangement,
+            &params_with(Some(77.0))).unwrap();
         let mut qs: Vec<f64> = (0..count).flat_map(|i| q.iter().map(move |x| x + 1e-3 * i as f64)).collect();
         qs[..7].copy_from_slice(&[0.0; 7]); // zero posture of the strategy's arms: possibly singular
-        let (mut j, mut kc, mut kn) = (vec![0.0; 42 * count], vec![0.0; 49 * count], vec![0.0; count]);
+        let (mut j, mut kc) = (vec![0.0; 42 * count], vec![0.0; 49 * count]);
         let (mut cp, mut kpo, mut kco) = (vec![0.0; 36 * count], vec![0.0; 36 * count], vec![0.0; 36 * count]);
-        let mut status = vec![Ok(0.0); count];
-        fast.synthesize_batch_into(&qs, BatchOutputs7 {
+        let (mut ok, mut cond) = (vec![false; count], vec![0.0; count]);
+        let refusals = fast.synthesize_batch_into(&qs, BatchOutputs {
             jacobian: &mut j, c_p: &mut cp, k_p: &mut kpo, k_c: &mut kco, kc_joint: &mut kc,
-            self_motion_stiffness: &mut kn,
-        }, &mut status).unwrap();
+        }, BatchStatus { ok: &mut ok, cond: &mut cond }).unwrap();
+        let rows = |m: &DMatrix<f64>| m.transpose().as_slice().to_vec();
         for i in 0..count {
             match fast.synthesize(&qs[7 * i..7 * i + 7]) {
                 Ok(s) => {
-                    prop_assert_eq!(&status[i], &Ok(s.cond_bound));
+                    prop_assert!(ok[i]);
+                    prop_assert_eq!(cond[i], s.cond);
                     prop_assert_eq!(j[42 * i..42 * i + 42].to_vec(), s.j.transpose().as_slice().to_vec());
                     prop_assert_eq!(cp[36 * i..36 * i + 36].to_vec(), s.c_p.matrix.transpose().as_slice().to_vec());
                     prop_assert_eq!(kpo[36 * i..36 * i + 36].to_vec(), s.k_p.matrix.transpose().as_slice().to_vec());
                     prop_assert_eq!(kco[36 * i..36 * i + 36].to_vec(), s.k_c.matrix.transpose().as_slice().to_vec());
-                    prop_assert_eq!(kc[49 * i..49 * i + 49].to_vec(), s.kc_joint.transpose().as_slice().to_vec());
-                    prop_assert_eq!(kn[i], s.self_motion_stiffness);
+                    prop_assert_eq!(kc[49 * i..49 * i + 49].to_vec(), rows(&s.kc_joint));
                 }
                 Err(e) => {
-                    prop_assert_eq!(&status[i], &Err(e));
+                    prop_assert!(!ok[i]);
+                    prop_assert!(refusals.iter().any(|(k, r)| *k == i && *r == e));
                     prop_assert!(kc[49 * i..49 * i + 49].iter().all(|x| x.is_nan()));
-                    prop_assert!(kn[i].is_nan() && j[42 * i].is_nan());
+                    prop_assert!(j[42 * i].is_nan());
                 }
             }
         }
     }
 }
 
-/// The example arms: `C` realised from joint space vs the target ≤ 1e-12 relative, the self-motion stiffness
-/// vs the request ≤ 1e-9, both arrangements.
+/// The example arms through the front door: `C` realised from joint space vs the target ≤ 1e-12 relative, the
+/// reported self-motion stiffness vs the request ≤ 1e-9, both arrangements.
 #[test]
 fn example_arms_on_the_fast_path() {
     for ex in [examples::panda(), examples::xarm7()] {
         let kp = JointStiffness::diagonal(&ex.kp).unwrap();
-        let kpm = nalgebra::SMatrix::<f64, 7, 7>::from_diagonal(
-            &nalgebra::SVector::<f64, 7>::from_column_slice(&ex.kp),
-        );
         for arrangement in [Arrangement::Parallel, Arrangement::Serial] {
             for kn in [None, Some(2e3), Some(2e4)] {
-                let f = Synthesizer7::new(
+                let f = Synthesizer::new(
                     &ex.arm,
                     &kp,
                     &Target::local(ex.cd, ex.cr),
                     arrangement,
-                    &SynthesisParams::default(),
-                    kn.map(NullspaceStiffness::Scalar).as_ref(),
+                    &params_with(kn),
                 )
                 .unwrap();
                 let s = f.synthesize(&ex.q).unwrap();
-                let c_total = match arrangement {
-                    Arrangement::Parallel => (kpm + s.kc_joint).try_inverse().unwrap(),
-                    Arrangement::Serial => kpm.try_inverse().unwrap() + s.cc_joint.unwrap(),
-                };
-                let c = s.j * c_total * s.j.transpose();
+                let c = s.realise().unwrap().c.matrix;
                 let want = Matrix6::from_diagonal(&nalgebra::Vector6::new(
                     ex.cd, ex.cd, ex.cd, ex.cr, ex.cr, ex.cr,
                 ));
                 let err = (c - want).norm() / want.norm();
                 assert!(err <= 1e-12, "{} {arrangement:?} {kn:?}: {err}", ex.name);
+                let report = s.report(&ClassifyParams::default()).unwrap();
+                let got = report.self_motion_stiffness.unwrap()[(0, 0)];
                 if let Some(kn) = kn {
-                    assert!((s.self_motion_stiffness - kn).abs() <= 1e-9 * kn);
+                    assert!((got - kn).abs() <= 1e-9 * kn, "{got} vs {kn}");
                 }
             }
         }
@@ -206,7 +202,7 @@ fn fast7_refusals_are_typed() {
     let kp = JointStiffness::diagonal(&ex.kp).unwrap();
     let p = SynthesisParams::default();
     let t = Target::local(ex.cd, ex.cr);
-    let f = Synthesizer7::new(&ex.arm, &kp, &t, Arrangement::Parallel, &p, None).unwrap();
+    let f = Synthesizer::new(&ex.arm, &kp, &t, Arrangement::Parallel, &p).unwrap();
     assert!(matches!(
         f.synthesize(&[0.0; 7]),
         Err(IsotropyError::SingularPosture { .. })
@@ -221,7 +217,7 @@ fn fast7_refusals_are_typed() {
     ));
     let kp6 = JointStiffness::diagonal(&[1e4; 6]).unwrap();
     assert!(matches!(
-        Synthesizer7::new(&ex.arm, &kp6, &t, Arrangement::Parallel, &p, None),
+        Synthesizer::new(&ex.arm, &kp6, &t, Arrangement::Parallel, &p),
         Err(IsotropyError::DimensionMismatch {
             expected: 7,
             found: 6,
@@ -229,33 +225,44 @@ fn fast7_refusals_are_typed() {
         })
     ));
     assert!(matches!(
-        Synthesizer7::new(
+        Synthesizer::new(
             &ex.arm,
             &kp,
             &t,
             Arrangement::Serial,
-            &p,
-            Some(&NullspaceStiffness::Scalar(-1.0))
+            &params_with(Some(-1.0))
         ),
         Err(IsotropyError::NonPositive { .. })
     ));
     assert!(matches!(
-        Synthesizer7::new(
+        Synthesizer::new(
             &ex.arm,
             &kp,
             &Target::local(-1.0, 1.0),
             Arrangement::Serial,
-            &p,
-            None
+            &p
         ),
         Err(IsotropyError::NonPositive { .. })
     ));
+    // A self-motion stiffness for a 6-joint arm: it has no self-motion.
+    let puma = examples::puma_verotti2016();
+    let kpp = JointStiffness::diagonal(&puma.kp).unwrap();
+    assert!(matches!(
+        Synthesizer::new(
+            &puma.arm,
+            &kpp,
+            &t,
+            Arrangement::Parallel,
+            &params_with(Some(1e3))
+        ),
+        Err(IsotropyError::DimensionMismatch { expected: 0, .. })
+    ));
     let arm8: SerialChain = SerialChain::from_dh(&[0.1; 8], &[0.1; 8], &[0.5; 8]).unwrap();
     assert!(matches!(
-        Synthesizer7::new(&arm8, &kp, &t, Arrangement::Parallel, &p, None),
+        Synthesizer::new(&arm8, &kp, &t, Arrangement::Parallel, &p),
         Err(IsotropyError::DimensionMismatch {
-            expected: 7,
-            found: 8,
+            expected: 8,
+            found: 7,
             ..
         })
     ));

@@ -1,14 +1,16 @@
-//! The 7-DoF fast path allocates nothing per posture: a counting global allocator (stats_alloc, this test
-//! binary only) around `Synthesizer7::synthesize` for every kind, both arrangements, diagonal and full `k_p`,
+//! The 7-joint engine of the front door allocates nothing per posture: a counting global allocator
+//! (stats_alloc, this test binary only) around `Synthesizer::synthesize_into` for every kind, both arrangements, diagonal and full `k_p`,
 //! with and without a self-motion stiffness, and its refusals; the batch allocates a bounded number of times
 //! per call, not per posture.
 //!
 //! One `#[test]` only, so that no other test thread allocates while the count runs.
 
 use isocomp::examples;
-use isocomp::fast::{BatchOutputs7, Synthesizer7};
 use isocomp::mapping::JointStiffness;
-use isocomp::synthesis::{Arrangement, NullspaceStiffness, SynthesisParams, Target};
+use isocomp::synthesis::{
+    Arrangement, BatchOutputs, BatchStatus, NullspaceStiffness, SynthesisParams, Synthesizer,
+    Target,
+};
 use nalgebra::{DMatrix, Point3, Vector3};
 use screw_core::Wrench;
 use stats_alloc::{Region, StatsAlloc, INSTRUMENTED_SYSTEM};
@@ -29,7 +31,6 @@ fn fast7_allocates_nothing_per_posture() {
         |r, c| if r == c { 1e4 } else { 50.0 },
     ))
     .unwrap();
-    let params = SynthesisParams::default();
     let p = ex.arm.base_from_tip(&q).unwrap() * Point3::origin();
     let w = Wrench::new(Vector3::z(), Vector3::z() * 0.05, p);
     let targets = [
@@ -44,18 +45,25 @@ fn fast7_allocates_nothing_per_posture() {
         for arr in [Arrangement::Parallel, Arrangement::Serial] {
             for k in [&kp, &kp_full] {
                 for n in [None, Some(&kn)] {
-                    synths.push(Synthesizer7::new(&ex.arm, k, t, arr, &params, n).unwrap());
+                    let params = SynthesisParams {
+                        nullspace_stiffness: n.cloned(),
+                        ..Default::default()
+                    };
+                    let f = Synthesizer::new(&ex.arm, k, t, arr, &params).unwrap();
+                    let out = f.synthesize(&q).unwrap();
+                    synths.push((f, out));
                 }
             }
         }
     }
-    let run = || {
+    let mut run = || {
         let region = Region::new(GLOBAL);
         for _ in 0..10 {
-            for s in &synths {
-                black_box(s.synthesize(black_box(&q)).unwrap());
-                black_box(s.synthesize(black_box(&[0.0; 7])).unwrap_err());
-                black_box(s.synthesize(black_box(&q[..5])).unwrap_err());
+            for (s, out) in &mut synths {
+                s.synthesize_into(black_box(&q), out).unwrap();
+                black_box(&*out);
+                black_box(s.synthesize_into(black_box(&[0.0; 7]), out).unwrap_err());
+                black_box(s.synthesize_into(black_box(&q[..5]), out).unwrap_err());
             }
         }
         region.change()
@@ -68,7 +76,7 @@ fn fast7_allocates_nothing_per_posture() {
     assert_eq!(
         (stats.allocations, stats.reallocations),
         (0, 0),
-        "synthesize allocated: {stats:?}"
+        "synthesize_into allocated: {stats:?}"
     );
 
     let count = |n: usize| {
@@ -76,18 +84,23 @@ fn fast7_allocates_nothing_per_posture() {
             .flat_map(|i| q.iter().map(move |x| x + 1e-4 * i as f64))
             .collect();
         let mut kc = vec![0.0; 49 * n];
-        let mut status = vec![Ok(0.0); n];
+        let (mut ok, mut cond) = (vec![false; n], vec![0.0; n]);
         let region = Region::new(GLOBAL);
-        synths[0]
+        let refusals = synths[0]
+            .0
             .synthesize_batch_into(
                 &qs,
-                BatchOutputs7 {
+                BatchOutputs {
                     kc_joint: &mut kc,
                     ..Default::default()
                 },
-                &mut status,
+                BatchStatus {
+                    ok: &mut ok,
+                    cond: &mut cond,
+                },
             )
             .unwrap();
+        assert!(refusals.is_empty());
         region.change().allocations
     };
     let (small, large) = (count(300), count(3000));

@@ -1,19 +1,72 @@
-//! The self-motion stiffness of redundant arms (`synthesis::synthesize_with_nullspace`): on random 7R and 8R
+//! The self-motion stiffness of redundant arms (`SynthesisParams::nullspace_stiffness` of the front door
+//! `synthesis::synthesize`; 7 joints run the fixed-size engine, 8 the n-joint route): on random 7R and 8R
 //! arms, every kind and both arrangements, the tool compliance stays the target while `Nᵀ k N` is the
 //! request; the default synthesis leaves `Nᵀ k_p N` (parallel); the elbow drift under a tool wrench scales as
 //! `K_n⁻¹` (parallel); the example arms meet the figures exactly; bad requests get typed errors.
 
+use isocomp::classify::ClassifyParams;
 use isocomp::examples;
 use isocomp::mapping::JointStiffness;
 use isocomp::synthesis::{
-    null_basis, self_motion_drift, synthesize, synthesize_with_nullspace, Arrangement,
-    IsotropyKind, NullspaceStiffness, Synthesis, SynthesisParams, Target,
+    null_basis, self_motion_drift, Arrangement, IsotropyKind, NullspaceStiffness, Report,
+    ResolvedTarget, SynthesisParams, Target,
 };
 use isocomp::IsotropyError;
-use nalgebra::{DMatrix, DVector, Matrix6, Point3, Vector3};
+use nalgebra::{DMatrix, DVector, Matrix6, Matrix6xX, Point3, Vector3};
 use proptest::prelude::*;
 use screw_core::strategies::{chain_and_posture_away_from_singularity, unit_vector3};
-use screw_core::{SerialChain, Wrench};
+use screw_core::{Compliance, SerialChain, Wrench};
+
+/// What these tests read of a synthesis: the result, its realisation and its report (both on demand).
+#[derive(Debug)]
+struct Synthesis {
+    j: Matrix6xX<f64>,
+    kp_joint: DMatrix<f64>,
+    kc_joint: DMatrix<f64>,
+    target: ResolvedTarget,
+    c: Compliance,
+    total_joint: DMatrix<f64>,
+    report: Report,
+}
+
+/// The front door `synthesize`, its realisation and report.
+fn synthesize(
+    arm: &SerialChain,
+    q: &[f64],
+    kp: &JointStiffness,
+    t: &Target,
+    arrangement: Arrangement,
+    p: &SynthesisParams,
+) -> Result<Synthesis, IsotropyError> {
+    let s = isocomp::synthesis::synthesize(arm, q, kp, t, arrangement, p)?;
+    let r = s.realise()?;
+    Ok(Synthesis {
+        report: s.report(&ClassifyParams::default())?,
+        j: s.j,
+        kp_joint: s.kp_joint,
+        kc_joint: s.kc_joint,
+        target: s.target,
+        c: r.c,
+        total_joint: r.total_joint,
+    })
+}
+
+/// [`synthesize`] with the self-motion stiffness `kn` requested through the parameters.
+fn synthesize_with_nullspace(
+    arm: &SerialChain,
+    q: &[f64],
+    kp: &JointStiffness,
+    t: &Target,
+    arrangement: Arrangement,
+    p: &SynthesisParams,
+    kn: &NullspaceStiffness,
+) -> Result<Synthesis, IsotropyError> {
+    let p = SynthesisParams {
+        nullspace_stiffness: Some(kn.clone()),
+        ..p.clone()
+    };
+    synthesize(arm, q, kp, t, arrangement, &p)
+}
 
 fn rel(a: &Matrix6<f64>, b: &Matrix6<f64>) -> f64 {
     (a - b).norm() / b.norm()
@@ -316,7 +369,10 @@ fn bad_requests_get_typed_errors() {
         &kp8,
         &Target::local(1e-2, 1e-2),
         Arrangement::Parallel,
-        &SynthesisParams { max_cond: 1e6, ..p },
+        &SynthesisParams {
+            max_cond: 1e6,
+            ..p.clone()
+        },
         &NullspaceStiffness::Matrix(DMatrix::from_row_slice(2, 2, &[10.0, 1.0, 0.0, 10.0])),
     )
     .unwrap_err();

@@ -16,65 +16,36 @@
 //! ```
 //!
 //! The results are the general path's to rounding (the agreement tests check every output), and so are the
-//! refusals (same thresholds; near them the exact condition numbers are computed the same way).
-//!
-//! ```
-//! use isocomp::examples;
-//! use isocomp::fast::Synthesizer7;
-//! use isocomp::mapping::JointStiffness;
-//! use isocomp::synthesis::{Arrangement, NullspaceStiffness, SynthesisParams, Target};
-//! let panda = examples::panda();
-//! let kp = JointStiffness::diagonal(&panda.kp).unwrap();
-//! let fast = Synthesizer7::new(&panda.arm, &kp, &Target::local(panda.cd, panda.cr), Arrangement::Parallel,
-//!     &SynthesisParams::default(), Some(&NullspaceStiffness::Scalar(500.0))).unwrap();
-//! let s = fast.synthesize(&panda.q).unwrap();
-//! assert!((s.self_motion_stiffness - 500.0).abs() < 1e-9 * 500.0);
-//! // The tool compliance realised by k_p + k_c is the target diag(c_d I, c_r I).
-//! let total = nalgebra::SMatrix::<f64, 7, 7>::from_diagonal(
-//!     &nalgebra::SVector::<f64, 7>::from_column_slice(&panda.kp)) + s.kc_joint;
-//! let c = s.j * total.try_inverse().unwrap() * s.j.transpose();
-//! assert!((c[(0, 0)] - panda.cd).abs() < 1e-12 * panda.cd && (c[(4, 4)] - panda.cr).abs() < 1e-12 * panda.cr);
-//! ```
+//! refusals (same thresholds; near them the exact condition numbers are computed the same way). The front door
+//! [`crate::synthesis::Synthesizer`] runs this engine for 7 joints.
 
 use super::decide;
 use crate::mapping::{cond6, spd_cond_sqrt, JointStiffness};
 use crate::synthesis::{
-    resolve_target, Arrangement, IsotropyKind, NullspaceStiffness, SynthesisParams, Target,
+    resolve_target, Arrangement, IsotropyKind, NullspaceStiffness, ResolvedTarget, SynthesisParams,
+    Target,
 };
 use crate::IsotropyError;
 use nalgebra::{Matrix6, Point3, SMatrix, SVector};
-use rayon::prelude::*;
 use screw_core::{Compliance, SerialChain, Stiffness};
 
 /// The 6×7 Jacobian.
-pub type Matrix6x7 = SMatrix<f64, 6, 7>;
+pub(crate) type Matrix6x7 = SMatrix<f64, 6, 7>;
 /// A 7×7 joint-space matrix.
-pub type Matrix7 = SMatrix<f64, 7, 7>;
+pub(crate) type Matrix7 = SMatrix<f64, 7, 7>;
 /// A joint-space vector of a 7-DoF arm.
-pub type Vector7 = SVector<f64, 7>;
+pub(crate) type Vector7 = SVector<f64, 7>;
 
-/// Everything [`Synthesizer7::synthesize`] computes for one posture, at the tool point `P` (base coordinates);
+/// Everything the 7-joint engine computes for one posture, at the tool point `P` (base coordinates);
 /// Cartesian matrices linear-first. All fixed-size: the value lives on the stack.
-///
-/// ```
-/// # use isocomp::fast::Synthesizer7;
-/// # use isocomp::mapping::JointStiffness;
-/// # use isocomp::synthesis::{Arrangement, SynthesisParams, Target};
-/// let ex = isocomp::examples::xarm7();
-/// let kp = JointStiffness::diagonal(&ex.kp).unwrap();
-/// let f = Synthesizer7::new(&ex.arm, &kp, &Target::local(ex.cd, ex.cr), Arrangement::Serial,
-///     &SynthesisParams::default(), None).unwrap();
-/// let s = f.synthesize(&ex.q).unwrap();
-/// assert!((s.j * s.null).norm() < 1e-14);
-/// let c = s.c_p.matrix + s.c_c.unwrap().matrix; // serial: C_p + C_c = C_target
-/// assert!((c[(0, 0)] - ex.cd).abs() < 1e-15);
-/// ```
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Synthesis7 {
+pub(crate) struct Synthesis7 {
     /// The 6×7 Jacobian at `P`.
     pub j: Matrix6x7,
     /// `P` in base coordinates.
     pub point: Point3<f64>,
+    /// The target resolved at `P`.
+    pub target: ResolvedTarget,
     /// Passive Cartesian compliance `C_p = J k_p⁻¹ Jᵀ`.
     pub c_p: Compliance,
     /// Passive Cartesian stiffness `K_p = C_p⁻¹`.
@@ -99,37 +70,23 @@ pub struct Synthesis7 {
     pub cond_bound: f64,
 }
 
-/// A 7-DoF arm, its passive joint stiffness, a target, the synthesis parameters and an optional self-motion
-/// stiffness, validated once; then [`Synthesizer7::synthesize`] per posture (no heap allocation) or
-/// [`Synthesizer7::synthesize_batch_into`] for many. See the module docs for the formulas.
-///
-/// ```
-/// use isocomp::fast::Synthesizer7;
-/// use isocomp::mapping::JointStiffness;
-/// use isocomp::synthesis::{Arrangement, SynthesisParams, Target};
-/// use isocomp::IsotropyError;
-/// let puma = isocomp::examples::puma_verotti2016();
-/// let kp = JointStiffness::diagonal(&puma.kp).unwrap();
-/// let err = Synthesizer7::new(&puma.arm, &kp, &Target::local(1e-3, 1e-3), Arrangement::Parallel,
-///     &SynthesisParams::default(), None).unwrap_err();
-/// assert!(matches!(err, IsotropyError::DimensionMismatch { expected: 7, found: 6, .. }));
-/// ```
+/// The passive joint stiffness of a 7-DoF arm, a target, the synthesis parameters and the self-motion
+/// stiffness request, validated once; then [`Engine7::run`] per posture (no heap allocation).
 #[derive(Debug, Clone)]
-pub struct Synthesizer7 {
-    arm: SerialChain,
+pub(crate) struct Engine7 {
     kp: Matrix7,
     kp_inv: Matrix7,
     /// `cond₂(k_p)`, for the refusal bound.
     kp_cond: f64,
     target: Target,
     /// `(K_target, C_target)` of the local kind (independent of `P`).
-    local: Option<(Matrix6<f64>, Matrix6<f64>)>,
+    local: Option<ResolvedTarget>,
     arrangement: Arrangement,
     params: SynthesisParams,
     nullspace: Option<f64>,
 }
 
-impl Synthesizer7 {
+impl Engine7 {
     /// Validate the inputs once: a 7-joint arm, a valid `k_p` of size 7, finite positive thresholds, a finite
     /// tool point, for the local kind valid `c_d`, `c_r`, and the self-motion stiffness request.
     ///
@@ -138,22 +95,13 @@ impl Synthesizer7 {
     /// errors of [`JointStiffness::validate`] and [`NullspaceStiffness::resolve`];
     /// [`IsotropyError::NonPositive`] for `max_cond`, `max_cc_cond`; [`IsotropyError::NonFinite`] for the tool
     /// point; for the local kind the errors of [`resolve_target`].
-    pub fn new(
-        arm: &SerialChain,
+    pub(crate) fn new(
         kp: &JointStiffness,
         target: &Target,
         arrangement: Arrangement,
         params: &SynthesisParams,
-        nullspace: Option<&NullspaceStiffness>,
     ) -> Result<Self, IsotropyError> {
-        let n = arm.dof();
-        if n != 7 {
-            return Err(IsotropyError::DimensionMismatch {
-                what: "joints (this fast path is for 7-DoF arms)",
-                expected: 7,
-                found: n,
-            });
-        }
+        let nullspace: Option<&NullspaceStiffness> = params.nullspace_stiffness.as_ref();
         if kp.dim() != 7 {
             return Err(IsotropyError::DimensionMismatch {
                 what: "passive joint stiffness",
@@ -196,38 +144,20 @@ impl Synthesizer7 {
         let ev = k.symmetric_eigenvalues();
         let kp_cond = ev.max() / ev.min();
         let local = if target.kind == IsotropyKind::Local {
-            let t = resolve_target(target, Point3::origin(), params)?;
-            Some((t.stiffness.matrix, t.compliance.matrix))
+            Some(resolve_target(target, Point3::origin(), params)?)
         } else {
             None
         };
         Ok(Self {
-            arm: arm.clone(),
             kp: k,
             kp_inv,
             kp_cond,
             target: *target,
             local,
             arrangement,
-            params: *params,
+            params: params.clone(),
             nullspace: nullspace.map(|m| m[(0, 0)]),
         })
-    }
-
-    /// The arrangement this synthesizer was built for.
-    ///
-    /// ```
-    /// # use isocomp::fast::Synthesizer7;
-    /// # use isocomp::mapping::JointStiffness;
-    /// # use isocomp::synthesis::{Arrangement, SynthesisParams, Target};
-    /// # let ex = isocomp::examples::panda();
-    /// # let kp = JointStiffness::diagonal(&ex.kp).unwrap();
-    /// let f = Synthesizer7::new(&ex.arm, &kp, &Target::local(1e-3, 1e-2), Arrangement::Serial,
-    ///     &SynthesisParams::default(), None).unwrap();
-    /// assert_eq!(f.arrangement(), Arrangement::Serial);
-    /// ```
-    pub fn arrangement(&self) -> Arrangement {
-        self.arrangement
     }
 
     /// Synthesise at posture `q` (7 joint coordinates). No heap allocation.
@@ -237,10 +167,21 @@ impl Synthesizer7 {
     /// [`IsotropyError::SingularPosture`] when `cond(J) > max_cond`; the errors of [`resolve_target`] for the
     /// screw kinds; serial: [`IsotropyError::Singular`] when `cond(C_c) > max_cc_cond`;
     /// [`IsotropyError::NonFinite`] when a finite input overflows.
-    pub fn synthesize(&self, q: &[f64]) -> Result<Synthesis7, IsotropyError> {
+    pub(crate) fn run(&self, arm: &SerialChain, q: &[f64]) -> Result<Synthesis7, IsotropyError> {
         let mut j = Matrix6x7::zeros();
-        let tip = self.arm.jacobian_into(q, &self.target.tool_point, &mut j)?;
-        let point = tip * self.target.tool_point;
+        let tip = arm.jacobian_into(q, &self.target.tool_point, &mut j)?;
+        self.run_jacobian(j, tip * self.target.tool_point)
+    }
+
+    /// The synthesis from the Jacobian `j` at `point`. No heap allocation.
+    ///
+    /// # Errors
+    /// As [`Engine7::run`], but for `q`.
+    pub(crate) fn run_jacobian(
+        &self,
+        j: Matrix6x7,
+        point: Point3<f64>,
+    ) -> Result<Synthesis7, IsotropyError> {
         // C_p = J k_p⁻¹ Jᵀ, symmetric by construction (symmetrised as the general path does).
         let jk = j * self.kp_inv;
         let c_p = jk * j.transpose();
@@ -268,13 +209,15 @@ impl Synthesizer7 {
             return Err(IsotropyError::SingularPosture { cond, max_cond });
         };
         let k_p = k_p * 0.5 + k_p.transpose() * 0.5;
-        let (k_target, c_target) = match self.local {
-            Some(t) => t,
-            None => {
-                let t = resolve_target(&self.target, point, &self.params)?;
-                (t.stiffness.matrix, t.compliance.matrix)
-            }
+        let target = match &self.local {
+            Some(t) => ResolvedTarget {
+                stiffness: Stiffness::new(t.stiffness.matrix, point),
+                compliance: Compliance::new(t.compliance.matrix, point),
+                ..*t
+            },
+            None => resolve_target(&self.target, point, &self.params)?,
         };
+        let (k_target, c_target) = (target.stiffness.matrix, target.compliance.matrix);
         let null = null_vector(&j, &jk, &k_p);
         let (k_c, c_c, mut kc_joint, cc_joint) = match self.arrangement {
             Arrangement::Parallel => {
@@ -339,6 +282,7 @@ impl Synthesizer7 {
         Ok(Synthesis7 {
             j,
             point,
+            target,
             c_p: Compliance::new(c_p, point),
             k_p: Stiffness::new(k_p, point),
             k_c: Stiffness::new(k_c, point),
@@ -350,193 +294,6 @@ impl Synthesizer7 {
             cond_bound: cond,
         })
     }
-
-    /// [`Synthesizer7::synthesize`] for `N` postures (`qs` row-major `N × 7`) on the rayon pool, writing
-    /// structure-of-arrays outputs: each output slice is empty (not wanted, not written) or holds `N` entries,
-    /// matrices row-major per posture (the memory of C-order numpy `(N, 6, 7)`, `(N, 6, 6)`, `(N, 7, 7)`
-    /// arrays). A refused posture gets NaN in every output and its error in `status[i]`; an accepted one
-    /// `Ok(cond_bound)`. Nothing is allocated per posture.
-    ///
-    /// # Errors
-    /// [`IsotropyError::DimensionMismatch`] when `qs.len()` is not a multiple of 7, `status` has not `N`
-    /// entries, or a non-empty output has not its `N`-fold size.
-    ///
-    /// ```
-    /// use isocomp::fast::{BatchOutputs7, Synthesizer7};
-    /// use isocomp::mapping::JointStiffness;
-    /// use isocomp::synthesis::{Arrangement, SynthesisParams, Target};
-    /// let ex = isocomp::examples::panda();
-    /// let kp = JointStiffness::diagonal(&ex.kp).unwrap();
-    /// let f = Synthesizer7::new(&ex.arm, &kp, &Target::local(ex.cd, ex.cr), Arrangement::Parallel,
-    ///     &SynthesisParams::default(), None).unwrap();
-    /// let mut qs = ex.q.clone();
-    /// qs.extend_from_slice(&[0.0; 7]); // q = 0: the Panda stretched upright, singular
-    /// let (mut kc, mut status) = (vec![0.0; 2 * 49], vec![Ok(0.0); 2]);
-    /// f.synthesize_batch_into(&qs, BatchOutputs7 { kc_joint: &mut kc, ..Default::default() }, &mut status)
-    ///     .unwrap();
-    /// assert_eq!(&kc[..49], f.synthesize(&ex.q).unwrap().kc_joint.transpose().as_slice());
-    /// assert!(status[1].is_err() && kc[49].is_nan());
-    /// ```
-    pub fn synthesize_batch_into(
-        &self,
-        qs: &[f64],
-        out: BatchOutputs7<'_>,
-        status: &mut [Result<f64, IsotropyError>],
-    ) -> Result<(), IsotropyError> {
-        if qs.len() % 7 != 0 {
-            return Err(IsotropyError::DimensionMismatch {
-                what: "postures (N x 7, row-major)",
-                expected: qs.len().div_ceil(7) * 7,
-                found: qs.len(),
-            });
-        }
-        let count = qs.len() / 7;
-        if status.len() != count {
-            return Err(IsotropyError::DimensionMismatch {
-                what: "batch status (N)",
-                expected: count,
-                found: status.len(),
-            });
-        }
-        let BatchOutputs7 {
-            jacobian,
-            c_p,
-            k_p,
-            k_c,
-            kc_joint,
-            self_motion_stiffness,
-        } = out;
-        let mut outputs: [(&'static str, usize, &mut [f64]); 6] = [
-            ("batch output J (42 N)", 42, jacobian),
-            ("batch output C_p (36 N)", 36, c_p),
-            ("batch output K_p (36 N)", 36, k_p),
-            ("batch output K_c (36 N)", 36, k_c),
-            ("batch output k_c (49 N)", 49, kc_joint),
-            (
-                "batch output self-motion stiffness (N)",
-                1,
-                self_motion_stiffness,
-            ),
-        ];
-        for (what, size, o) in &outputs {
-            if !o.is_empty() && o.len() != size * count {
-                return Err(IsotropyError::DimensionMismatch {
-                    what,
-                    expected: size * count,
-                    found: o.len(),
-                });
-            }
-        }
-        // Each output as its per-chunk pieces (or none), zipped with the postures and the status.
-        let chunks = count.div_ceil(BATCH_CHUNK);
-        let mut pieces: Vec<[Option<&mut [f64]>; 6]> =
-            (0..chunks).map(|_| Default::default()).collect();
-        for (k, (_, size, o)) in outputs.iter_mut().enumerate() {
-            if !o.is_empty() {
-                for (c, piece) in o.chunks_mut(*size * BATCH_CHUNK).enumerate() {
-                    pieces[c][k] = Some(piece);
-                }
-            }
-        }
-        qs.par_chunks(7 * BATCH_CHUNK)
-            .zip(status.par_chunks_mut(BATCH_CHUNK))
-            .zip(pieces.par_iter_mut())
-            .for_each(|((q, st), piece)| {
-                for (i, (q, st)) in q.chunks_exact(7).zip(st.iter_mut()).enumerate() {
-                    let r = self.synthesize(q);
-                    let s = r.as_ref().ok();
-                    put(
-                        &mut piece[0],
-                        42,
-                        i,
-                        s.map(|s| s.j.transpose()).as_ref().map(|m| m.as_slice()),
-                    );
-                    put(
-                        &mut piece[1],
-                        36,
-                        i,
-                        s.map(|s| s.c_p.matrix.transpose())
-                            .as_ref()
-                            .map(|m| m.as_slice()),
-                    );
-                    put(
-                        &mut piece[2],
-                        36,
-                        i,
-                        s.map(|s| s.k_p.matrix.transpose())
-                            .as_ref()
-                            .map(|m| m.as_slice()),
-                    );
-                    put(
-                        &mut piece[3],
-                        36,
-                        i,
-                        s.map(|s| s.k_c.matrix.transpose())
-                            .as_ref()
-                            .map(|m| m.as_slice()),
-                    );
-                    put(
-                        &mut piece[4],
-                        49,
-                        i,
-                        s.map(|s| s.kc_joint.transpose())
-                            .as_ref()
-                            .map(|m| m.as_slice()),
-                    );
-                    put(
-                        &mut piece[5],
-                        1,
-                        i,
-                        s.map(|s| [s.self_motion_stiffness])
-                            .as_ref()
-                            .map(|m| &m[..]),
-                    );
-                    *st = r.map(|s| s.cond_bound);
-                }
-            });
-        Ok(())
-    }
-}
-
-/// Postures per rayon task of the 7-DoF batch.
-const BATCH_CHUNK: usize = 256;
-
-/// Write `m` (row-major, `size` entries) into posture `i`'s slot, or NaN when the posture was refused.
-#[inline(always)]
-fn put(piece: &mut Option<&mut [f64]>, size: usize, i: usize, m: Option<&[f64]>) {
-    if let Some(p) = piece {
-        if let Some(slot) = p.get_mut(size * i..size * i + size) {
-            match m {
-                Some(m) => slot.copy_from_slice(m),
-                None => slot.fill(f64::NAN),
-            }
-        }
-    }
-}
-
-/// The output buffers of [`Synthesizer7::synthesize_batch_into`]: each is empty (skipped) or `N` entries
-/// long, matrices row-major per posture.
-///
-/// ```
-/// use isocomp::fast::BatchOutputs7;
-/// let mut kn = vec![0.0; 3];
-/// let out = BatchOutputs7 { self_motion_stiffness: &mut kn, ..Default::default() };
-/// assert!(out.kc_joint.is_empty());
-/// ```
-#[derive(Debug, Default)]
-pub struct BatchOutputs7<'a> {
-    /// The Jacobians `J` (42 per posture).
-    pub jacobian: &'a mut [f64],
-    /// The passive compliances `C_p` (36).
-    pub c_p: &'a mut [f64],
-    /// The passive stiffnesses `K_p` (36).
-    pub k_p: &'a mut [f64],
-    /// The Cartesian control stiffnesses `K_c` (36).
-    pub k_c: &'a mut [f64],
-    /// The joint control stiffnesses `k_c` (49).
-    pub kc_joint: &'a mut [f64],
-    /// The self-motion stiffnesses `n̂ᵀ k n̂` (1).
-    pub self_motion_stiffness: &'a mut [f64],
 }
 
 /// The unit null vector of a rank-6 `J` (6×7), from the oblique projector on the null space whose factors

@@ -33,14 +33,20 @@
 //! ```
 //! use isocomp::examples;
 //! use isocomp::mapping::JointStiffness;
-//! use isocomp::synthesis::{synthesize_with_nullspace, Arrangement, NullspaceStiffness, SynthesisParams, Target};
+//! use isocomp::classify::ClassifyParams;
+//! use isocomp::synthesis::{synthesize, Arrangement, NullspaceStiffness, SynthesisParams, Target};
 //! let panda = examples::panda();
 //! let kp = JointStiffness::diagonal(&panda.kp).unwrap();
-//! let s = synthesize_with_nullspace(&panda.arm, &panda.q, &kp, &Target::local(panda.cd, panda.cr),
-//!     Arrangement::Parallel, &SynthesisParams::default(), &NullspaceStiffness::Scalar(2000.0)).unwrap();
-//! let kn = s.report.self_motion_stiffness.as_ref().unwrap();
+//! let params = SynthesisParams {
+//!     nullspace_stiffness: Some(NullspaceStiffness::Scalar(2000.0)),
+//!     ..Default::default()
+//! };
+//! let s = synthesize(&panda.arm, &panda.q, &kp, &Target::local(panda.cd, panda.cr),
+//!     Arrangement::Parallel, &params).unwrap();
+//! let report = s.report(&ClassifyParams::default()).unwrap();
+//! let kn = report.self_motion_stiffness.as_ref().unwrap();
 //! assert!((kn[(0, 0)] - 2000.0).abs() < 1e-9 * 2000.0);
-//! assert!(s.report.target_residual < 1e-12);
+//! assert!(report.target_residual < 1e-12);
 //! ```
 
 use crate::IsotropyError;

@@ -121,7 +121,7 @@ pub struct Report {
     /// `min_joint_eigenvalue > 0`: every small joint displacement stores positive work, so the static
     /// equilibrium is stable.
     ///
-    /// For every target of seed 000 this holds in exact arithmetic, although `k_c` itself is indefinite in
+    /// For every target of Verotti et al. 2016 this holds in exact arithmetic, although `k_c` itself is indefinite in
     /// general: `sym(K_target)` is positive definite (`blockdiag((ν² I + r rᵀ) / (c_d (ν² + |r|²)), I / c_r)`
     /// for the screw kinds, `diag(I/c_d, I/c_r)` otherwise), so for `n = 6` the total `Jᵀ K_target J` is; for
     /// `n > 6` the parallel total adds the positive semi-definite `k_p − Jᵀ K_p J`, and the serial one is built
@@ -138,7 +138,7 @@ pub struct Report {
     /// Redundant arms (`n > 6`): the self-motion stiffness `Nᵀ k N` of the total joint stiffness `k` (parallel
     /// `k_p + k_c`, serial `(k_p⁻¹ + c_c,joint)⁻¹`), `N` the orthonormal null basis of `J` of
     /// [`super::null_basis`]; `None` for `n = 6`. Set by
-    /// [`super::synthesize_with_nullspace`], or what the default synthesis leaves (parallel `Nᵀ k_p N`).
+    /// [`super::SynthesisParams::nullspace_stiffness`], or what the default synthesis leaves (parallel `Nᵀ k_p N`).
     pub self_motion_stiffness: Option<DMatrix<f64>>,
 }
 
