@@ -133,7 +133,7 @@ pub(super) fn from_jacobian(
 /// let (t, p) = (Target::local(1e-2, 1e-2), SynthesisParams { max_cond: 1e9, ..Default::default() });
 /// let a = synthesize(&arm, &q, &kp, &t, Arrangement::Serial, &p).unwrap();
 /// let b = synthesize_n_joint_route(&arm, &q, &kp, &t, Arrangement::Serial, &p).unwrap();
-/// assert!((a.kc_joint - b.kc_joint).amax() < 1e-9 * b.kc_joint.amax());
+/// assert!((&a.kc_joint - &b.kc_joint).amax() < 1e-9 * b.kc_joint.amax());
 /// ```
 pub fn synthesize_n_joint_route(
     arm: &SerialChain,

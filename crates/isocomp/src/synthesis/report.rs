@@ -23,7 +23,8 @@ pub const NON_CONSERVATIVE_TOL: f64 = 1e-9;
 /// # let q = [0.0f64, 15.0, -40.0, 30.0, 44.0, 66.0].map(f64::to_radians);
 /// # let kp = JointStiffness::diagonal(&[550.0, 470.0, 630.0, 770.0, 660.0, 530.0]).unwrap();
 /// let s = synthesize(&puma, &q, &kp, &Target::local(2e-3, 1.7e-3), Arrangement::Parallel, &SynthesisParams::default()).unwrap();
-/// let fx = &s.report.checks[0];
+/// let report = s.report(&isocomp::classify::ClassifyParams::default()).unwrap();
+/// let fx = &report.checks[0];
 /// assert_eq!(fx.label, "f_x");
 /// assert!(fx.holds && fx.angle_deg.unwrap() < 1e-6);
 /// ```
@@ -93,7 +94,8 @@ impl SymSkew {
     }
 }
 
-/// What a user should check before trusting a synthesised control (see [`super::Synthesis::report`]).
+/// What a user should check before trusting a synthesised control, computed on demand by
+/// [`super::Synthesis::report`].
 #[derive(Debug, Clone, PartialEq)]
 pub struct Report {
     /// The kind that was synthesised.
