@@ -265,6 +265,32 @@ def equilibrium_linear_response(
     tool_point: Optional[_ArrayLike] = None,
 ) -> _F64Array: ...
 
+# isocomp::identify: stiffness from measurements (wrapped by kinestat.identify)
+def identify_fit_stiffness(
+    d: _ArrayLike, w: _ArrayLike, point: Optional[_ArrayLike] = None
+) -> dict[str, Any]: ...
+def identify_joint_stiffness_native(
+    chain: SerialChain,
+    q: _ArrayLike,
+    w: _ArrayLike,
+    d: _ArrayLike,
+    tool_point: Optional[_ArrayLike] = None,
+    loaded: bool = False,
+    robust: bool = False,
+    *,
+    huber_threshold: Optional[float] = None,
+    max_iterations: int = 100,
+) -> dict[str, Any]: ...
+def identify_design_postures(
+    chain: SerialChain,
+    candidates: _ArrayLike,
+    count: int,
+    loads: Optional[_ArrayLike] = None,
+    tool_point: Optional[_ArrayLike] = None,
+    angular_weight: float = 1.0,
+    k: Optional[_ArrayLike] = None,
+) -> dict[str, Any]: ...
+
 # isocomp::impedance (python/src/impedance.rs, re-exported by kinestat.impedance)
 @final
 class SpatialCompliance:
@@ -478,3 +504,29 @@ def hybrid_step(
 ) -> dict[str, _F64Array]: ...
 def hybrid_decompose(K: _ArrayLike, contact: ContactModel, delta_D_G: _ArrayLike) -> dict[str, _F64Array]: ...
 def hybrid_press_and_slide(contact: str = "frictionless-point", cycles: int = 25, gain: float = 1.0) -> dict[str, Any]: ...
+
+# isocomp::sweep (python/src/sweep.rs, used by kinestat.sweep)
+@final
+class SweepKernel:
+    def __new__(
+        cls,
+        arm: SerialChain,
+        kp: _ArrayLike,
+        cd: float,
+        cr: float,
+        kind: str = "local",
+        arrangement: str = "parallel",
+        tool_point: Optional[_ArrayLike] = None,
+        max_cond: float = 1e4,
+        wrench: Optional[_ArrayLike] = None,
+        wrench_point: Optional[_ArrayLike] = None,
+        twist_axis_offset: Optional[_ArrayLike] = None,
+        reproducible: bool = False,
+    ) -> SweepKernel: ...
+    @property
+    def dof(self) -> int: ...
+    @property
+    def reproducible(self) -> bool: ...
+    @staticmethod
+    def metric_names() -> list[str]: ...
+    def run(self, qs: _ArrayLike, metrics: Optional[Sequence[str]] = None) -> dict[str, Any]: ...

@@ -1,4 +1,4 @@
-//! Bindings of `isocomp`: control-stiffness synthesis for isotropic compliance (seed 000 §9–10), its batch
+//! Bindings of `isocomp`: control-stiffness synthesis for isotropic compliance (Verotti et al. 2016 §9–10), its batch
 //! form over postures (rayon, GIL released) and the classification of a compliance for a wrench.
 //!
 //! The pure-Python layer (`kinestat/synthesis.py`) wraps the dicts returned here into result classes.
@@ -125,7 +125,7 @@ fn arrangement_name(a: Arrangement) -> &'static str {
     }
 }
 
-fn parse_kind(s: &str) -> PyResult<IsotropyKind> {
+pub(crate) fn parse_kind(s: &str) -> PyResult<IsotropyKind> {
     match s.to_ascii_lowercase().replace('_', "-").as_str() {
         "local" => Ok(IsotropyKind::Local),
         "screw" => Ok(IsotropyKind::Screw),
@@ -138,7 +138,7 @@ fn parse_kind(s: &str) -> PyResult<IsotropyKind> {
     }
 }
 
-fn parse_arrangement(s: &str) -> PyResult<Arrangement> {
+pub(crate) fn parse_arrangement(s: &str) -> PyResult<Arrangement> {
     match s.to_ascii_lowercase().as_str() {
         "parallel" => Ok(Arrangement::Parallel),
         "serial" | "series" => Ok(Arrangement::Serial),
@@ -150,7 +150,7 @@ fn parse_arrangement(s: &str) -> PyResult<Arrangement> {
 }
 
 /// `kp` as a joint stiffness: `(n,)` → `diag(kp)`, `(n, n)` → a full (symmetric positive-definite) matrix.
-fn joint_stiffness(obj: &Bound<'_, PyAny>, n: usize) -> PyResult<JointStiffness> {
+pub(crate) fn joint_stiffness(obj: &Bound<'_, PyAny>, n: usize) -> PyResult<JointStiffness> {
     let ndim = as_f64_array(obj, "kp")?.ndim();
     if ndim == 2 {
         JointStiffness::full(dmatrix(obj, "kp", Some(n), Some(n))?).or_raise()
@@ -680,6 +680,10 @@ fn fast_synthesizer(
     max_cond: f64,
 ) -> PyResult<isocomp::synthesis::Synthesizer> {
     let arrangement = parse_arrangement(arrangement)?;
+    // FastSynthesizer keeps its 6-DoF contract (isocomp's Synthesizer also takes other joint counts).
+    if chain.dof() != 6 {
+        return Err(dimension("arm joints", &[Some(6)], &[chain.dof()]));
+    }
     let kp = joint_stiffness(kp, chain.dof())?;
     let tool_point = tool_point
         .map(|p| point3(p, "tool_point"))

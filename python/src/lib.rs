@@ -13,6 +13,7 @@ pub mod equilibrium;
 pub mod errors;
 pub mod examples;
 pub mod hybrid;
+pub mod identify;
 pub mod impedance;
 pub mod impedance_arms;
 pub mod isocomp;
@@ -20,6 +21,7 @@ pub mod lie;
 pub mod loaded;
 pub mod redundant;
 pub mod screw;
+pub mod sweep;
 
 /// The native module: every area registers its own classes and functions.
 #[pymodule]
@@ -34,5 +36,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     examples::register(m)?;
     redundant::register(m)?;
     lie::register(m)?;
+    sweep::register(m)?;
+    identify::register(m)?;
     Ok(())
 }

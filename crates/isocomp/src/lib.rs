@@ -11,10 +11,12 @@ pub mod equilibrium;
 mod error;
 pub mod examples;
 mod fast;
+pub mod identify;
 pub mod impedance;
 pub mod loaded;
 pub mod mapping;
 mod names;
+pub mod sweep;
 pub mod synthesis;
 
 pub use error::IsotropyError;

@@ -177,7 +177,7 @@ fn check_wrenches(kind: IsotropyKind, target: &ResolvedTarget) -> Vec<(&'static 
     }
 }
 
-/// Build the report (crate-internal: [`super::synthesize_from_jacobian`] calls it).
+/// Build the report (crate-internal: [`super::Synthesis::report`] calls it).
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn build(
     kind: IsotropyKind,
