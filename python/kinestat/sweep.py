@@ -242,15 +242,32 @@ class Samples:
 
 
 def sample_postures(arm: SerialChain) -> Tuple[Tuple[float, float], ...]:
-    """The per-joint range the random samples are drawn from: ``[−π, π]`` for every joint (the one place to
-    switch to the arm's joint limits).
+    """The per-joint range the random samples are drawn from: the arm's joint limits (``arm.limits``) where
+    they are finite, and ``[−π, π]`` on the unbounded side of a revolute joint (continuous joints, DH chains
+    given no limits). An unbounded prismatic joint has no natural range: :class:`~kinestat.InvalidInputError`
+    (give the chain its limits with ``with_limits``).
 
-    >>> import kinestat as ks
+    >>> import numpy as np, kinestat as ks
     >>> from kinestat.sweep import sample_postures
-    >>> sample_postures(ks.examples.panda().arm)[0]
+    >>> arm = ks.examples.panda().arm                     # a DH chain: unbounded
+    >>> sample_postures(arm)[0]
     (-3.141592653589793, 3.141592653589793)
+    >>> limited = arm.with_limits([[-2.9, 2.9], [-1.76, 1.76], [-2.9, 2.9], [-3.07, -0.07], [-2.9, 2.9],
+    ...                            [-0.02, 3.75], [-2.9, 2.9]])
+    >>> sample_postures(limited)[3]
+    (-3.07, -0.07)
     """
-    return tuple((-math.pi, math.pi) for _ in range(arm.dof))
+    from .errors import InvalidInputError
+
+    ranges = []
+    for i, ((lo, hi), kind) in enumerate(zip(np.asarray(arm.limits, dtype=float), arm.joint_types)):
+        if kind != "revolute" and not (math.isfinite(lo) and math.isfinite(hi)):
+            raise InvalidInputError(
+                f"samples: prismatic joint {i} is unbounded; give the chain limits with with_limits",
+                what="limits",
+            )
+        ranges.append((float(lo) if math.isfinite(lo) else -math.pi, float(hi) if math.isfinite(hi) else math.pi))
+    return tuple(ranges)
 
 
 def samples(arm: SerialChain, count: int, seed: int = 0) -> Samples:
