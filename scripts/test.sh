@@ -40,7 +40,8 @@ if [ "$RUST" = 1 ]; then
   PROPTEST_RNG_SEED="${PROPTEST_RNG_SEED:-20261213}" cargo test --workspace --all-features
 
   step "cargo doc (workspace, no dependencies, warnings denied)"
-  RUSTDOCFLAGS="-D warnings" cargo doc --workspace --no-deps --all-features
+  # The binding crate is left out: its doc comments are the Python docstrings (numpy shapes in brackets).
+  RUSTDOCFLAGS="-D warnings" cargo doc --workspace --exclude kinestat-python --no-deps --all-features
 
   step "cargo package (the publishable crates, in dependency order, each built from its package)"
   cargo package --workspace --exclude kinestat-python --locked

@@ -1,4 +1,4 @@
-//! Workspace-study metrics over many postures: the fast batch synthesis ([`crate::fast`]) per chunk of postures
+//! Workspace-study metrics over many postures: the fast batch synthesis ([`crate::synthesis::Synthesizer::synthesize_batch_into`]) per chunk of postures
 //! on the rayon pool, and per posture, in the same parallel pass, the numbers a designer maps over the workspace.
 //!
 //! Per posture `q` (Jacobian `J` at the tool point `P`, linear-first, base axes; seed notation of Verotti et al.

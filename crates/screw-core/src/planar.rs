@@ -180,7 +180,7 @@ pub fn try_pairing(w: &PlanarWrench, t: &PlanarTwist) -> Result<f64, ScrewError>
     Ok(p)
 }
 
-/// [`line`], checked.
+/// [`line()`], checked.
 ///
 /// # Errors
 /// [`ScrewError::NonFinite`] for a non-finite point or angle, or an overflowing moment.

@@ -219,7 +219,7 @@ pub struct ArmImpedanceController {
 impl ArmImpedanceController {
     /// The controller `controller` (eq. 41), with an optional null-space task, an optional inertia-aware
     /// damping (then every tick needs `M(q)`), and the relative regularisation `ρ_rel` of `J M⁻¹ Jᵀ`
-    /// ([`DEFAULT_REGULARISATION`]; `0` for the raw inverse).
+    /// ([`DEFAULT_REGULARISATION`](crate::impedance::DEFAULT_REGULARISATION); `0` for the raw inverse).
     ///
     /// # Errors
     /// [`ImpedanceError::DimensionMismatch`] unless the null-space task has one entry per joint;

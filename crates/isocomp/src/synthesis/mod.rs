@@ -136,11 +136,11 @@ pub enum Arrangement {
 /// ```
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SynthesisParams {
-    /// Refuse postures with `cond(J) > max_cond` ([`IsotropyError::SingularPosture`], §10.1). Default `1e4`:
+    /// Refuse postures with `cond(J) > max_cond` ([`crate::IsotropyError::SingularPosture`], §10.1). Default `1e4`:
     /// the control authority along the weakest Cartesian direction is then `1e-8` of the strongest
     /// (`k_c = Jᵀ K_c J` scales with `σ²`), and rounding in `C_p` grows like `cond(J)²·ε ≈ 1e-8`.
     pub max_cond: f64,
-    /// Refuse a task wrench with `|λ| ≤ pitch_tol` metres ([`IsotropyError::ZeroPitch`]). Default `1e-9` m.
+    /// Refuse a task wrench with `|λ| ≤ pitch_tol` metres ([`crate::IsotropyError::ZeroPitch`]). Default `1e-9` m.
     pub pitch_tol: f64,
     /// Largest component `|r · f̂|` (metres) of the screw twist-axis offset along the task force that is
     /// accepted as perpendicular. Default `1e-9` m.
@@ -152,7 +152,7 @@ pub struct SynthesisParams {
     /// Default `1e-9` m.
     pub point_tol: f64,
     /// Serial arrangement: refuse `C_c = C_target − C_p` with `cond(C_c) > max_cc_cond`
-    /// ([`IsotropyError::Singular`]). Default `1e10`.
+    /// ([`crate::IsotropyError::Singular`]). Default `1e10`.
     pub max_cc_cond: f64,
 }
 
