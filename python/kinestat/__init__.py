@@ -14,7 +14,8 @@ array([0., 2., 0.])
 Subpackages: :mod:`kinestat.examples` (the papers' worked examples), :mod:`kinestat.impedance`,
 :mod:`kinestat.hybrid`, :mod:`kinestat.sim`, :mod:`kinestat.preload` (imported on first use), :mod:`kinestat.plot`
 (needs matplotlib), :mod:`kinestat.testing` (hypothesis strategies and assertions for property tests of your own
-arms); workspace studies :func:`kinestat.sweep` (``kinestat[sweep]``: xarray, dask, zarr, imported only when used).
+arms); workspace studies :func:`kinestat.sweep` (``kinestat[sweep]``: xarray, dask, zarr, imported only when used);
+:mod:`kinestat.identify` (stiffness from measurements).
 """
 
 from __future__ import annotations
@@ -68,6 +69,7 @@ from .loaded import (
     synthesize_preloaded,
 )
 from .sweep import Grid, Samples, grid, samples, sweep
+from .identify import design_postures, fit_stiffness, identify_joint_stiffness
 from .errors import (
     ConvergenceError,
     DegenerateGeometryError,
@@ -130,6 +132,10 @@ __all__ = [
     "synthesize_preloaded",
     "LoadedStiffness",
     "PreloadedSynthesisResult",
+    "fit_stiffness",
+    "identify_joint_stiffness",
+    "design_postures",
+    "identify",
     "examples",
     "errors",
     "KinestatError",

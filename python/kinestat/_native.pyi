@@ -312,6 +312,32 @@ def equilibrium_linear_response(
     tool_point: Optional[_ArrayLike] = None,
 ) -> _F64Array: ...
 
+# isocomp::identify: stiffness from measurements (wrapped by kinestat.identify)
+def identify_fit_stiffness(
+    d: _ArrayLike, w: _ArrayLike, point: Optional[_ArrayLike] = None
+) -> dict[str, Any]: ...
+def identify_joint_stiffness_native(
+    chain: SerialChain,
+    q: _ArrayLike,
+    w: _ArrayLike,
+    d: _ArrayLike,
+    tool_point: Optional[_ArrayLike] = None,
+    loaded: bool = False,
+    robust: bool = False,
+    *,
+    huber_threshold: Optional[float] = None,
+    max_iterations: int = 100,
+) -> dict[str, Any]: ...
+def identify_design_postures(
+    chain: SerialChain,
+    candidates: _ArrayLike,
+    count: int,
+    loads: Optional[_ArrayLike] = None,
+    tool_point: Optional[_ArrayLike] = None,
+    angular_weight: float = 1.0,
+    k: Optional[_ArrayLike] = None,
+) -> dict[str, Any]: ...
+
 # isocomp::impedance (python/src/impedance.rs, re-exported by kinestat.impedance)
 @final
 class SpatialCompliance:

@@ -16,7 +16,7 @@ import sys
 from typing import List, Optional
 
 # Subcommands implemented in other modules: name -> module whose ``main(argv) -> int`` runs them.
-_DISPATCH = {"simulate": "sim", "hybrid": "hybrid", "impedance": "impedance", "sweep": "sweep"}
+_DISPATCH = {"simulate": "sim", "hybrid": "hybrid", "impedance": "impedance", "sweep": "sweep", "identify": "identify"}
 
 _USAGE = """usage: kinestat <command> [options]
 
@@ -26,6 +26,7 @@ commands:
   hybrid      3-RPR wrist: rigidity, hybrid force/position control (Module 5)
   impedance   spatial impedance control (Fasse & Broenink 1997); --robot panda: closed loop in MuJoCo
   sweep       workspace study: feasibility, gains, conditioning over many postures (in-process or Dask)
+  identify    joint stiffnesses from measured loads and deflections (measurements.csv --robot puma)
 
 Run `kinestat <command> --help` for the options of a command.
 """

@@ -10,7 +10,7 @@ use pyo3::types::PyDict;
 use screw_core::Wrench;
 
 /// `EquilibriumError` → the matching `kinestat.errors` class, fields as attributes.
-fn equilibrium_error(e: EquilibriumError) -> PyErr {
+pub(crate) fn equilibrium_error(e: EquilibriumError) -> PyErr {
     let msg = e.to_string();
     match e {
         EquilibriumError::DimensionMismatch {

@@ -13,6 +13,7 @@ pub mod equilibrium;
 pub mod errors;
 pub mod examples;
 pub mod hybrid;
+pub mod identify;
 pub mod impedance;
 pub mod impedance_arms;
 pub mod isocomp;
@@ -38,6 +39,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     examples::register(m)?;
     lie::register(m)?;
     sweep::register(m)?;
+    identify::register(m)?;
     #[cfg(feature = "test-hooks")]
     test_hooks::register(m)?;
     Ok(())

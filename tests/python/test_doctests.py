@@ -19,6 +19,7 @@ MODULES = [
     "kinestat.loaded",
     "kinestat.preload",
     "kinestat.sweep",
+    "kinestat.identify",
 ]
 
 

@@ -11,6 +11,7 @@ pub mod equilibrium;
 mod error;
 pub mod examples;
 mod fast;
+pub mod identify;
 pub mod impedance;
 pub mod loaded;
 pub mod mapping;
