@@ -3,9 +3,11 @@
 //!
 //! One factorisation serves the solution, the residual and the covariance: the QR decomposition of the
 //! augmented matrix `[A S⁻¹ | b] = Q [[R, c], [0, ρ]]` (`S` scales the columns of `A` to unit norm), so
-//! `x = S⁻¹ R⁻¹ c`, `‖A x − b‖ = |ρ|` and `(AᵀA)⁻¹ = S⁻¹ R⁻¹ R⁻ᵀ S⁻¹`, without ever forming `Q`. The small
-//! triangle `R` is then decomposed by SVD: that gives the numerical rank, the condition number, and a
-//! minimum-norm solution when the columns are dependent.
+//! `x = S⁻¹ R⁻¹ c`, `‖A x − b‖ = |ρ|` and `(AᵀA)⁻¹ = S⁻¹ R⁻¹ R⁻ᵀ S⁻¹`, without ever forming `Q`. The
+//! singular values of the small triangle `R` give the numerical rank and the condition number; at full rank
+//! `x` is the back substitution `R y = c` (backward stable: for exact data the error is about
+//! `eps · cond`, not `eps · cond²`), and only dependent columns go through the singular vectors of `R` for
+//! the minimum-norm solution.
 //!
 //! QR rather than the normal equations: `AᵀA` squares the condition number, and the regressions here mix
 //! metres with radians and joints that the data load very unequally (condition numbers of 10³–10⁴ are
@@ -187,51 +189,37 @@ fn upper(cols: usize, rows: usize, r: impl Fn(usize, usize) -> f64) -> DMatrix<f
 }
 
 /// Solution, residual, rank and `(AᵀA)⁺` from the augmented triangle `[[R, c], [0, ρ]]`.
+///
+/// The singular values of `R` (those of the column-scaled `A`) give the rank and the condition number. At
+/// full rank the solution is the back substitution `R x = c` and `(RᵀR)⁻¹ = R⁻¹ R⁻ᵀ`: backward stable, so
+/// for consistent data the forward error is about `eps · cond` (Higham 2002, ch. 20). Only a rank-deficient
+/// `R` goes through its singular vectors (`x = V Σ⁺ Uᵀ c`, the minimum-norm minimiser): nalgebra's SVD
+/// reconstructs some well-conditioned triangles only to 1e-10 relative (`‖U Σ Vᵀ − R‖`, measured on the
+/// Cartesian regressions of [`crate::identify::fit_stiffness`], condition number 2), which a solve through
+/// it would pass on to `x` as errors of 1e-9 to 1e-7 where the back substitution gives 1e-16.
 fn finish(r_aug: &DMatrix<f64>, p: usize, scale: &[f64]) -> LeastSquares {
     let r = r_aug.view((0, 0), (p, p)).into_owned();
     let c = r_aug.view((0, p), (p, 1)).column(0).into_owned();
     let residual_norm = r_aug[(p, p)].abs();
-    let svd = r.svd(true, true);
-    let (u, v_t) = (
-        svd.u
-            .as_ref()
-            .map_or_else(|| DMatrix::zeros(p, p), |u| u.clone()),
-        svd.v_t
-            .as_ref()
-            .map_or_else(|| DMatrix::zeros(p, p), |v| v.clone()),
-    );
-    let s = &svd.singular_values;
+    let s = r.singular_values();
     let s_max = s.iter().fold(0.0f64, |m, x| m.max(*x));
     let s_min = s.iter().fold(f64::INFINITY, |m, x| m.min(*x));
     let cutoff = RANK_TOLERANCE * s_max;
-    let keep: Vec<bool> = s.iter().map(|x| *x > cutoff && *x > 0.0).collect();
-    let rank = keep.iter().filter(|k| **k).count();
-    let cond = if rank == p && s_min > 0.0 {
-        s_max / s_min
+    let rank = s.iter().filter(|x| **x > cutoff && **x > 0.0).count();
+    let full = rank == p && s_min > 0.0;
+    let cond = if full { s_max / s_min } else { f64::INFINITY };
+    let solved = if full {
+        r.solve_upper_triangular(&c).and_then(|x| {
+            r.solve_upper_triangular(&DMatrix::identity(p, p))
+                .map(|r_inv| (x, &r_inv * r_inv.transpose()))
+        })
     } else {
-        f64::INFINITY
+        None
     };
-    // x_scaled = V Σ⁺ Uᵀ c; (RᵀR)⁺ = V Σ⁺² Vᵀ.
-    let utc = u.tr_mul(&c);
-    let mut x = DVector::zeros(p);
-    let mut normal_inverse = DMatrix::zeros(p, p);
-    for (k, kept) in keep.iter().enumerate() {
-        let vk = v_t.row(k).transpose();
-        if *kept {
-            x += &vk * (utc[k] / s[k]);
-            normal_inverse += &vk * vk.transpose() / (s[k] * s[k]);
-        }
-    }
-    // Undetermined directions: infinite variance for every unknown that has a component along them.
-    for (k, kept) in keep.iter().enumerate() {
-        if !kept {
-            for (i, component) in v_t.row(k).iter().enumerate() {
-                if component.abs() > 1e-8 {
-                    normal_inverse[(i, i)] = f64::INFINITY;
-                }
-            }
-        }
-    }
+    let (mut x, mut normal_inverse) = match solved {
+        Some(pair) => pair,
+        None => minimum_norm(&r, &c),
+    };
     for i in 0..p {
         x[i] *= scale[i];
         if scale[i] == 0.0 {
@@ -251,4 +239,44 @@ fn finish(r_aug: &DMatrix<f64>, p: usize, scale: &[f64]) -> LeastSquares {
         cond,
         normal_inverse,
     }
+}
+
+/// The minimum-norm minimiser of `‖R x − c‖` and `(RᵀR)⁺` through the SVD of a rank-deficient `R`:
+/// `x = V Σ⁺ Uᵀ c`, `(RᵀR)⁺ = V Σ⁺² Vᵀ`, with infinite variance for every unknown that has a component along
+/// an undetermined direction.
+fn minimum_norm(r: &DMatrix<f64>, c: &DVector<f64>) -> (DVector<f64>, DMatrix<f64>) {
+    let p = r.ncols();
+    let svd = r.clone().svd(true, true);
+    let (u, v_t) = (
+        svd.u
+            .as_ref()
+            .map_or_else(|| DMatrix::zeros(p, p), |u| u.clone()),
+        svd.v_t
+            .as_ref()
+            .map_or_else(|| DMatrix::zeros(p, p), |v| v.clone()),
+    );
+    let s = &svd.singular_values;
+    let s_max = s.iter().fold(0.0f64, |m, x| m.max(*x));
+    let cutoff = RANK_TOLERANCE * s_max;
+    let keep: Vec<bool> = s.iter().map(|x| *x > cutoff && *x > 0.0).collect();
+    let utc = u.tr_mul(c);
+    let mut x = DVector::zeros(p);
+    let mut normal_inverse = DMatrix::zeros(p, p);
+    for (k, kept) in keep.iter().enumerate() {
+        let vk = v_t.row(k).transpose();
+        if *kept {
+            x += &vk * (utc[k] / s[k]);
+            normal_inverse += &vk * vk.transpose() / (s[k] * s[k]);
+        }
+    }
+    for (k, kept) in keep.iter().enumerate() {
+        if !kept {
+            for (i, component) in v_t.row(k).iter().enumerate() {
+                if component.abs() > 1e-8 {
+                    normal_inverse[(i, i)] = f64::INFINITY;
+                }
+            }
+        }
+    }
+    (x, normal_inverse)
 }
