@@ -187,9 +187,9 @@ def test_fit_stiffness_units(seed, length, force):
     sw = force * np.array([1.0] * 3 + [length] * 3)
     scaled = ks.fit_stiffness(D * sd, W * sw)
     expect = base.K * np.outer(sw, 1.0 / sd)
-    # Exact (rounding) when the constraint is inactive; to the projected-gradient accuracy (about 1e-5
+    # Exact (rounding) when the constraint is inactive; to the projected-gradient accuracy (about 1e-9
     # relative, see fit_stiffness) when active.
-    tol = 1e-4 if base.constrained else 1e-9
+    tol = 1e-7 if base.constrained else 1e-9
     assert np.linalg.norm(scaled.K - expect) <= tol * np.linalg.norm(expect)
 
 

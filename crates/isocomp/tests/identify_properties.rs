@@ -468,9 +468,9 @@ proptest! {
         // w' = diag(a, a·s) w, t' = diag(s, 1) t  ⇒  K' = diag(a, a s) K diag(1/s, 1).
         let expect = Matrix6::from_fn(|i, j| base.stiffness.matrix[(i, j)] * force * if i < 3 { 1.0 } else { length } / if j < 3 { length } else { 1.0 });
         let err = (scaled.stiffness.matrix - expect).norm() / expect.norm();
-        // Exact (rounding) when the constraint is inactive; to the projected-gradient accuracy (about 1e-5
+        // Exact (rounding) when the constraint is inactive; to the projected-gradient accuracy (about 1e-9
         // relative, see `fit_stiffness`) when active.
-        let tol = if base.constrained { 1e-4 } else { 1e-9 };
+        let tol = if base.constrained { 1e-7 } else { 1e-9 };
         prop_assert!(err < tol, "relative difference {err} (constrained: {})", base.constrained);
         prop_assert_eq!(base.constrained, scaled.constrained);
         let se = Matrix6::from_fn(|i, j| base.stderr[(i, j)] * force * if i < 3 { 1.0 } else { length } / if j < 3 { length } else { 1.0 });

@@ -86,8 +86,8 @@ pub struct StiffnessFit {
 /// `{K̃ ⪰ ε I}` by accelerated projected gradient, from the projection of the unconstrained solution: a
 /// convex quadratic over a convex set, so the iterates converge to its unique minimiser (when the data excite
 /// all six directions) — the data decide where on the boundary of the cone the fit lands, which a
-/// projection of the unconstrained solution afterwards would ignore (iterative: about `1e-5` relative accuracy
-/// when the constraint is active). Directions the data do not excite are
+/// projection of the unconstrained solution afterwards would ignore (iterative: to about `1e-9` relative
+/// when the constraint is active, measured). Directions the data do not excite are
 /// completed with the least stiffness that keeps `K̃` positive definite (a Schur complement), and flagged.
 ///
 /// **Standard errors** are those of the linear 21-parameter regression at the fitted residual, with one noise
@@ -320,14 +320,17 @@ fn complete_null_block(
 }
 
 /// Minimise `f(K) = Σ ‖w̃_i − K t̃_i‖² = ‖W̃ − D̃ K‖²_F` over symmetric `K ⪰ ε I` by accelerated projected
-/// gradient (FISTA with adaptive restart, O'Donoghue & Candès 2015), from the projection of `k0`.
+/// gradient (FISTA with the gradient restart of O'Donoghue & Candès 2015), from the projection of `k0`.
 ///
 /// `f` is a convex quadratic whose data enter only through `S = D̃ᵀD̃` and `P = D̃ᵀW̃` (6 × 6, formed
 /// once): its gradient on symmetric matrices is `S K + K S − P − Pᵀ`, Lipschitz with `L = 2 λ_max(S)`, and
 /// the projection onto the cone is exact (clip the eigenvalues at `ε`), so every iterate is feasible and
-/// the iterates converge to the constrained minimiser. They stop when a step changes `K` by less than
-/// `1e-12 ‖K‖` (or after 5000 iterations): at an active constraint the result is then accurate to about
-/// `1e-5` relative (measured), against rounding for an inactive one. Returns it and the iterations.
+/// the iterates converge to the constrained minimiser. The momentum is dropped whenever it points against
+/// the projected-gradient step, `⟨y − x⁺, x⁺ − x⟩ > 0`: a test on iterates, not on values of `f`, which
+/// near the minimiser differ by less than their rounding (a value-based restart then stalls at a distance
+/// of about `√eps` from it). They stop when a step changes `K` by less than `1e-12 ‖K‖` (or after 5000
+/// iterations): tens of iterations on well-excited data, accurate to about `1e-9` relative at an active
+/// constraint (measured), to rounding for an inactive one. Returns it and the iterations.
 fn projected_gradient(
     dn: &DMatrix<f64>,
     wn: &DMatrix<f64>,
@@ -345,31 +348,28 @@ fn projected_gradient(
         let out = e.eigenvectors * Matrix6::from_diagonal(&clipped) * e.eigenvectors.transpose();
         (out + out.transpose()) * 0.5
     };
-    let cost = |k: &Matrix6<f64>| (k * s * k).trace() - (k * p_sym).trace();
     let mut x = project(k0);
     if lipschitz.is_nan() || lipschitz <= 0.0 {
         return (x, 0);
     }
     let mut y = x;
     let mut t = 1.0f64;
-    let mut f_x = cost(&x);
     for it in 1..=MAX_ITERATIONS {
         let grad = s * y + y * s - p_sym;
         let x_new = project(&(y - grad / lipschitz));
-        let f_new = cost(&x_new);
-        let change = (x_new - x).norm();
+        let step = x_new - x;
+        let change = step.norm();
         let scale = x_new.norm().max(f64::MIN_POSITIVE);
-        if f_new > f_x {
-            // Adaptive restart: momentum overshot; continue from the last iterate without it.
-            y = x;
+        if (y - x_new).dot(&step) > 0.0 {
+            // Gradient restart: the momentum points against the step; drop it and go on from x_new.
+            y = x_new;
             t = 1.0;
-            continue;
+        } else {
+            let t_new = 0.5 * (1.0 + (1.0 + 4.0 * t * t).sqrt());
+            y = x_new + step * ((t - 1.0) / t_new);
+            t = t_new;
         }
-        let t_new = 0.5 * (1.0 + (1.0 + 4.0 * t * t).sqrt());
-        y = x_new + (x_new - x) * ((t - 1.0) / t_new);
-        t = t_new;
         x = x_new;
-        f_x = f_new;
         // The eigenvalue projection leaves rounding of ~1e-15 ‖K‖ per step: stop above that floor.
         if change <= 1e-12 * scale {
             return (x, it);
