@@ -26,12 +26,12 @@ fn filled(rows: usize, cols: usize, seed: u64) -> DMatrix<f64> {
 fn bench_least_squares(c: &mut Criterion) {
     let mut group = c.benchmark_group("least_squares_7_columns");
     group.sample_size(10);
-    let mut backends = vec![
+    let backends = [
+        #[cfg(feature = "faer")]
+        ("faer_qr", Backend::Faer),
         ("nalgebra_qr", Backend::NalgebraQr),
         ("normal_equations", Backend::NormalEquations),
     ];
-    #[cfg(feature = "faer")]
-    backends.insert(0, ("faer_qr", Backend::Faer));
     for rows in [1_000usize, 100_000, 1_000_000] {
         let a = filled(rows, 7, 1);
         let b = DVector::from_column_slice(filled(rows, 1, 2).as_slice());

@@ -223,6 +223,9 @@ pub fn fit_stiffness(
         k0 = complete_null_block(&k0, &v_t, &order, exact_null.len(), eps);
     }
 
+    // The floor is relative to the completed matrix: the completion can be far stiffer than the data's block
+    // (a weakly excited block A makes Bᵀ A⁻¹ B large), and a floor taken before it would fall below rounding.
+    let eps = (SPD_FLOOR * k0.symmetric_eigenvalues().amax()).max(eps);
     let min_eig = k0.symmetric_eigenvalues().min();
     let (kn, constrained, iterations) = if min_eig >= eps {
         (k0, false, 0)
@@ -344,7 +347,10 @@ fn projected_gradient(
     let lipschitz = 2.0 * s.symmetric_eigenvalues().max();
     let project = |k: &Matrix6<f64>| -> Matrix6<f64> {
         let e = SymmetricEigen::new((k + k.transpose()) * 0.5);
-        let clipped = e.eigenvalues.map(|l| l.max(eps));
+        // At least SPD_FLOOR of this iterate's largest eigenvalue, so that it stays numerically positive
+        // definite (Cholesky succeeds) however far the iterates move from `k0`.
+        let floor = eps.max(SPD_FLOOR * e.eigenvalues.amax());
+        let clipped = e.eigenvalues.map(|l| l.max(floor));
         let out = e.eigenvectors * Matrix6::from_diagonal(&clipped) * e.eigenvectors.transpose();
         (out + out.transpose()) * 0.5
     };
