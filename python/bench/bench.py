@@ -177,6 +177,18 @@ def main(argv: Optional[List[str]] = None) -> int:
                      args.repeat)
     assert np.array_equal(fkc.kc[ok], fb.kc[ok])
     rows.append(('ks.synthesize_batch, outputs=("kc",)', t_kc / args.n * 1e9, "= default outputs"))
+    # The memory floor of the default outputs: new arrays of the same shapes, every entry written once (no
+    # arithmetic), kept alive as a result's are (so the allocator cannot hand back the pages it just wrote).
+    # A batch that returns fresh arrays cannot be faster than this on this machine.
+    def floor() -> List[np.ndarray]:
+        arrays = [np.empty((args.n, 6, 6)) for _ in fb.outputs]
+        for a in arrays:
+            a.fill(1.0)
+        return arrays
+
+    t_floor, _ = best(floor, args.repeat)
+    rows.append((f"  (floor: {len(fb.outputs)} new (N, 6, 6) arrays, each written once)",
+                 t_floor / args.n * 1e9, "memory only"))
 
     # np.linalg.inv raises for a stack with one singular matrix: the numpy baselines run on the postures
     # kinestat accepts (kinestat's own time includes refusing the others).
@@ -284,6 +296,8 @@ def main(argv: Optional[List[str]] = None) -> int:
           " (target 15x)")
     print(f'  => ks.synthesize_batch, outputs=("kc",): {best_np / (t_kc / args.n * 1e9):.1f}x faster than the best'
           " numpy batch (target 25x)")
+    print(f"  => the memory floor of the default outputs alone is {best_np / (t_floor / args.n * 1e9):.1f}x the best"
+          " numpy batch")
     ref1 = t1_obj / n_ok * 1e9
     print(f"\none call per posture ({n_ok} postures){'':>20}ns/call   vs Synthesizer")
     for label, ns, note in rows_single:

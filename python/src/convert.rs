@@ -114,6 +114,20 @@ pub fn with_view<R>(
 
 /// A 1-D array of length `n` (any length for `None`), finite.
 pub fn vector(obj: &Bound<'_, PyAny>, what: &str, n: Option<usize>) -> PyResult<Vec<f64>> {
+    // A contiguous native float64 vector (a posture in a control loop) is copied out directly: the copy is
+    // made with the GIL held, so it needs no entry in numpy's borrow registry (whose lock and lookup cost
+    // more than the copy).
+    if let Ok(arr) = obj.cast::<PyArray1<f64>>() {
+        if let Ok(v) = arr.to_vec() {
+            if n.is_some_and(|n| n != v.len()) {
+                return Err(dimension(what, &[n], &[v.len()]));
+            }
+            if !v.iter().all(|x| x.is_finite()) {
+                return Err(non_finite(what));
+            }
+            return Ok(v);
+        }
+    }
     with_view(obj, what, &[n], true, |v| v.iter().copied().collect())
 }
 

@@ -108,6 +108,47 @@ impl Spec {
         &self.arm.get().chain
     }
 
+    /// Whether `other` is the same request: the same arm object (a frozen chain) and bit-identical numbers.
+    fn same_request(&self, other: &Spec) -> bool {
+        let bits = |a: &[f64], b: &[f64]| {
+            a.len() == b.len() && a.iter().zip(b).all(|(x, y)| x.to_bits() == y.to_bits())
+        };
+        let same_kp = match (&self.kp, &other.kp) {
+            (JointStiffness::Diagonal(a), JointStiffness::Diagonal(b)) => {
+                bits(a.as_slice(), b.as_slice())
+            }
+            (JointStiffness::Full(a), JointStiffness::Full(b)) => bits(a.as_slice(), b.as_slice()),
+            _ => false,
+        };
+        let opt = |a: Option<&[f64]>, b: Option<&[f64]>| match (a, b) {
+            (Some(a), Some(b)) => bits(a, b),
+            (None, None) => true,
+            _ => false,
+        };
+        self.arm.as_ptr() == other.arm.as_ptr()
+            && same_kp
+            && self.kind == other.kind
+            && self.arrangement == other.arrangement
+            && bits(&[self.c_d, self.c_r], &[other.c_d, other.c_r])
+            && opt(
+                self.wrench.as_ref().map(|w| w.as_slice()),
+                other.wrench.as_ref().map(|w| w.as_slice()),
+            )
+            && opt(
+                self.wrench_point.as_ref().map(|p| p.coords.as_slice()),
+                other.wrench_point.as_ref().map(|p| p.coords.as_slice()),
+            )
+            && bits(
+                self.twist_axis_offset.as_slice(),
+                other.twist_axis_offset.as_slice(),
+            )
+            && bits(
+                self.tool_point.coords.as_slice(),
+                other.tool_point.coords.as_slice(),
+            )
+            && self.params == other.params
+    }
+
     fn dof(&self) -> usize {
         self.chain().dof()
     }
@@ -447,13 +488,15 @@ impl Field {
 pub struct PySynthesisResult {
     spec: Arc<Spec>,
     q: Vec<f64>,
-    synthesis: Synthesis,
+    // Boxed, as are the caches below: Python zero-fills a new object and pyo3 then moves the value in, so the
+    // object stays a few hundred bytes rather than several kilobytes (both steps were a third of a call).
+    synthesis: Box<Synthesis>,
     /// `None`: every output, made on access; else the outputs named (made at the call).
     wanted: Option<[bool; 7]>,
     /// `Synthesis::realise`, on first access.
-    realised: OnceLock<Result<Realisation, IsotropyError>>,
+    realised: OnceLock<Box<Result<Realisation, IsotropyError>>>,
     /// `Synthesis::report`, on first access.
-    report: OnceLock<Result<Report, IsotropyError>>,
+    report: OnceLock<Box<Result<Report, IsotropyError>>>,
     cache: [OnceLock<Py<PyAny>>; FIELDS],
 }
 
@@ -461,21 +504,27 @@ pub struct PySynthesisResult {
 /// meanwhile: the same value, the first one kept); its error as the Python exception.
 fn once<'a, T: Send + Sync>(
     py: Python<'_>,
-    cell: &'a OnceLock<Result<T, IsotropyError>>,
+    cell: &'a OnceLock<Box<Result<T, IsotropyError>>>,
     f: impl FnOnce() -> Result<T, IsotropyError> + Send,
 ) -> PyResult<&'a T> {
     if cell.get().is_none() {
         let computed = py.detach(|| catch_panic(f)).map_err(internal)?;
-        let _ = cell.set(computed);
+        let _ = cell.set(Box::new(computed));
     }
-    cell.get()
-        .ok_or_else(|| internal("result cache"))?
-        .as_ref()
-        .map_err(|e| isotropy_error(e.clone()))
+    match cell.get().map(|b| &**b) {
+        Some(Ok(v)) => Ok(v),
+        Some(Err(e)) => Err(isotropy_error(e.clone())),
+        None => Err(internal("result cache")),
+    }
 }
 
 impl PySynthesisResult {
-    fn new(spec: Arc<Spec>, q: Vec<f64>, synthesis: Synthesis, wanted: Option<[bool; 7]>) -> Self {
+    fn new(
+        spec: Arc<Spec>,
+        q: Vec<f64>,
+        synthesis: Box<Synthesis>,
+        wanted: Option<[bool; 7]>,
+    ) -> Self {
         Self {
             spec,
             q,
@@ -797,7 +846,7 @@ fn synthesize_one<'py>(
     let wanted = outputs.map(|o| wanted_of(o, &OUTPUTS)).transpose()?;
     let q = vector(q, "q", Some(spec.dof()))?;
     let synthesis = py
-        .detach(|| catch_panic(|| spec.run(fixed, &q)))
+        .detach(|| catch_panic(|| spec.run(fixed, &q).map(Box::new)))
         .map_err(internal)?
         .or_raise()?;
     let r = Bound::new(py, PySynthesisResult::new(spec, q, synthesis, wanted))?;
@@ -881,9 +930,41 @@ pub fn synthesize<'py>(
         max_cond,
         project_offset,
     )?;
-    // One call: the free function (its checks, no synthesizer and no copy of the arm).
-    synthesize_one(py, Arc::new(spec), None, q, outputs)
+    // A loop that calls `synthesize` with the same request runs, from the second call on, the synthesizer
+    // validated once (the same engine: the same bits); a new request runs the free function (its checks, no
+    // copy of the arm).
+    let last = LAST_REQUEST
+        .lock()
+        .ok()
+        .and_then(|g| g.clone())
+        .filter(|c| c.spec.same_request(&spec));
+    match last {
+        Some(c) => {
+            let fixed = c.fixed.get_or_init(|| c.spec.synthesizer().ok().flatten());
+            synthesize_one(py, c.spec.clone(), fixed.as_ref(), q, outputs)
+        }
+        None => {
+            let spec = Arc::new(spec);
+            if let Ok(mut g) = LAST_REQUEST.lock() {
+                *g = Some(Arc::new(LastRequest {
+                    spec: spec.clone(),
+                    fixed: OnceLock::new(),
+                }));
+            }
+            synthesize_one(py, spec, None, q, outputs)
+        }
+    }
 }
+
+/// The request of the last `synthesize` call and, once it repeats, its synthesizer (`None` inside when the
+/// request cannot have one: a moving target, or inputs the synthesizer refuses, whose error the free function
+/// raises).
+struct LastRequest {
+    spec: Arc<Spec>,
+    fixed: OnceLock<Option<Synthesizer>>,
+}
+
+static LAST_REQUEST: std::sync::Mutex<Option<Arc<LastRequest>>> = std::sync::Mutex::new(None);
 
 // ------------------------------------------------------------------------------------------------ batch
 

@@ -110,6 +110,48 @@ def test_screw_b_needs_the_axis_through_p(puma):
     assert info.value.kind == "AxisNotThroughPoint" and info.value.distance > 0.05
 
 
+def test_repeated_and_changed_requests_give_fresh_results(puma):
+    """ks.synthesize reuses the validated synthesizer of a repeated request: every change of any argument (and
+    another arm object) must still give exactly what a synthesizer built for that request gives."""
+    other_arm = ks.examples.puma_verotti2016().arm
+    kp2 = np.asarray(puma.kp, dtype=float) * 1.5
+    f = np.array([0.3, -0.5, 0.8])
+    w = np.concatenate([f, 0.04 * f])
+    requests = [
+        dict(),
+        dict(kp=kp2),
+        dict(),
+        dict(cd=puma.cd * 2),
+        dict(kind="screw-a", wrench=w),
+        dict(kind="screw-a", wrench=w * 2),
+        dict(arrangement="serial"),
+        dict(tool_point=[0.0, 0.0, 0.05]),
+        dict(arm=other_arm, tool_point=[0.0, 0.0, 0.05]),
+        dict(max_cond=5e3),
+        dict(),
+    ]
+    q = np.asarray(puma.q, dtype=float)
+    for change in requests:
+        args = dict(arm=puma.arm, kp=puma.kp, cd=puma.cd, cr=puma.cr) | change
+        arm, kp, cd, cr = args.pop("arm"), args.pop("kp"), args.pop("cd"), args.pop("cr")
+        expected = ks.Synthesizer(arm, kp, cd, cr, **args).synthesize(q)
+        for _ in range(3):  # first call, the call that builds the synthesizer, a call that reuses it
+            got = ks.synthesize(arm, q, kp, cd, cr, **args)
+            for name in ("J", "Kp", "Kc", "kc", "C"):
+                np.testing.assert_array_equal(getattr(got, name), getattr(expected, name), err_msg=str(change))
+            assert got.kind == expected.kind and got.arrangement == expected.arrangement
+
+
+def test_repeated_request_still_raises_the_posture_error(puma):
+    for _ in range(3):
+        with pytest.raises(ks.SingularPostureError):
+            ks.synthesize(puma.arm, np.zeros(6), puma.kp, puma.cd, puma.cr)
+    with pytest.raises(ks.InvalidInputError):
+        ks.synthesize(puma.arm, puma.q, puma.kp, -1.0, puma.cr)
+    with pytest.raises(ks.InvalidInputError):
+        ks.synthesize(puma.arm, puma.q, puma.kp, -1.0, puma.cr)
+
+
 def test_result_pickles_and_reprs(puma):
     res = ks.synthesize(puma.arm, puma.q, puma.kp, puma.cd, puma.cr)
     back = pickle.loads(pickle.dumps(res))

@@ -61,10 +61,23 @@ pub fn parse_name<T: Copy>(
     table: &[(&str, T)],
     expected: &'static [&'static str],
 ) -> Result<T, UnknownName> {
-    let key = s.trim().to_ascii_lowercase().replace('_', "-");
+    let key = s.trim();
+    // Compared byte by byte (case folded, `_` read as `-`): no string is built, since the binding parses a
+    // name on every call.
+    let same = |name: &str| {
+        name.len() == key.len()
+            && name.bytes().zip(key.bytes()).all(|(n, k)| {
+                let k = if k == b'_' {
+                    b'-'
+                } else {
+                    k.to_ascii_lowercase()
+                };
+                n == k
+            })
+    };
     table
         .iter()
-        .find(|(name, _)| *name == key)
+        .find(|(name, _)| same(name))
         .map(|(_, v)| *v)
         .ok_or_else(|| UnknownName {
             what,
@@ -110,5 +123,34 @@ impl FromStr for JointKind {
             ],
             &["revolute", "prismatic"],
         )
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    const TABLE: [(&str, u8); 4] = [("screw-a", 0), ("local", 1), ("l", 1), ("screw", 2)];
+    const NAMES: [&str; 3] = ["screw-a", "local", "screw"];
+
+    proptest! {
+        /// The byte-wise match is the documented rule: trim, fold ASCII case, read `_` as `-`, then equal.
+        #[test]
+        fn parse_name_is_trim_fold_and_underscore(s in "[ _]{0,2}[a-zA-Z_ -]{0,8}[ _]{0,2}") {
+            let key = s.trim().to_ascii_lowercase().replace('_', "-");
+            let expected = TABLE.iter().find(|(n, _)| *n == key).map(|(_, v)| *v);
+            prop_assert_eq!(parse_name("kind", &s, &TABLE, &NAMES).ok(), expected);
+        }
+    }
+
+    #[test]
+    fn parse_name_spellings() {
+        assert_eq!(parse_name("kind", " Screw_A ", &TABLE, &NAMES), Ok(0));
+        assert_eq!(parse_name("kind", "LOCAL", &TABLE, &NAMES), Ok(1));
+        for bad in ["screwa", "loca", "locals", "", "screw-a-"] {
+            let err = parse_name("kind", bad, &TABLE, &NAMES).unwrap_err();
+            assert_eq!((err.what, err.found.as_str()), ("kind", bad));
+        }
     }
 }
