@@ -58,7 +58,7 @@
 //! ```
 
 use crate::mapping::JointStiffness;
-use crate::synthesis::{synthesize, Arrangement, SynthesisParams, Target};
+use crate::synthesis::{Arrangement, SynthesisParams, Target};
 use crate::synthesis::{BatchOutputs, BatchStatus, Synthesizer};
 use crate::IsotropyError;
 use nalgebra::{DMatrix, Matrix3, Matrix6, Matrix6xX, Point3};
@@ -204,18 +204,13 @@ impl Row {
 enum Engine {
     /// 6 joints: the fixed-size SIMD batch of [`Synthesizer`].
     Fast(Synthesizer),
-    /// Any other `n ≥ 6`: [`synthesize`] per posture.
-    General {
-        kp: JointStiffness,
-        target: Target,
-        arrangement: Arrangement,
-        params: SynthesisParams,
-    },
+    /// Any other `n ≥ 6`: [`Synthesizer::synthesize`] per posture.
+    General(Synthesizer),
 }
 
 /// An arm, its passive stiffness, a target and the synthesis parameters, validated once; then
 /// [`Sweep::run_into`] over any number of postures. Six-joint arms run the fast batch
-/// ([`Synthesizer::synthesize_batch_into`]); other `n ≥ 6` the general [`synthesize`] per posture (slower,
+/// ([`Synthesizer::synthesize_batch_into`]); other `n ≥ 6` [`Synthesizer::synthesize`] per posture (slower,
 /// same metrics).
 ///
 /// ```
@@ -247,8 +242,7 @@ pub struct Sweep {
 }
 
 impl Sweep {
-    /// Validate the inputs once (as [`Synthesizer::new`] for 6 joints; for other `n`, the checks
-    /// [`synthesize`] makes before it looks at a posture).
+    /// Validate the inputs once, as [`Synthesizer::new`] does.
     ///
     /// # Errors
     /// [`IsotropyError::TooFewJoints`] for `n < 6`; [`IsotropyError::DimensionMismatch`] for a `k_p` of another
@@ -262,41 +256,11 @@ impl Sweep {
         arrangement: Arrangement,
         params: &SynthesisParams,
     ) -> Result<Self, IsotropyError> {
-        let n = arm.dof();
-        if n < 6 {
-            return Err(IsotropyError::TooFewJoints { n });
-        }
-        let engine = if n == 6 {
-            Engine::Fast(Synthesizer::new(arm, kp, target, arrangement, params)?)
+        let synth = Synthesizer::new(arm, kp, target, arrangement, params)?;
+        let engine = if arm.dof() == 6 {
+            Engine::Fast(synth)
         } else {
-            if kp.dim() != n {
-                return Err(IsotropyError::DimensionMismatch {
-                    what: "passive joint stiffness",
-                    expected: n,
-                    found: kp.dim(),
-                });
-            }
-            kp.validate()?;
-            for (what, value) in [
-                ("max_cond", params.max_cond),
-                ("max_cc_cond", params.max_cc_cond),
-            ] {
-                if value.is_nan() || value <= 0.0 {
-                    return Err(IsotropyError::NonPositive { what, value });
-                }
-            }
-            if !target.tool_point.coords.iter().all(|x| x.is_finite()) {
-                return Err(IsotropyError::NonFinite { what: "tool point" });
-            }
-            if target.kind == crate::synthesis::IsotropyKind::Local {
-                crate::synthesis::resolve_target(target, target.tool_point, params)?;
-            }
-            Engine::General {
-                kp: kp.clone(),
-                target: *target,
-                arrangement,
-                params: *params,
-            }
+            Engine::General(synth)
         };
         let k = kp.to_matrix();
         let kp_inv6 = match (&engine, arrangement) {
@@ -546,15 +510,10 @@ impl Sweep {
                     out.put(i, &row);
                 }
             }
-            Engine::General {
-                kp,
-                target,
-                arrangement,
-                params,
-            } => {
+            Engine::General(synth) => {
                 for i in 0..count {
                     let qi = &q[n * i..n * i + n];
-                    let r = synthesize(&self.arm, qi, kp, target, *arrangement, params);
+                    let r = synth.synthesize(qi);
                     let mut row = Row::NAN;
                     if wants.kinematic {
                         let j = match &r {

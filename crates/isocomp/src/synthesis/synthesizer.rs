@@ -239,7 +239,7 @@ impl Synthesizer {
     /// [`IsotropyError::TooFewJoints`] for `n < 6`; [`IsotropyError::DimensionMismatch`] for a `k_p` of another
     /// size; the errors of [`JointStiffness::validate`]; [`IsotropyError::NonPositive`] for `max_cond`,
     /// `max_cc_cond`; [`IsotropyError::NonFinite`] for the tool point or a `k_p` without a finite inverse; for
-    /// the local kind (six joints) the errors of [`crate::synthesis::resolve_target`].
+    /// the local kind the errors of [`crate::synthesis::resolve_target`].
     ///
     /// ```
     /// use isocomp::mapping::JointStiffness;
@@ -250,6 +250,11 @@ impl Synthesizer {
     /// let err = Synthesizer::new(&arm7, &kp, &Target::local(1e-3, 1e-3), Arrangement::Parallel,
     ///                            &SynthesisParams::default()).unwrap_err();
     /// assert!(matches!(err, IsotropyError::DimensionMismatch { expected: 7, found: 6, .. }));
+    /// // A bad local target is refused here for any joint count, not at the first posture.
+    /// let kp7 = JointStiffness::diagonal(&[100.0; 7]).unwrap();
+    /// let err = Synthesizer::new(&arm7, &kp7, &Target::local(-1e-3, 1e-3), Arrangement::Parallel,
+    ///                            &SynthesisParams::default()).unwrap_err();
+    /// assert!(matches!(err, IsotropyError::NonPositive { .. }));
     /// ```
     pub fn new(
         arm: &SerialChain,
@@ -260,6 +265,11 @@ impl Synthesizer {
     ) -> Result<Self, IsotropyError> {
         let core = Core::new(arm.dof(), kp, target, arrangement, params)?;
         check_tool_point(target)?;
+        if matches!(core.engine, Engine::General) && target.kind == super::IsotropyKind::Local {
+            // The local target does not depend on the tool point: refuse a bad one here, as the fixed-size
+            // engines do when they resolve it once, not at every posture.
+            super::resolve_target(target, target.tool_point, params)?;
+        }
         Ok(Self {
             arm: arm.clone(),
             core,
