@@ -2,17 +2,15 @@
 //! numpy array per wanted metric. The Python layer (`kinestat/sweep.py`) streams chunks through it and builds
 //! the `xarray.Dataset`.
 
-use crate::convert::{point3, vector3, vector6, with_rows};
+use crate::convert::with_rows;
 use crate::errors::{catch_panic, internal, invalid_input, OrRaise};
-use crate::isocomp::{joint_stiffness, parse_arrangement, parse_kind};
 use crate::screw::PySerialChain;
+use crate::synthesis::Spec;
 use isocomp::sweep::{Metric, Sweep, SweepOutputs};
-use isocomp::synthesis::{Arrangement, IsotropyKind, SynthesisParams, Target};
-use nalgebra::{Point3, Vector3};
+use nalgebra::Point3;
 use numpy::{PyArray1, PyArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-use screw_core::Wrench;
 
 /// The metric names, in output order (`isocomp::sweep::Metric::ALL`).
 fn metric_names() -> Vec<&'static str> {
@@ -49,61 +47,33 @@ impl PySweepKernel {
         twist_axis_offset: Option<&Bound<'_, PyAny>>,
         reproducible: bool,
     ) -> PyResult<Self> {
-        let chain = &arm.get().chain;
-        let kind = parse_kind(kind)?;
-        let arrangement = parse_arrangement(arrangement)?;
-        let kp = joint_stiffness(kp, chain.dof())?;
-        let tool_point = tool_point
-            .map(|p| point3(p, "tool_point"))
-            .transpose()?
-            .unwrap_or_else(Point3::origin);
-        if !max_cond.is_finite() || max_cond <= 0.0 {
-            return Err(invalid_input(
-                "max_cond",
-                format!("max_cond must be a positive finite number, got {max_cond}"),
-            ));
-        }
-        // A sweep's task wrench is fixed in the base frame (referred to `wrench_point`, default the origin):
-        // the screw targets then differ from posture to posture only through the tool point.
-        let wrench = match wrench {
-            Some(w) => Some(Wrench::from_vector(
-                &vector6(w, "wrench")?,
-                wrench_point
-                    .map(|p| point3(p, "wrench_point"))
-                    .transpose()?
-                    .unwrap_or_else(Point3::origin),
-            )),
-            None => None,
-        };
-        let offset = twist_axis_offset
-            .map(|r| vector3(r, "twist_axis_offset"))
-            .transpose()?
-            .unwrap_or_else(Vector3::zeros);
-        let target = Target {
+        // The arguments of `synthesize`; a sweep's task wrench is fixed in the base frame (referred to
+        // `wrench_point`, default the origin): the screw targets then differ from posture to posture only
+        // through the tool point.
+        let spec = Spec::parse(
+            arm,
+            kp,
+            cd,
+            cr,
             kind,
-            c_d: cd,
-            c_r: cr,
+            arrangement,
             wrench,
-            twist_axis_offset: offset,
+            twist_axis_offset,
+            wrench_point,
             tool_point,
-        };
-        let params = SynthesisParams {
             max_cond,
-            ..SynthesisParams::default()
-        };
-        let inner = Sweep::new(chain, &kp, &target, arrangement, &params)
-            .or_raise()?
-            .reproducible(reproducible);
-        let kind = match kind {
-            IsotropyKind::Local => "local",
-            IsotropyKind::Screw => "screw",
-            IsotropyKind::ScrewA => "screw-a",
-            IsotropyKind::ScrewB => "screw-b",
-        };
-        let arrangement = match arrangement {
-            Arrangement::Parallel => "parallel",
-            Arrangement::Serial => "serial",
-        };
+            false,
+        )?;
+        let inner = Sweep::new(
+            spec.chain(),
+            &spec.kp,
+            &spec.target_at(Point3::origin()),
+            spec.arrangement,
+            &spec.params,
+        )
+        .or_raise()?
+        .reproducible(reproducible);
+        let (kind, arrangement) = (spec.kind.name(), spec.arrangement.name());
         Ok(Self {
             inner,
             summary: (cd, cr, kind, arrangement, max_cond),

@@ -35,7 +35,7 @@ use std::sync::{Arc, OnceLock};
 pub(crate) struct Spec {
     arm: Py<PySerialChain>,
     pub(crate) kp: JointStiffness,
-    kind: IsotropyKind,
+    pub(crate) kind: IsotropyKind,
     pub(crate) arrangement: Arrangement,
     c_d: f64,
     c_r: f64,
@@ -104,7 +104,7 @@ impl Spec {
         })
     }
 
-    fn chain(&self) -> &screw_core::SerialChain {
+    pub(crate) fn chain(&self) -> &screw_core::SerialChain {
         &self.arm.get().chain
     }
 
@@ -154,7 +154,7 @@ impl Spec {
     }
 
     /// The target with the task wrench referred to `p` when it was given at the tool point.
-    fn target_at(&self, p: Point3<f64>) -> Target {
+    pub(crate) fn target_at(&self, p: Point3<f64>) -> Target {
         Target {
             kind: self.kind,
             c_d: self.c_d,
