@@ -34,6 +34,7 @@ import numpy as np
 import numpy.typing as npt
 
 from . import examples, sim
+from .sim.timedomain import _require_mujoco
 from ._native import (
     ArmImpedanceController,
     EnergyTank,
@@ -144,7 +145,7 @@ class _Model:
     """MuJoCo model and data with views of what a step needs."""
 
     def __init__(self, setup: ImpedanceSetup) -> None:
-        self.mj = sim._require_mujoco()
+        self.mj = _require_mujoco()
         self.m = self.mj.MjModel.from_xml_string(setup.mjcf)
         self.d = self.mj.MjData(self.m)
         self.site = self.mj.mj_name2id(self.m, self.mj.mjtObj.mjOBJ_SITE, "tool")
