@@ -193,6 +193,29 @@ impl Engine6 {
         screw_core::lanes::on_widest_target(Run(self, arm, q, lean))
     }
 
+    /// [`Engine6::run_on_widest_target`] with its result handed to `then` inside the same compiled function,
+    /// so that `then` can store the fields where they belong without first moving the 2 kB result around.
+    #[inline]
+    pub(crate) fn run_then_on_widest_target<R>(
+        &self,
+        arm: &SerialChain,
+        q: &[f64],
+        then: impl FnOnce(&Out6) -> Result<R, IsotropyError>,
+    ) -> Result<R, IsotropyError> {
+        struct Run<'a, F>(&'a Engine6, &'a SerialChain, &'a [f64], F);
+        impl<R, F: FnOnce(&Out6) -> Result<R, IsotropyError>> screw_core::lanes::TargetKernel
+            for Run<'_, F>
+        {
+            type Output = Result<R, IsotropyError>;
+            #[inline(always)]
+            fn run(self) -> Self::Output {
+                let o = self.0.run(self.1, self.2, false)?;
+                (self.3)(&o)
+            }
+        }
+        screw_core::lanes::on_widest_target(Run(self, arm, q, then))
+    }
+
     /// The target of a result at its point: the screw kinds' as resolved, the local one (resolved once) moved
     /// to `P`.
     pub(crate) fn target_at(&self, o: &Out6) -> Result<ResolvedTarget, IsotropyError> {

@@ -249,6 +249,7 @@ impl Synthesis {
     }
 
     /// Overwrite with the result of the six-joint engine: no allocation when `self` already has six joints.
+    #[inline(always)]
     pub(crate) fn write_six(
         &mut self,
         o: &Out6,

@@ -320,17 +320,16 @@ impl Synthesizer {
     /// As [`Synthesizer::synthesize`]; `out` is left as it was.
     pub fn synthesize_into(&self, q: &[f64], out: &mut Synthesis) -> Result<(), IsotropyError> {
         match &self.core.engine {
-            super::synthesizer::Engine::Six(e) => {
-                let o = e.run_on_widest_target(&self.arm, q, false)?;
+            super::synthesizer::Engine::Six(e) => e.run_then_on_widest_target(&self.arm, q, |o| {
                 out.write_six(
-                    &o,
-                    e.target_at(&o)?,
+                    o,
+                    e.target_at(o)?,
                     &self.core.kp_joint,
                     self.core.target.kind,
                     self.core.arrangement,
                 );
                 Ok(())
-            }
+            }),
             super::synthesizer::Engine::General => {
                 *out = self.synthesize(q)?;
                 Ok(())
