@@ -18,7 +18,8 @@
 //! the ground must re-balance. Both are corrected by the next cycle.
 
 use crate::{Arm3R, ContactModel, Elbow, HybridError, PlanarPose, Wrist3RPR};
-use nalgebra::{Matrix3, Vector2, Vector3};
+use nalgebra::{Matrix3, Vector2, Vector3, U3};
+use screw_core::newton::{self, NewtonError, NewtonParams, NewtonProblem, NewtonWorkspace};
 use screw_core::planar::PlanarWrench;
 
 /// The contact between workpiece and ground in the simulated world.
@@ -310,6 +311,82 @@ pub struct World {
 
 /// Newton iterations allowed for one equilibrium solve.
 const EQUILIBRIUM_MAX_ITER: usize = 100;
+/// The equilibrium residual `‖T(q)ᵀ ŵ_G‖` (N, N·m) below which a Newton step is accepted without decrease and
+/// the solve ends: the round-off of spring forces of a few newtons.
+const EQUILIBRIUM_RESIDUAL_FLOOR: f64 = 1e-14;
+/// The Newton step (largest component, metres or radians) at which the solve ends: the round-off of `q`.
+const EQUILIBRIUM_STEP_FLOOR: f64 = 1e-13;
+
+/// The workpiece equilibrium `T(q)ᵀ ŵ_G(q) = 0` of a world at joint angles `psi`, as a Newton problem on the
+/// chart coordinates (the unused ones padded: zero residual, identity tangent, so the 3×3 system stays
+/// regular).
+struct WorkpieceEquilibrium<'a> {
+    world: &'a World,
+    psi: &'a Vector3<f64>,
+    /// The world's error at a point it cannot evaluate (a degenerate leg): a rejected step length at a trial
+    /// point, the solve's error at the start point.
+    first_error: Option<HybridError>,
+}
+
+/// Why the workpiece equilibrium failed: the world could not be evaluated, or Newton did not converge.
+enum EquilibriumFailure {
+    World(HybridError),
+    Newton(NewtonError),
+}
+
+impl From<NewtonError> for EquilibriumFailure {
+    fn from(e: NewtonError) -> Self {
+        EquilibriumFailure::Newton(e)
+    }
+}
+
+impl NewtonProblem<U3> for WorkpieceEquilibrium<'_> {
+    type Error = EquilibriumFailure;
+
+    fn residual(
+        &mut self,
+        q: &Vector3<f64>,
+        r: &mut Vector3<f64>,
+    ) -> Result<(), EquilibriumFailure> {
+        match self.world.residual(self.psi, q) {
+            Ok(v) => *r = v,
+            Err(e) => {
+                // Not evaluable: NaN rejects a trial step; at the start the error is reported as itself.
+                self.first_error.get_or_insert(e);
+                *r = Vector3::repeat(f64::NAN);
+            }
+        }
+        Ok(())
+    }
+
+    fn tangent(
+        &mut self,
+        q: &Vector3<f64>,
+        t: &mut Matrix3<f64>,
+    ) -> Result<(), EquilibriumFailure> {
+        // Central differences, step 1e-7 (≈ ε^⅓ of the unit-sized coordinates).
+        let h = 1e-7;
+        let n = self.world.chart.kind.dim_t();
+        *t = Matrix3::identity();
+        for j in 0..n {
+            let mut dq = Vector3::zeros();
+            dq[j] = h;
+            let plus = self
+                .world
+                .residual(self.psi, &(q + dq))
+                .map_err(EquilibriumFailure::World)?;
+            let minus = self
+                .world
+                .residual(self.psi, &(q - dq))
+                .map_err(EquilibriumFailure::World)?;
+            let col = (plus - minus) / (2.0 * h);
+            for i in 0..n {
+                t[(i, j)] = col[i];
+            }
+        }
+        Ok(())
+    }
+}
 
 impl World {
     /// A world at joint angles `psi`, the workpiece at the equilibrium nearest the chart's initial pose.
@@ -477,62 +554,57 @@ impl World {
         Ok(r)
     }
 
-    /// Newton on `T(q)ᵀ ŵ_G(q) = 0` from `q0`, central-difference Jacobian, backtracking on `|r|`.
+    /// Newton ([`screw_core::newton`]) on `T(q)ᵀ ŵ_G(q) = 0` from `q0`, with a central-difference tangent
+    /// and backtracking on `‖r‖`, until the step reaches round-off.
     fn solve_equilibrium(
         &self,
         psi: &Vector3<f64>,
         q0: &Vector3<f64>,
     ) -> Result<Vector3<f64>, HybridError> {
-        let n = self.chart.kind.dim_t();
         let mut q = *q0;
-        if n == 0 {
+        if self.chart.kind.dim_t() == 0 {
             return Ok(q);
         }
-        let mut r = self.residual(psi, &q)?;
-        for _ in 0..EQUILIBRIUM_MAX_ITER {
-            let h = 1e-7;
-            // Unused coordinates get an identity row/column so the padded 3×3 system stays regular.
-            let mut jac = Matrix3::identity();
-            for j in 0..n {
-                let mut dq = Vector3::zeros();
-                dq[j] = h;
-                let col =
-                    (self.residual(psi, &(q + dq))? - self.residual(psi, &(q - dq))?) / (2.0 * h);
-                for i in 0..n {
-                    jac[(i, j)] = col[i];
-                }
-            }
-            let step = jac.lu().solve(&(-r)).ok_or(HybridError::Singular {
-                what: "equilibrium Hessian",
-                cond: f64::INFINITY,
-            })?;
-            let mut t = 1.0;
-            let mut accepted = false;
-            for _ in 0..30 {
-                let trial = q + step * t;
-                if let Ok(rt) = self.residual(psi, &trial) {
-                    if rt.norm() < r.norm() || rt.norm() <= 1e-14 {
-                        q = trial;
-                        r = rt;
-                        accepted = true;
-                        break;
-                    }
-                }
-                t *= 0.5;
-            }
-            // No decrease possible: at the roundoff floor of r if the step is tiny, otherwise a failure.
-            let tiny = step.amax() <= 1e-13;
-            if tiny {
-                return Ok(q);
-            }
-            if !accepted {
-                break;
-            }
+        let mut problem = WorkpieceEquilibrium {
+            world: self,
+            psi,
+            first_error: None,
+        };
+        let params = NewtonParams {
+            tolerance: EQUILIBRIUM_RESIDUAL_FLOOR,
+            max_iterations: EQUILIBRIUM_MAX_ITER,
+            step_tolerance: EQUILIBRIUM_STEP_FLOOR,
+            ..NewtonParams::default()
+        };
+        let result = newton::solve(
+            &mut problem,
+            &mut q,
+            &mut NewtonWorkspace::new_fixed(),
+            &params,
+        );
+        match result {
+            Ok(_) => Ok(q),
+            Err(EquilibriumFailure::World(e)) => Err(e),
+            Err(EquilibriumFailure::Newton(e)) => Err(match e {
+                NewtonError::SingularTangent { cond, .. } => HybridError::Singular {
+                    what: "equilibrium Hessian",
+                    cond,
+                },
+                NewtonError::NonFinite { iteration: 0 } if problem.first_error.is_some() => problem
+                    .first_error
+                    .take()
+                    .unwrap_or(HybridError::NonFinite {
+                        what: "workpiece equilibrium",
+                    }),
+                NewtonError::NonFinite { .. } => HybridError::NonFinite {
+                    what: "workpiece equilibrium",
+                },
+                _ => HybridError::NoConvergence {
+                    what: "workpiece equilibrium",
+                    iterations: EQUILIBRIUM_MAX_ITER,
+                },
+            }),
         }
-        Err(HybridError::NoConvergence {
-            what: "workpiece equilibrium",
-            iterations: EQUILIBRIUM_MAX_ITER,
-        })
     }
 
     fn check_contact(&self) -> Result<(), HybridError> {

@@ -23,7 +23,8 @@
 
 use crate::pose::wrap_angle;
 use crate::{HybridError, PlanarPose, Wrist3RPR, SINGULAR_COND};
-use nalgebra::{Complex, Matrix2, Matrix3, SMatrix, Vector2, Vector3};
+use nalgebra::{Complex, Matrix2, Matrix3, SMatrix, Vector2, Vector3, U3};
+use screw_core::newton::{self, NewtonError, NewtonParams, NewtonProblem, NewtonWorkspace};
 
 /// Leg-length tolerance of the direct kinematics, relative: every returned mode satisfies
 /// `|l_i(pose) − l_i| ≤ FK_TOLERANCE · max(L, max_j l_j)` with `L` the wrist scale ([`Wrist3RPR::scale`]).
@@ -344,7 +345,11 @@ impl Wrist3RPR {
             .fold(0.0, f64::max)
     }
 
-    /// Newton on the three leg equations from `start`; `None` if it does not reach [`FK_TOLERANCE`].
+    /// Newton ([`screw_core::newton`]) on the three leg equations from `start`; `None` if it does not reach
+    /// [`FK_TOLERANCE`]. The leg equations are quadratics: every step is taken in full (no backtracking, which
+    /// would stall at a singular pose), limited to the wrist size, until it reaches round-off or `max_iter`
+    /// runs out; then the iterate is judged on its leg-length error, since a singular pose converges only
+    /// linearly.
     fn fk_newton(
         &self,
         l: &Vector3<f64>,
@@ -352,23 +357,30 @@ impl Wrist3RPR {
         max_iter: usize,
     ) -> Option<PlanarPose> {
         let tol = FK_TOLERANCE * self.scale().max(l.amax());
-        let mut p = start;
-        for _ in 0..max_iter {
-            let (f, jac) = self.fk_equations(l, &p);
-            let step = jac.lu().solve(&(-f))?;
-            if !step.iter().all(|v| v.is_finite()) {
-                return None;
-            }
-            // Limit the step to the wrist size: far from the solution Newton on quadratics can overshoot.
-            let lim = 2.0 * (self.scale() + l.amax());
-            let n = step.fixed_rows::<2>(0).norm() + self.scale() * step.z.abs();
-            let sc = if n > lim { lim / n } else { 1.0 };
-            p = PlanarPose::new(p.x + sc * step.x, p.y + sc * step.y, p.phi + sc * step.z);
-            if n * sc < 1e-15 * (1.0 + self.scale()) {
-                break;
-            }
+        let mut x = Vector3::new(start.x, start.y, start.phi);
+        let params = NewtonParams {
+            tolerance: 0.0,
+            max_iterations: max_iter,
+            // Far from the solution Newton on quadratics can overshoot.
+            max_step: 2.0 * (self.scale() + l.amax()),
+            step_tolerance: 1e-15 * (1.0 + self.scale()),
+            max_backtracks: 0,
+        };
+        let mut problem = LegEquations {
+            wrist: self,
+            l,
+            jacobian: Matrix3::zeros(),
+        };
+        match newton::solve(
+            &mut problem,
+            &mut x,
+            &mut NewtonWorkspace::new_fixed(),
+            &params,
+        ) {
+            Ok(_) | Err(NewtonError::NoConvergence { .. }) => {}
+            Err(_) => return None,
         }
-        // Singular poses converge only linearly: accept whatever satisfies the leg lengths.
+        let p = PlanarPose::new(x.x, x.y, x.z);
         (self.leg_length_error(l, &p) <= tol).then(|| PlanarPose::new(p.x, p.y, wrap_angle(p.phi)))
     }
 
@@ -669,4 +681,33 @@ fn check_leg_lengths(l: &Vector3<f64>) -> Result<(), HybridError> {
         });
     }
     Ok(())
+}
+
+/// The leg equations `F_i(x, y, φ) = (|C_i − B_i|² − l_i²) / 2` of a wrist for leg lengths `l`, as a Newton
+/// problem; steps are measured as `‖δ[x, y]‖ + L |δφ|` (`L` the wrist size).
+struct LegEquations<'a> {
+    wrist: &'a Wrist3RPR,
+    l: &'a Vector3<f64>,
+    /// `∂F/∂(x, y, φ)` at the point of the last residual, which is where the solver asks for the tangent.
+    jacobian: Matrix3<f64>,
+}
+
+impl NewtonProblem<U3> for LegEquations<'_> {
+    type Error = NewtonError;
+
+    fn residual(&mut self, x: &Vector3<f64>, r: &mut Vector3<f64>) -> Result<(), NewtonError> {
+        (*r, self.jacobian) = self
+            .wrist
+            .fk_equations(self.l, &PlanarPose::new(x.x, x.y, x.z));
+        Ok(())
+    }
+
+    fn tangent(&mut self, _x: &Vector3<f64>, t: &mut Matrix3<f64>) -> Result<(), NewtonError> {
+        *t = self.jacobian;
+        Ok(())
+    }
+
+    fn step_norm(&self, dx: &Vector3<f64>) -> f64 {
+        dx.fixed_rows::<2>(0).norm() + self.wrist.scale() * dx.z.abs()
+    }
 }

@@ -26,8 +26,8 @@
 //! ```
 //!
 //! `G` is not symmetric in general (a constant couple is not conservative in 3-D), so the tangent is solved by
-//! LU with partial pivoting. A backtracking line search on `‖r‖` and optional load stepping make large loads
-//! robust. The result reports the finite tip displacement `δp = P(q) − P(q_e)`, the rotation vector
+//! LU with partial pivoting. The iteration is the workspace's one Newton solver, [`screw_core::newton`], with
+//! its backtracking line search on `‖r‖`; optional load stepping makes large loads robust. The result reports the finite tip displacement `δp = P(q) − P(q_e)`, the rotation vector
 //! `θ = log(R(q) R(q_e)ᵀ)` (base axes), the Newton iterations and the final residual. For small loads it tends
 //! to the linear prediction `t = C w`, `C = J k⁻¹ Jᵀ` (Verotti et al. 2016 eq. 5), with an error of second order in the
 //! load ([`linear_response`]).
@@ -48,7 +48,8 @@
 //! assert!(eq.displacement.x < 0.0);
 //! ```
 
-use nalgebra::{DMatrix, DVector, Isometry3, Matrix6xX, Point3, Vector3, Vector6};
+use nalgebra::{DMatrix, DVector, Dyn, Isometry3, Matrix6xX, Point3, Vector3, Vector6};
+use screw_core::newton::{self, NewtonError, NewtonParams, NewtonProblem, NewtonWorkspace};
 use screw_core::{hessian_column, ScrewError, SerialChain, Twist, Wrench};
 use thiserror::Error;
 
@@ -249,12 +250,9 @@ impl Equilibrium {
 #[derive(Debug, Clone)]
 pub struct Workspace {
     jacobian: Matrix6xX<f64>,
-    tangent: DMatrix<f64>,
-    residual: DVector<f64>,
-    step: DVector<f64>,
-    trial_q: Vec<f64>,
-    trial_residual: DVector<f64>,
     dq: DVector<f64>,
+    q: DVector<f64>,
+    newton: NewtonWorkspace<Dyn>,
 }
 
 impl Workspace {
@@ -262,18 +260,15 @@ impl Workspace {
     pub fn new(n: usize) -> Self {
         Self {
             jacobian: Matrix6xX::zeros(n),
-            tangent: DMatrix::zeros(n, n),
-            residual: DVector::zeros(n),
-            step: DVector::zeros(n),
-            trial_q: vec![0.0; n],
-            trial_residual: DVector::zeros(n),
             dq: DVector::zeros(n),
+            q: DVector::zeros(n),
+            newton: NewtonWorkspace::new(n),
         }
     }
 
     /// The number of joints these buffers are sized for.
     pub fn dof(&self) -> usize {
-        self.residual.len()
+        self.q.len()
     }
 }
 
@@ -376,58 +371,50 @@ pub fn solve_into(
         .sqrt();
     let tolerance = params.abs_tolerance + params.rel_tolerance * load_norm;
 
-    q_out.copy_from_slice(q_e);
+    ws.q.copy_from_slice(q_e);
     let mut iterations = 0usize;
     let mut residual_norm = 0.0;
     for step in 1..=params.load_steps {
         let load = w_full * (step as f64 / params.load_steps as f64);
-        residual_norm = residual_into(chain, q_e, k, &load, params, ws, q_out)?;
-        while residual_norm > tolerance {
-            if iterations >= params.max_iterations {
-                return Err(EquilibriumError::NoConvergence {
-                    iterations,
-                    residual: residual_norm,
-                    tolerance,
-                });
-            }
-            iterations += 1;
-            // `residual_into` left J(q) in the workspace; build T = k − G(q) at the current q.
-            tangent_into(k, &load, &ws.jacobian, &mut ws.tangent);
-            ws.step.copy_from(&ws.residual);
-            if !lu_solve_in_place(&mut ws.tangent, &mut ws.step) {
-                tangent_into(k, &load, &ws.jacobian, &mut ws.tangent);
-                return Err(EquilibriumError::SingularTangent {
-                    iteration: iterations,
-                    cond: condition_number(&ws.tangent),
-                });
-            }
-            // Backtracking on ‖r‖: accept the full Newton step when it reduces the residual (always, near the
-            // solution, where convergence is quadratic), else halve it.
-            let mut alpha = 1.0;
-            let mut accepted = false;
-            for _ in 0..MAX_BACKTRACKS {
-                for ((t, q), s) in ws.trial_q.iter_mut().zip(q_out.iter()).zip(ws.step.iter()) {
-                    *t = q - alpha * s;
+        let mut problem = LoadedArm {
+            chain,
+            q_e,
+            k,
+            load: &load,
+            tool_point: &params.tool_point,
+            jacobian: &mut ws.jacobian,
+            dq: &mut ws.dq,
+        };
+        let newton = NewtonParams {
+            tolerance,
+            max_iterations: params.max_iterations - iterations,
+            ..NewtonParams::default()
+        };
+        // Iterations are counted over all load steps.
+        let report = newton::solve(&mut problem, &mut ws.q, &mut ws.newton, &newton).map_err(
+            |e| match e {
+                EquilibriumError::SingularTangent { iteration, cond } => {
+                    EquilibriumError::SingularTangent {
+                        iteration: iteration + iterations,
+                        cond,
+                    }
                 }
-                let trial = trial_residual_norm(chain, q_e, k, &load, params, ws)?;
-                if trial.is_finite() && trial < residual_norm {
-                    q_out.copy_from_slice(&ws.trial_q);
-                    accepted = true;
-                    break;
-                }
-                alpha *= 0.5;
-            }
-            if !accepted {
-                // No descent along the Newton direction: stop and report where we are.
-                return Err(EquilibriumError::NoConvergence {
-                    iterations,
-                    residual: residual_norm,
+                EquilibriumError::NoConvergence {
+                    iterations: it,
+                    residual,
                     tolerance,
-                });
-            }
-            residual_norm = residual_into(chain, q_e, k, &load, params, ws, q_out)?;
-        }
+                } => EquilibriumError::NoConvergence {
+                    iterations: it + iterations,
+                    residual,
+                    tolerance,
+                },
+                other => other,
+            },
+        )?;
+        iterations += report.iterations;
+        residual_norm = report.residual;
     }
+    q_out.copy_from_slice(ws.q.as_slice());
 
     let base_from_tip = chain.base_from_tip(q_out)?;
     Ok(report(
@@ -469,18 +456,15 @@ pub fn linear_response(
     let p_e = tip * params.tool_point;
     let mut dq = j.transpose() * w.at(p_e).to_vector();
     let mut a = k.clone();
-    if !lu_solve_in_place(&mut a, &mut dq) {
+    if !newton::lu_solve_in_place(&mut a, &mut dq) {
         return Err(EquilibriumError::SingularTangent {
             iteration: 0,
-            cond: condition_number(k),
+            cond: newton::condition_number(k),
         });
     }
     let t: Vector6<f64> = &j * dq;
     Ok(Twist::from_vector(&t, p_e))
 }
-
-/// Backtracking halvings tried per Newton iteration before giving up (2⁻³⁰ ≈ 1e-9 of the Newton step).
-const MAX_BACKTRACKS: usize = 30;
 
 fn check_dim(what: &'static str, expected: usize, found: usize) -> Result<(), EquilibriumError> {
     if expected == found {
@@ -545,41 +529,72 @@ fn check_inputs(
     Ok(())
 }
 
-/// `r = k (q − q_e) − J(q)ᵀ w` into `ws.residual`, `J(q)` into `ws.jacobian`; returns `‖r‖₂`.
-fn residual_into(
-    chain: &SerialChain,
-    q_e: &[f64],
-    k: &DMatrix<f64>,
-    load: &Vector6<f64>,
-    params: &EquilibriumParams,
-    ws: &mut Workspace,
-    q: &[f64],
-) -> Result<f64, EquilibriumError> {
-    chain.jacobian_into(q, &params.tool_point, &mut ws.jacobian)?;
-    fill_residual(q_e, k, load, &ws.jacobian, q, &mut ws.dq, &mut ws.residual);
-    Ok(ws.residual.norm())
+/// The equilibrium as a [`NewtonProblem`]: `r(q) = k (q − q_e) − J(q)ᵀ w`, tangent `k − G(q)`. The residual
+/// leaves `J(q)` in `jacobian`, from which the tangent at the same `q` is built.
+struct LoadedArm<'a> {
+    chain: &'a SerialChain,
+    q_e: &'a [f64],
+    k: &'a DMatrix<f64>,
+    load: &'a Vector6<f64>,
+    tool_point: &'a Point3<f64>,
+    jacobian: &'a mut Matrix6xX<f64>,
+    dq: &'a mut DVector<f64>,
 }
 
-/// The residual norm at `ws.trial_q` (into `ws.trial_residual`); leaves `ws.jacobian` at the trial point.
-fn trial_residual_norm(
-    chain: &SerialChain,
-    q_e: &[f64],
-    k: &DMatrix<f64>,
-    load: &Vector6<f64>,
-    params: &EquilibriumParams,
-    ws: &mut Workspace,
-) -> Result<f64, EquilibriumError> {
-    chain.jacobian_into(&ws.trial_q, &params.tool_point, &mut ws.jacobian)?;
-    fill_residual(
-        q_e,
-        k,
-        load,
-        &ws.jacobian,
-        &ws.trial_q,
-        &mut ws.dq,
-        &mut ws.trial_residual,
-    );
-    Ok(ws.trial_residual.norm())
+impl NewtonProblem<Dyn> for LoadedArm<'_> {
+    type Error = EquilibriumError;
+
+    fn residual(&mut self, q: &DVector<f64>, r: &mut DVector<f64>) -> Result<(), EquilibriumError> {
+        self.chain
+            .jacobian_into(q.as_slice(), self.tool_point, &mut *self.jacobian)?;
+        fill_residual(
+            self.q_e,
+            self.k,
+            self.load,
+            self.jacobian,
+            q.as_slice(),
+            &mut *self.dq,
+            r,
+        );
+        Ok(())
+    }
+
+    fn tangent(&mut self, _q: &DVector<f64>, t: &mut DMatrix<f64>) -> Result<(), EquilibriumError> {
+        // `residual` left J(q) at this q.
+        tangent_into(self.k, self.load, self.jacobian, t);
+        Ok(())
+    }
+}
+
+impl From<NewtonError> for EquilibriumError {
+    fn from(e: NewtonError) -> Self {
+        match e {
+            NewtonError::SingularTangent { iteration, cond } => {
+                EquilibriumError::SingularTangent { iteration, cond }
+            }
+            NewtonError::NoConvergence {
+                iterations,
+                residual,
+                tolerance,
+            } => EquilibriumError::NoConvergence {
+                iterations,
+                residual,
+                tolerance,
+            },
+            NewtonError::NonFinite { .. } => EquilibriumError::NonFinite {
+                what: "equilibrium residual",
+            },
+            NewtonError::InvalidParameter { what, reason } => {
+                EquilibriumError::InvalidParameter { what, reason }
+            }
+            // `NewtonError` is non-exhaustive: a future failure is reported as not converging.
+            _ => EquilibriumError::NoConvergence {
+                iterations: 0,
+                residual: f64::NAN,
+                tolerance: f64::NAN,
+            },
+        }
+    }
 }
 
 fn fill_residual(
@@ -656,62 +671,6 @@ fn tangent_into(
 ) {
     out.copy_from(k);
     geometric_stiffness_into(load, jacobian, |i, j, v| out[(i, j)] -= v);
-}
-
-/// Solve `a x = b` in place (`b` becomes `x`, `a` is destroyed) by Gaussian elimination with partial
-/// pivoting. Returns `false` when a pivot is below `n ε max|a|` (numerically singular).
-fn lu_solve_in_place(a: &mut DMatrix<f64>, b: &mut DVector<f64>) -> bool {
-    let n = a.nrows();
-    let scale = a.iter().fold(0.0f64, |s, x| s.max(x.abs()));
-    let threshold = n as f64 * f64::EPSILON * scale;
-    if scale == 0.0 {
-        return n == 0;
-    }
-    for col in 0..n {
-        let mut piv = col;
-        for r in col + 1..n {
-            if a[(r, col)].abs() > a[(piv, col)].abs() {
-                piv = r;
-            }
-        }
-        if a[(piv, col)].abs() <= threshold {
-            return false;
-        }
-        if piv != col {
-            a.swap_rows(piv, col);
-            b.swap_rows(piv, col);
-        }
-        let d = a[(col, col)];
-        for r in col + 1..n {
-            let factor = a[(r, col)] / d;
-            if factor != 0.0 {
-                for c in col..n {
-                    a[(r, c)] -= factor * a[(col, c)];
-                }
-                b[r] -= factor * b[col];
-            }
-        }
-    }
-    for r in (0..n).rev() {
-        let mut s = b[r];
-        for c in r + 1..n {
-            s -= a[(r, c)] * b[c];
-        }
-        b[r] = s / a[(r, r)];
-    }
-    true
-}
-
-/// 2-norm condition number `σ_max / σ_min` (infinite for a singular matrix); error path only.
-fn condition_number(a: &DMatrix<f64>) -> f64 {
-    let s = a.singular_values();
-    let max = s.iter().fold(0.0f64, |m, x| m.max(*x));
-    let min = s.iter().fold(f64::INFINITY, |m, x| m.min(*x));
-    if min > 0.0 {
-        max / min
-    } else {
-        f64::INFINITY
-    }
 }
 
 fn report(

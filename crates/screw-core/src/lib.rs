@@ -53,6 +53,7 @@ pub mod lanes;
 pub mod lie;
 mod limits;
 pub mod names;
+pub mod newton;
 pub mod planar;
 pub mod screw;
 pub mod spatial;

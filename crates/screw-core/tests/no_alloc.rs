@@ -1,10 +1,12 @@
 //! The hot paths allocate nothing: a counting global allocator (this test binary only) around FK and
-//! `jacobian_into` with caller-provided buffers, for the PUMA and a general chain with a prismatic joint.
+//! `jacobian_into` with caller-provided buffers, for the PUMA and a general chain with a prismatic joint, and
+//! around the Newton solver.
 //!
 //! `harness = false` (see Cargo.toml): a plain `main` on a single thread. Under libtest the harness's main
 //! thread allocates (its bookkeeping of running tests) while the test thread counts, which made the count
 //! flaky on a loaded machine; the allocator's counters are process-wide.
 use nalgebra::{Isometry3, Matrix6, Matrix6xX, Point3, Unit, Vector3};
+use screw_core::newton::{solve, NewtonError, NewtonParams, NewtonProblem, NewtonWorkspace};
 use screw_core::{Joint, JointKind, SerialChain, Twist, Wrench};
 use stats_alloc::{Region, StatsAlloc, INSTRUMENTED_SYSTEM};
 use std::alloc::System;
@@ -45,8 +47,90 @@ fn general() -> SerialChain {
 
 fn main() {
     fk_and_jacobian_into_allocate_nothing();
+    newton_allocates_nothing();
     // The plain summary line test runners recognise.
-    println!("no_alloc: 1 passed, 0 failed");
+    println!("no_alloc: 2 passed, 0 failed");
+}
+
+/// `xᵢ³ = cᵢ`, any size.
+struct Cubes<'a>(&'a [f64]);
+
+impl<D: nalgebra::Dim> NewtonProblem<D> for Cubes<'_>
+where
+    nalgebra::DefaultAllocator:
+        nalgebra::allocator::Allocator<D> + nalgebra::allocator::Allocator<D, D>,
+{
+    type Error = NewtonError;
+    fn residual(
+        &mut self,
+        x: &nalgebra::OVector<f64, D>,
+        r: &mut nalgebra::OVector<f64, D>,
+    ) -> Result<(), NewtonError> {
+        for i in 0..x.len() {
+            r[i] = x[i].powi(3) - self.0[i];
+        }
+        Ok(())
+    }
+    fn tangent(
+        &mut self,
+        x: &nalgebra::OVector<f64, D>,
+        t: &mut nalgebra::OMatrix<f64, D, D>,
+    ) -> Result<(), NewtonError> {
+        t.fill(0.0);
+        for i in 0..x.len() {
+            t[(i, i)] = 3.0 * x[i] * x[i];
+        }
+        Ok(())
+    }
+}
+
+/// The Newton solver with a fixed-size problem, and with a dynamic one in a preallocated workspace, allocates
+/// nothing, converging or failing (no convergence, singular tangent: the condition number is the error path
+/// that allocates, so only the first two).
+fn newton_allocates_nothing() {
+    let c = [1.0, 8.0, 27.0];
+    let mut ws_fixed = NewtonWorkspace::<nalgebra::U3>::new_fixed();
+    let mut ws_dyn = NewtonWorkspace::new(3);
+    let mut x_dyn = nalgebra::DVector::from_element(3, 1.0);
+    let region = Region::new(GLOBAL);
+    for _ in 0..100 {
+        let mut x = Vector3::repeat(1.0);
+        black_box(
+            solve(
+                &mut Cubes(&c),
+                &mut x,
+                &mut ws_fixed,
+                &NewtonParams::default(),
+            )
+            .unwrap(),
+        );
+        x_dyn.fill(1.0);
+        black_box(
+            solve(
+                &mut Cubes(&c),
+                &mut x_dyn,
+                &mut ws_dyn,
+                &NewtonParams::default(),
+            )
+            .unwrap(),
+        );
+        let short = NewtonParams {
+            max_iterations: 1,
+            ..Default::default()
+        };
+        x_dyn.fill(10.0);
+        black_box(solve(&mut Cubes(&c), &mut x_dyn, &mut ws_dyn, &short).unwrap_err());
+    }
+    let stats = region.change();
+    assert_eq!(
+        (stats.allocations, stats.reallocations),
+        (0, 0),
+        "Newton allocated: {stats:?}"
+    );
+    assert!(
+        (x_dyn[2] - 3.0).abs() > 1.0,
+        "the short solve stopped early"
+    );
 }
 
 fn fk_and_jacobian_into_allocate_nothing() {
