@@ -8,12 +8,17 @@
 //! ```
 
 use crate::HybridError;
-use nalgebra::{Matrix2, Matrix3, Vector2, Vector3};
+use nalgebra::{Isometry2, Matrix2, Matrix3, Point2, Rotation2, Vector2, Vector3};
 use screw_core::planar::{self, PlanarTwist, PlanarWrench};
 
 /// A planar rigid pose: the frame with origin `(x, y)` and axes rotated by `phi`, relative to a parent frame.
 ///
-/// `X·p = [x, y] + R(φ) p` maps coordinates in the frame to coordinates in the parent.
+/// `X·p = [x, y] + R(φ) p` maps coordinates in the frame to coordinates in the parent. The rigid motion itself
+/// is nalgebra's [`Isometry2`] ([`PlanarPose::isometry`], `From` both ways): points, composition and inverse
+/// go through it. The pose keeps the coordinates `(x, y, φ)` rather than the isometry because Module 5's
+/// formulas (the frame changes `E`, `e`, the pose rates of appendix A, the contact charts and the
+/// forward-kinematics path following) work with `φ` as a real number: an `Isometry2` stores `(cos φ, sin φ)`,
+/// which loses the winding (`φ` and `φ + 2π`) and rounds `φ` on the way back.
 ///
 /// ```
 /// use hybrid3rpr::PlanarPose;
@@ -81,8 +86,19 @@ impl PlanarPose {
     /// assert!((r.determinant() - 1.0).abs() < 1e-15);
     /// ```
     pub fn rotation(&self) -> Matrix2<f64> {
-        let (s, c) = self.phi.sin_cos();
-        Matrix2::new(c, -s, s, c)
+        Rotation2::new(self.phi).into_inner()
+    }
+
+    /// The rigid motion as nalgebra's isometry (translation `[x, y]`, rotation `φ`).
+    ///
+    /// ```
+    /// use nalgebra::Point2;
+    /// let x = hybrid3rpr::PlanarPose::new(1.0, 2.0, std::f64::consts::FRAC_PI_2);
+    /// let p = x.isometry() * Point2::new(1.0, 0.0);
+    /// assert!((p - Point2::new(1.0, 3.0)).norm() < 1e-15);
+    /// ```
+    pub fn isometry(&self) -> Isometry2<f64> {
+        Isometry2::new(self.origin(), self.phi)
     }
 
     /// `X·p = [x, y] + R(φ) p`: a point given in this frame, in parent coordinates.
@@ -93,7 +109,7 @@ impl PlanarPose {
     /// assert_eq!(x.transform_point(&Vector2::new(0.0, 1.0)), Vector2::new(1.0, 1.0));
     /// ```
     pub fn transform_point(&self, p: &Vector2<f64>) -> Vector2<f64> {
-        self.origin() + self.rotation() * p
+        self.isometry().transform_point(&Point2::from(*p)).coords
     }
 
     /// `X⁻¹·p = R(φ)ᵀ (p − [x, y])`: a parent point in this frame's coordinates.
@@ -105,7 +121,9 @@ impl PlanarPose {
     /// assert!((x.inverse_transform_point(&x.transform_point(&p)) - p).norm() < 1e-15);
     /// ```
     pub fn inverse_transform_point(&self, p: &Vector2<f64>) -> Vector2<f64> {
-        self.rotation().transpose() * (p - self.origin())
+        self.isometry()
+            .inverse_transform_point(&Point2::from(*p))
+            .coords
     }
 
     /// The composition `self ∘ other`: `(X₁ X₂)·p = X₁·(X₂·p)`.
@@ -119,7 +137,8 @@ impl PlanarPose {
     /// assert!((lhs - a.transform_point(&b.transform_point(&p))).norm() < 1e-15);
     /// ```
     pub fn compose(&self, other: &PlanarPose) -> PlanarPose {
-        let o = self.transform_point(&other.origin());
+        // The angles add as real numbers (the isometry would wrap them).
+        let o = (self.isometry() * other.isometry()).translation.vector;
         PlanarPose::new(o.x, o.y, self.phi + other.phi)
     }
 
@@ -132,7 +151,7 @@ impl PlanarPose {
     /// assert!(id.x.abs() < 1e-15 && id.y.abs() < 1e-15 && id.phi.abs() < 1e-15);
     /// ```
     pub fn inverse(&self) -> PlanarPose {
-        let o = -(self.rotation().transpose() * self.origin());
+        let o = self.isometry().inverse().translation.vector;
         PlanarPose::new(o.x, o.y, -self.phi)
     }
 
@@ -154,9 +173,9 @@ impl PlanarPose {
         if dphi.abs() < 1e-300 {
             return PlanarPose::new(self.x + d.x, self.y + d.y, self.phi);
         }
+        // The rotation δφ about Q: Q + R(δφ) (o − Q).
         let q = Vector2::new(-d.y / dphi, d.x / dphi);
-        let motion = PlanarPose::new(0.0, 0.0, dphi);
-        let o = q + motion.rotation() * (self.origin() - q);
+        let o = q + Rotation2::new(dphi) * (self.origin() - q);
         PlanarPose::new(o.x, o.y, self.phi + dphi)
     }
 
@@ -266,6 +285,26 @@ impl PlanarPose {
     /// ```
     pub fn distance(&self, other: &PlanarPose, scale: f64) -> f64 {
         (self.origin() - other.origin()).norm() + scale * wrap_angle(self.phi - other.phi).abs()
+    }
+}
+
+impl From<Isometry2<f64>> for PlanarPose {
+    /// The pose of an isometry, `φ` its angle in `(−π, π]`.
+    ///
+    /// ```
+    /// use hybrid3rpr::PlanarPose;
+    /// let p = PlanarPose::from(nalgebra::Isometry2::new(nalgebra::Vector2::new(1.0, 2.0), 0.5));
+    /// assert!((p.phi - 0.5).abs() < 1e-15 && p.x == 1.0);
+    /// ```
+    fn from(t: Isometry2<f64>) -> Self {
+        PlanarPose::new(t.translation.x, t.translation.y, t.rotation.angle())
+    }
+}
+
+impl From<PlanarPose> for Isometry2<f64> {
+    /// [`PlanarPose::isometry`].
+    fn from(p: PlanarPose) -> Self {
+        p.isometry()
     }
 }
 
