@@ -37,7 +37,7 @@ consistent pseudo-inverse, damping designed from the task-space inertia ``Λ = (
 >>> K = np.diag([800.0, 800.0, 800.0, 40.0, 40.0, 40.0])
 >>> L = np.diag([3.0, 3.0, 3.0, 0.1, 0.1, 0.1])
 >>> d = damping_double_diagonalization(K, L, 1.0)
->>> round(float(d["matrix"][0, 0]), 6) == round(2.0 * (800.0 * 3.0) ** 0.5, 6)   # 2ζ√(k m), not 2ζ√k
+>>> round(float(d.matrix[0, 0]), 6) == round(2.0 * (800.0 * 3.0) ** 0.5, 6)   # 2ζ√(k m), not 2ζ√k
 True
 >>> R = se3_exp([0, 0, 0, 0, 0, np.radians(150)])[:3, :3]
 >>> [round(float(np.linalg.norm(orientation_torque(law, R, np.eye(3), s))), 3) for law, s in
@@ -59,8 +59,10 @@ import numpy.typing as npt
 from . import _native
 from ._native import (
     ArmImpedanceController,
+    DampingDesign,
     EnergyTank,
     ImpedanceController,
+    ImpedanceTick,
     SpatialCompliance,
     SpatialDamping,
     damping_constant_ratio,
@@ -79,6 +81,8 @@ __all__ = [
     "SpatialDamping",
     "ImpedanceController",
     "ArmImpedanceController",
+    "ImpedanceTick",
+    "DampingDesign",
     "EnergyTank",
     "task_space_inertia",
     "null_space_projector",

@@ -37,6 +37,7 @@ from . import examples, sim
 from ._native import (
     ArmImpedanceController,
     EnergyTank,
+    ImpedanceTick,
     ImpedanceController,
     SerialChain,
     SpatialCompliance,
@@ -201,7 +202,7 @@ def _simulate(
         info = state["ctl"].tick(q, d.qvel, H_v, v_v=v_v, M=M)
         if on_tick is not None:
             on_tick(t, q, H_v, info, state)
-        d.qfrc_applied[:] = info["tau"]
+        d.qfrc_applied[:] = info.tau
         mj.mj_applyFT(m, d, np.asarray(push(t), dtype=float), zero3, d.site_xpos[md.site], md.body, d.qfrc_applied)
         if k % stride == 0:
             H_r = md.tool_pose()
@@ -315,15 +316,15 @@ def run_stiffness_change(
     ctl0 = setup.controller(50.0, scale=soft)
     progress: Dict[str, Any] = {"s": 0.0, "c": c0, "injected": 0.0}
 
-    def on_tick(t: float, q: F64, Hv: F64, info: Dict[str, Any], state: Dict[str, Any]) -> None:
+    def on_tick(t: float, q: F64, Hv: F64, info: ImpedanceTick, state: Dict[str, Any]) -> None:
         # The damper's dissipation refills the tank.
-        v = info["tool_velocity"]
-        tank.dissipated(float(v @ info["task_damping"] @ v) * dt)
+        v = info.tool_velocity
+        tank.dissipated(float(v @ info.task_damping @ v) * dt)
         a, b = t_change
         want = min(max((t - a) / (b - a), 0.0), 1.0)
         if want > progress["s"]:
             target = c0.interpolate(c1, want, "affine-invariant")
-            H_r = info["tool_pose"]
+            H_r = info.tool_pose
             dv = target.stored_energy(H_r, Hv) - progress["c"].stored_energy(H_r, Hv)
             if (not use_tank) or tank.request(dv):
                 progress["injected"] += max(dv, 0.0)
@@ -333,7 +334,7 @@ def run_stiffness_change(
                 state["ctl"] = ArmImpedanceController(
                     base, null_space_stiffness=np.full(n, 50.0), null_space_damping=np.full(n, 5.0),
                     rest=setup.q0, task_damping="double", damping_ratio=1.0)
-        state["extra"] = (tank.energy, progress["c"].stored_energy(info["tool_pose"], Hv),
+        state["extra"] = (tank.energy, progress["c"].stored_energy(info.tool_pose, Hv),
                           soft + (stiff - soft) * progress["s"])
 
     r = _simulate("stiffness change" + (" with tank" if use_tank else " without tank"), setup, ctl0,
@@ -361,8 +362,8 @@ def damping_ratios(
     M0 = _Model(setup).inertia().copy()
     ctl = setup.controller(0.0, null_space_damping=5.0, damping_ratio=zeta)
     design = ctl.damping_design(setup.q0, H_v, M0)
-    Phi, w_design = design["modes"], design["natural_frequencies"]
-    Lam = ctl.tick(setup.q0, np.zeros(setup.arm.dof), H_v, M=M0)["task_inertia"]
+    Phi, w_design = design.modes, design.natural_frequencies
+    Lam = ctl.tick(setup.q0, np.zeros(setup.arm.dof), H_v, M=M0).task_inertia
     measured, freqs = np.zeros(6), np.zeros(6)
     J = setup.arm.jacobian(setup.q0)
     zero6 = np.zeros(6)
@@ -371,10 +372,10 @@ def damping_ratios(
         q_start = setup.q0 + np.linalg.lstsq(J, dx, rcond=None)[0]
         samples: List[F64] = []
 
-        def on_tick(t: float, q: F64, Hv: F64, info: Dict[str, Any], state: Dict[str, Any]) -> None:
-            H_r = info["tool_pose"]
+        def on_tick(t: float, q: F64, Hv: F64, info: ImpedanceTick, state: Dict[str, Any]) -> None:
+            H_r = info.tool_pose
             x = np.concatenate([H_r[:3, 3] - Hv[:3, 3], sim.rotation_vector(H_r[:3, :3] @ Hv[:3, :3].T)])
-            samples.append(np.concatenate([[t], x, info["tool_velocity"]]))
+            samples.append(np.concatenate([[t], x, info.tool_velocity]))
 
         _simulate(f"mode {i}", setup, ctl, duration, lambda t: np.zeros(3), lambda t: (H_v, zero6),
                   q_start=q_start, on_tick=on_tick, stride=10)

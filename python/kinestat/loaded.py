@@ -29,8 +29,7 @@ True
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
-from typing import Any, Dict, Optional
+from typing import Any, Optional
 
 import numpy as np
 
@@ -50,59 +49,8 @@ __all__ = [
 ]
 
 
-@dataclass(frozen=True, repr=False)
-class LoadedStiffness:
-    """The tangent stiffness of a loaded arm at one posture (:func:`loaded`).
-
-    ``C`` (6,6) tangent compliance ``J (k − G)⁻¹ Jᵀ``; ``K`` (6,6) its inverse (``None`` for fewer than six
-    joints or a singular posture); ``G`` (n,n) geometric stiffness of the load; ``tangent`` (n,n) ``k − G``;
-    ``J`` (6,n) at P; ``point`` P (base); ``wrench`` the load referred to P.
-    """
-
-    C: np.ndarray
-    K: Optional[np.ndarray]
-    G: np.ndarray
-    tangent: np.ndarray
-    J: np.ndarray
-    point: np.ndarray
-    wrench: np.ndarray
-
-    @property
-    def K_sym(self) -> np.ndarray:
-        """``(K + Kᵀ)/2``: the conservative part of the loaded stiffness."""
-        return np.asarray(0.5 * (self._k() + self._k().T))
-
-    @property
-    def K_skew(self) -> np.ndarray:
-        """``(K − Kᵀ)/2``: the non-conservative part (zero unless the load has a couple)."""
-        return np.asarray(0.5 * (self._k() - self._k().T))
-
-    @property
-    def relative_skew(self) -> float:
-        """``‖K_skew‖_F / ‖K‖_F``."""
-        k = self._k()
-        norm = float(np.linalg.norm(k))
-        return float(np.linalg.norm(self.K_skew)) / norm if norm > 0 else 0.0
-
-    def _k(self) -> np.ndarray:
-        if self.K is None:
-            raise SingularMatrixError(
-                "the loaded compliance is singular: no Cartesian stiffness", kind="NoCartesianStiffness"
-            )
-        return self.K
-
-    def __repr__(self) -> str:
-        skew = f"{self.relative_skew:.3g}" if self.K is not None else "n/a"
-        return (
-            f"LoadedStiffness(dof={self.J.shape[1]}, |w|={float(np.linalg.norm(self.wrench)):.4g}, "
-            f"relative_skew={skew}, has_K={self.K is not None})"
-        )
-
-
-def _wrap(d: Dict[str, Any]) -> LoadedStiffness:
-    return LoadedStiffness(
-        C=d["C"], K=d["K"], G=d["G"], tangent=d["tangent"], J=d["J"], point=d["point"], wrench=d["wrench"]
-    )
+LoadedStiffness = _native.LoadedStiffness
+PreloadedSynthesisResult = _native.PreloadedSynthesisResult
 
 
 def loaded(
@@ -131,9 +79,7 @@ def loaded(
     ...
     kinestat.errors.SingularMatrixError: the loaded tangent k - G is singular (buckling under the load): ...
     """
-    return _wrap(
-        _native._loaded_compliance(arm, q, k, wrench, tool_point, wrench_point=wrench_point, max_cond=max_cond)
-    )
+    return _native._loaded_compliance(arm, q, k, wrench, tool_point, wrench_point=wrench_point, max_cond=max_cond)
 
 
 def loaded_compliance(
@@ -222,51 +168,6 @@ def loaded_stiffness_batch(
     return kk
 
 
-@dataclass(frozen=True, repr=False)
-class PreloadedSynthesisResult:
-    """The result of :func:`synthesize_preloaded` (arrays float64; Cartesian ones linear-first at P).
-
-    ``q`` the working posture under the preload and ``q_e`` the joint set-point that puts the loaded arm there
-    (``total (q − q_e) = J(q)ᵀ w_0``); ``preload`` ``w_0`` at P; ``G`` its geometric stiffness at ``q``;
-    ``kc`` the load-aware joint control stiffness (parallel: the unloaded one plus ``G``); ``cc`` the serial
-    joint control compliance; ``total`` the total joint stiffness; ``tangent`` ``total − G``; ``Kc``
-    Cartesian control stiffness (six joints; else ``None``); ``C`` the realised tangent compliance under
-    the preload and ``C_target``; ``target_residual``; ``conservative`` (``k_c`` symmetric: derives from a
-    potential), ``stable`` (symmetric part of ``total − G`` positive definite, ``min_tangent_eigenvalue``);
-    ``unloaded`` the :func:`kinestat.synthesize` result of the same target without the preload.
-    """
-
-    q: np.ndarray
-    q_e: np.ndarray
-    preload: np.ndarray
-    point: np.ndarray
-    G: np.ndarray
-    kc: np.ndarray
-    cc: Optional[np.ndarray]
-    total: np.ndarray
-    tangent: np.ndarray
-    Kc: Optional[np.ndarray]
-    C: np.ndarray
-    C_target: np.ndarray
-    target_residual: float
-    conservative: bool
-    stable: bool
-    min_tangent_eigenvalue: float
-    tangent_sym_eigenvalues: np.ndarray
-    kc_skew_norm: float
-    kc_norm: float
-    arrangement: str
-    unloaded: Any = field(default=None)
-
-    def __repr__(self) -> str:
-        return (
-            f"PreloadedSynthesisResult(arrangement={self.arrangement!r}, "
-            f"|w0|={float(np.linalg.norm(self.preload)):.4g}, residual={self.target_residual:.3g}, "
-            f"conservative={self.conservative}, stable={self.stable}, "
-            f"max|q_e - q|={float(np.abs(self.q_e - self.q).max()):.3g} rad)"
-        )
-
-
 def synthesize_preloaded(
     arm: SerialChain,
     q: Any,
@@ -306,9 +207,7 @@ def synthesize_preloaded(
     >>> bool(np.allclose(r.kc, r.unloaded.kc + r.G))
     True
     """
-    from .synthesis import synthesize
-
-    d = _native._synthesize_preloaded(
+    return _native._synthesize_preloaded(
         arm,
         q,
         kp,
@@ -324,42 +223,4 @@ def synthesize_preloaded(
         max_cond=max_cond,
         project_offset=project_offset,
         preload_point=preload_point,
-    )
-    unloaded = synthesize(
-        arm,
-        q,
-        kp,
-        cd,
-        cr,
-        kind,
-        arrangement,
-        wrench,
-        twist_axis_offset,
-        wrench_point=wrench_point,
-        tool_point=tool_point,
-        max_cond=max_cond,
-        project_offset=project_offset,
-    )
-    return PreloadedSynthesisResult(
-        q=d["q"],
-        q_e=d["q_e"],
-        preload=d["preload"],
-        point=d["point"],
-        G=d["G"],
-        kc=d["kc"],
-        cc=d["cc"],
-        total=d["total"],
-        tangent=d["tangent"],
-        Kc=d["Kc"],
-        C=d["C"],
-        C_target=d["C_target"],
-        target_residual=float(d["target_residual"]),
-        conservative=bool(d["conservative"]),
-        stable=bool(d["stable"]),
-        min_tangent_eigenvalue=float(d["min_tangent_eigenvalue"]),
-        tangent_sym_eigenvalues=d["tangent_sym_eigenvalues"],
-        kc_skew_norm=float(d["kc_skew_norm"]),
-        kc_norm=float(d["kc_norm"]),
-        arrangement=str(arrangement),
-        unloaded=unloaded,
     )

@@ -252,3 +252,22 @@ pub fn vector_to_py<'py>(py: Python<'py>, v: &[f64]) -> Bound<'py, PyArray1<f64>
 pub fn isometry_to_py<'py>(py: Python<'py>, t: &Isometry3<f64>) -> Bound<'py, PyArray2<f64>> {
     matrix_to_py(py, &t.to_homogeneous())
 }
+
+/// A new array, read-only, as the value a frozen result keeps and hands out on every access (so that one
+/// caller cannot change what another reads).
+pub fn read_only<T: numpy::Element, D: numpy::ndarray::Dimension>(
+    a: Bound<'_, numpy::PyArray<T, D>>,
+) -> PyResult<Py<PyAny>> {
+    a.try_readwrite()
+        .map_err(|e| crate::errors::internal(e.to_string()))?
+        .make_nonwriteable();
+    Ok(a.into_any().unbind())
+}
+
+/// `format(x, spec)` as Python writes it (a repr's numbers read as Python's).
+pub fn py_format(py: Python<'_>, x: f64, spec: &str) -> String {
+    pyo3::types::PyFloat::new(py, x)
+        .call_method1(pyo3::intern!(py, "__format__"), (spec,))
+        .and_then(|s| s.extract::<String>())
+        .unwrap_or_else(|_| x.to_string())
+}

@@ -6,7 +6,8 @@
 //! from the user's dynamics library (Pinocchio's `crba`, MuJoCo's `mj_fullM`).
 
 use crate::convert::{
-    dmatrix, isometry, matrix3, matrix6, matrix_to_py, rotation3, vector, vector3, vector_to_py,
+    dmatrix, isometry, matrix3, matrix6, matrix_to_py, read_only, rotation3, vector, vector3,
+    vector_to_py,
 };
 use crate::errors::invalid_input;
 use crate::impedance::{body_twist, sensed, OrRaiseImpedance, PyImpedanceController};
@@ -19,7 +20,6 @@ use isocomp::impedance::{
 use nalgebra::{DMatrix, Matrix3, Matrix6, Matrix6xX, Quaternion, UnitQuaternion, Vector6};
 use numpy::{PyArray1, PyArray2};
 use pyo3::prelude::*;
-use pyo3::types::PyDict;
 use std::sync::Mutex;
 
 /// `"log-euclidean"` / `"affine-invariant"` → the Rust enum.
@@ -168,16 +168,15 @@ impl PyArmImpedanceController {
         gravity: Option<&Bound<'py, PyAny>>,
         friction: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        let d = self.tick(py, q, qdot, H_v, v_v, M, sensed_wrench, gravity, friction)?;
-        let tau = d
-            .get_item("tau")?
-            .ok_or_else(|| crate::errors::internal("the tick returned no \"tau\""))?;
+        let t = self.tick(py, q, qdot, H_v, v_v, M, sensed_wrench, gravity, friction)?;
+        // The caller's own (writeable) copy of the tick's read-only `tau`.
+        let tau = t.tau.bind(py).call_method0(pyo3::intern!(py, "copy"))?;
         Ok(tau.cast_into::<PyArray1<f64>>()?)
     }
 
-    /// The tick with what it computed: a dict of `tau` (n,), `null_space_torque` (n,), `task_inertia` (6×6),
-    /// `task_damping` (6×6), `jacobian` (6×n), `tool_pose` (4×4), `tool_velocity` (6,) and
-    /// `task_damping_wrench` (6,) (world axes at the tool point).
+    /// The tick with what it computed, an [`ImpedanceTick`](PyImpedanceTick): `tau` (n,),
+    /// `null_space_torque` (n,), `task_inertia` (6×6), `task_damping` (6×6), `jacobian` (6×n), `tool_pose`
+    /// (4×4), `tool_velocity` (6,) and `task_damping_wrench` (6,) (world axes at the tool point).
     #[pyo3(signature = (q, qdot, H_v, v_v=None, M=None, sensed_wrench=None, gravity=None, friction=None))]
     #[allow(non_snake_case, clippy::too_many_arguments)]
     fn tick<'py>(
@@ -191,7 +190,7 @@ impl PyArmImpedanceController {
         sensed_wrench: Option<&Bound<'py, PyAny>>,
         gravity: Option<&Bound<'py, PyAny>>,
         friction: Option<&Bound<'py, PyAny>>,
-    ) -> PyResult<Bound<'py, PyDict>> {
+    ) -> PyResult<PyImpedanceTick> {
         let n = self.dof();
         let q = vector(q, "q", Some(n))?;
         let qdot = vector(qdot, "qdot", Some(n))?;
@@ -219,32 +218,30 @@ impl PyArmImpedanceController {
             .inner
             .torque_into(&input, m.as_ref(), &mut ws, &mut tau)
             .or_raise()?;
-        let d = PyDict::new(py);
-        d.set_item("tau", vector_to_py(py, &tau))?;
-        d.set_item(
-            "null_space_torque",
-            vector_to_py(py, ws.null_space_torque().as_slice()),
-        )?;
-        d.set_item("task_inertia", matrix_to_py(py, ws.task_inertia()))?;
-        d.set_item("task_damping", matrix_to_py(py, ws.task_damping()))?;
-        d.set_item("jacobian", matrix_to_py(py, ws.jacobian()))?;
-        d.set_item(
-            "tool_pose",
-            matrix_to_py(py, &report.base.world_from_tool.to_homogeneous()),
-        )?;
-        d.set_item(
-            "tool_velocity",
-            vector_to_py(py, report.base.tool_velocity.to_vector().as_slice()),
-        )?;
-        d.set_item(
-            "task_damping_wrench",
-            vector_to_py(py, report.task_damping_wrench.to_vector().as_slice()),
-        )?;
-        Ok(d)
+        Ok(PyImpedanceTick {
+            tau: read_only(vector_to_py(py, &tau))?,
+            null_space_torque: read_only(vector_to_py(py, ws.null_space_torque().as_slice()))?,
+            task_inertia: read_only(matrix_to_py(py, ws.task_inertia()))?,
+            task_damping: read_only(matrix_to_py(py, ws.task_damping()))?,
+            jacobian: read_only(matrix_to_py(py, ws.jacobian()))?,
+            tool_pose: read_only(matrix_to_py(
+                py,
+                &report.base.world_from_tool.to_homogeneous(),
+            ))?,
+            tool_velocity: read_only(vector_to_py(
+                py,
+                report.base.tool_velocity.to_vector().as_slice(),
+            ))?,
+            task_damping_wrench: read_only(vector_to_py(
+                py,
+                report.task_damping_wrench.to_vector().as_slice(),
+            ))?,
+        })
     }
 
-    /// The damping design at `q` for `H_v` and `M`: a dict of `matrix` (6×6), `natural_frequencies` (6,,
-    /// ascending, rad/s) and `modes` (6×6, mass-normalised principal directions as columns).
+    /// The damping design at `q` for `H_v` and `M`, a [`DampingDesign`](PyDampingDesign): `matrix` (6×6),
+    /// `natural_frequencies` (6,, ascending, rad/s) and `modes` (6×6, mass-normalised principal directions as
+    /// columns).
     #[pyo3(signature = (q, H_v, M))]
     #[allow(non_snake_case)]
     fn damping_design<'py>(
@@ -253,7 +250,7 @@ impl PyArmImpedanceController {
         q: &Bound<'py, PyAny>,
         H_v: &Bound<'py, PyAny>,
         M: &Bound<'py, PyAny>,
-    ) -> PyResult<Bound<'py, PyDict>> {
+    ) -> PyResult<PyDampingDesign> {
         let n = self.dof();
         let q = vector(q, "q", Some(n))?;
         let m = dmatrix(M, "M", Some(n), Some(n))?;
@@ -280,18 +277,156 @@ impl PyArmImpedanceController {
     }
 }
 
-fn design_dict<'py>(
-    py: Python<'py>,
-    d: &isocomp::impedance::DampingDesign,
-) -> PyResult<Bound<'py, PyDict>> {
-    let out = PyDict::new(py);
-    out.set_item("matrix", matrix_to_py(py, &d.matrix))?;
-    out.set_item(
-        "natural_frequencies",
-        vector_to_py(py, d.natural_frequencies.as_slice()),
-    )?;
-    out.set_item("modes", matrix_to_py(py, &d.modes))?;
-    Ok(out)
+fn design_dict(py: Python<'_>, d: &isocomp::impedance::DampingDesign) -> PyResult<PyDampingDesign> {
+    Ok(PyDampingDesign {
+        matrix: read_only(matrix_to_py(py, &d.matrix))?,
+        natural_frequencies: read_only(vector_to_py(py, d.natural_frequencies.as_slice()))?,
+        modes: read_only(matrix_to_py(py, &d.modes))?,
+    })
+}
+
+/// `r[key]` of a result whose fields are the attributes `names` (the mapping these results were before):
+/// `KeyError` for another key.
+fn field_item<'py>(
+    r: &Bound<'py, PyAny>,
+    names: &[&str],
+    key: &str,
+) -> PyResult<Bound<'py, PyAny>> {
+    if names.contains(&key) {
+        r.getattr(key)
+    } else {
+        let class = r.get_type().name()?;
+        Err(pyo3::exceptions::PyKeyError::new_err(format!(
+            "{class} has no field {key:?}; fields: {names:?}"
+        )))
+    }
+}
+
+/// `Class(name=shape, …)` for a result whose fields are arrays.
+fn shapes_repr(r: &Bound<'_, PyAny>, names: &[&str]) -> PyResult<String> {
+    let mut parts = Vec::with_capacity(names.len());
+    for n in names {
+        let shape: Vec<usize> = r.getattr(*n)?.getattr("shape")?.extract()?;
+        let dims: Vec<String> = shape.iter().map(usize::to_string).collect();
+        let trailing = if dims.len() == 1 { "," } else { "" };
+        parts.push(format!("{n}=({}{trailing})", dims.join(", ")));
+    }
+    Ok(format!("{}({})", r.get_type().name()?, parts.join(", ")))
+}
+
+const TICK_FIELDS: [&str; 8] = [
+    "tau",
+    "null_space_torque",
+    "task_inertia",
+    "task_damping",
+    "jacobian",
+    "tool_pose",
+    "tool_velocity",
+    "task_damping_wrench",
+];
+
+/// What one `ArmImpedanceController.tick` computed, immutable (arrays float64, read-only; world axes at the
+/// tool point). Fields as attributes, and as `tick["tau"]` too.
+///
+/// >>> import numpy as np, kinestat as ks
+/// >>> from kinestat import impedance as imp
+/// >>> panda = ks.examples.panda()
+/// >>> lam = imp.SpatialCompliance.co_stiffnesses_for(np.array([40.0, 35.0, 30.0]))
+/// >>> base = imp.ImpedanceController(panda.arm, imp.SpatialCompliance(np.eye(3), [800.0] * 3, lam))
+/// >>> ctl = imp.ArmImpedanceController(base)
+/// >>> q = panda.q
+/// >>> t = ctl.tick(q, np.zeros(7), panda.arm.fk(q))
+/// >>> t.tau.shape, t.tau.flags.writeable, bool((t["tau"] == t.tau).all())
+/// ((7,), False, True)
+#[pyclass(name = "ImpedanceTick", module = "kinestat._native", frozen)]
+pub struct PyImpedanceTick {
+    /// `tau` (n,): the joint torque command.
+    #[pyo3(get)]
+    tau: Py<PyAny>,
+    /// `null_space_torque` (n,): its null-space part.
+    #[pyo3(get)]
+    null_space_torque: Py<PyAny>,
+    /// `task_inertia` (6,6): `Λ`, the task-space inertia.
+    #[pyo3(get)]
+    task_inertia: Py<PyAny>,
+    /// `task_damping` (6,6): the task damping `D`.
+    #[pyo3(get)]
+    task_damping: Py<PyAny>,
+    /// `jacobian` (6,n): at the tool point.
+    #[pyo3(get)]
+    jacobian: Py<PyAny>,
+    /// `tool_pose` (4,4): world from tool.
+    #[pyo3(get)]
+    tool_pose: Py<PyAny>,
+    /// `tool_velocity` (6,): `[v; ω]` of the tool.
+    #[pyo3(get)]
+    tool_velocity: Py<PyAny>,
+    /// `task_damping_wrench` (6,): `−D (v − v_v)`.
+    #[pyo3(get)]
+    task_damping_wrench: Py<PyAny>,
+}
+
+#[pymethods]
+impl PyImpedanceTick {
+    /// The field names.
+    fn keys(&self) -> Vec<&'static str> {
+        TICK_FIELDS.to_vec()
+    }
+
+    fn __getitem__<'py>(slf: &Bound<'py, Self>, key: &str) -> PyResult<Bound<'py, PyAny>> {
+        field_item(slf.as_any(), &TICK_FIELDS, key)
+    }
+
+    fn __repr__(slf: &Bound<'_, Self>) -> PyResult<String> {
+        shapes_repr(slf.as_any(), &TICK_FIELDS)
+    }
+}
+
+const DESIGN_FIELDS: [&str; 3] = ["matrix", "natural_frequencies", "modes"];
+
+/// A task damping design (`damping_double_diagonalization`, `ArmImpedanceController.damping_design`),
+/// immutable (arrays float64, read-only). Fields as attributes, and as `d["matrix"]` too.
+///
+/// >>> import numpy as np
+/// >>> from kinestat import impedance as imp
+/// >>> d = imp.damping_double_diagonalization(np.diag([4.0] * 6), np.eye(6), 0.5)
+/// >>> d.natural_frequencies.tolist() == [2.0] * 6, float(d["matrix"][0, 0]), d.modes.flags.writeable
+/// (True, 2.0, False)
+#[pyclass(name = "DampingDesign", module = "kinestat._native", frozen)]
+pub struct PyDampingDesign {
+    /// `matrix` (6,6): the damping `D = Λ Φ diag(2 ζ_i ω_i) Φᵀ Λ`.
+    #[pyo3(get)]
+    matrix: Py<PyAny>,
+    /// `natural_frequencies` (6,): `ω_i`, ascending (rad/s).
+    #[pyo3(get)]
+    natural_frequencies: Py<PyAny>,
+    /// `modes` (6,6): `Φ`, the mass-normalised principal directions as columns.
+    #[pyo3(get)]
+    modes: Py<PyAny>,
+}
+
+#[pymethods]
+impl PyDampingDesign {
+    /// The field names.
+    fn keys(&self) -> Vec<&'static str> {
+        DESIGN_FIELDS.to_vec()
+    }
+
+    fn __getitem__<'py>(slf: &Bound<'py, Self>, key: &str) -> PyResult<Bound<'py, PyAny>> {
+        field_item(slf.as_any(), &DESIGN_FIELDS, key)
+    }
+
+    fn __repr__(&self, py: Python<'_>) -> PyResult<String> {
+        let w: Vec<f64> = self.natural_frequencies.bind(py).extract()?;
+        let w: Vec<String> = w
+            .iter()
+            .map(|x| crate::convert::py_format(py, *x, ".4g"))
+            .collect();
+        Ok(format!(
+            "DampingDesign(natural_frequencies=[{}])",
+            w.join(", ")
+        ))
+    }
 }
 
 /// The task-space inertia `Λ = (J M⁻¹ Jᵀ + P)⁻¹` (6×6) of a 6×n Jacobian `J` and the n×n inertia `M`, with the
@@ -341,7 +476,7 @@ fn damping_double_diagonalization_py<'py>(
     K: &Bound<'py, PyAny>,
     Lambda: &Bound<'py, PyAny>,
     zeta: Option<&Bound<'py, PyAny>>,
-) -> PyResult<Bound<'py, PyDict>> {
+) -> PyResult<PyDampingDesign> {
     let z = match zeta.filter(|b| !b.is_none()) {
         None => Vector6::repeat(1.0),
         Some(o) => match o.extract::<f64>() {
@@ -567,6 +702,8 @@ impl PyEnergyTank {
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyArmImpedanceController>()?;
     m.add_class::<PyEnergyTank>()?;
+    m.add_class::<PyImpedanceTick>()?;
+    m.add_class::<PyDampingDesign>()?;
     m.add_function(wrap_pyfunction!(task_space_inertia_py, m)?)?;
     m.add_function(wrap_pyfunction!(null_space_projector_py, m)?)?;
     m.add_function(wrap_pyfunction!(damping_double_diagonalization_py, m)?)?;

@@ -1,10 +1,12 @@
 //! Bindings of stiffness under load: the kinematic Hessian (`SerialChain.hessian`, `hessian_batch`), the loaded
 //! tangent compliance and stiffness of `isocomp::loaded`, and the load-aware synthesis.
 //!
-//! The pure-Python layer (`kinestat/loaded.py`) wraps the dicts returned here.
+//! The results are native immutable classes (`LoadedStiffness`, `PreloadedSynthesisResult`) with read-only
+//! arrays; `kinestat/loaded.py` adds the documented Python signatures.
 
 use crate::convert::{
-    as_f64_array, dmatrix, matrix_to_py, point3, vector, vector6, vector_to_py, with_rows,
+    as_f64_array, dmatrix, matrix_to_py, point3, py_format, read_only, vector, vector6,
+    vector_to_py, with_rows,
 };
 use crate::errors::{
     catch_panic, core_dimension_mismatch, core_non_finite, internal, invalid_input, raise,
@@ -17,11 +19,10 @@ use isocomp::loaded::{
     loaded_compliance, loaded_compliance_batch, synthesize_preloaded, LoadedError, LoadedParams,
     LoadedStiffness,
 };
-use nalgebra::{DMatrix, DVector, Matrix6xX, Point3};
+use nalgebra::{DMatrix, DVector, Matrix6, Matrix6xX, Point3};
 use numpy::ndarray::{Array3, Array4};
 use numpy::{PyArray3, PyArray4, PyUntypedArrayMethods};
 use pyo3::prelude::*;
-use pyo3::types::PyDict;
 use rayon::prelude::*;
 use screw_core::{SerialChain, Wrench};
 
@@ -184,23 +185,132 @@ fn load(
     Ok(Wrench::from_vector(&v, p))
 }
 
-fn loaded_dict<'py>(py: Python<'py>, l: &LoadedStiffness) -> PyResult<Bound<'py, PyDict>> {
-    let d = PyDict::new(py);
-    d.set_item("C", matrix_to_py(py, &l.compliance.matrix))?;
-    d.set_item(
-        "K",
-        l.stiffness.as_ref().map(|k| matrix_to_py(py, &k.matrix)),
-    )?;
-    d.set_item("G", matrix_to_py(py, &l.geometric))?;
-    d.set_item("tangent", matrix_to_py(py, &l.tangent))?;
-    d.set_item("J", matrix_to_py(py, &l.j))?;
-    d.set_item("point", vector_to_py(py, l.point.coords.as_slice()))?;
-    d.set_item("wrench", vector_to_py(py, l.wrench.to_vector().as_slice()))?;
-    Ok(d)
+/// The tangent stiffness of a loaded arm at one posture (`kinestat.loaded`), immutable; arrays float64,
+/// read-only, linear-first at P.
+///
+/// `C` (6,6) tangent compliance `J (k − G)⁻¹ Jᵀ`; `K` (6,6) its inverse (`None` for fewer than six joints or a
+/// singular posture); `G` (n,n) geometric stiffness of the load; `tangent` (n,n) `k − G`; `J` (6,n) at P;
+/// `point` P (base); `wrench` the load referred to P; `K_sym`, `K_skew` and `relative_skew` split `K`.
+///
+/// >>> import kinestat as ks
+/// >>> arm = ks.SerialChain.from_dh([0.0], [1.0], [0.0])
+/// >>> s = ks.loaded(arm, [0.0], [100.0], [10.0, 0, 0, 0, 0, 0])
+/// >>> s
+/// LoadedStiffness(dof=1, |w|=10, relative_skew=n/a, has_K=False)
+/// >>> float(s.tangent[0, 0]), s.C.flags.writeable
+/// (110.0, False)
+#[pyclass(name = "LoadedStiffness", module = "kinestat._native", frozen)]
+pub struct PyLoadedStiffness {
+    /// `C` (6,6): the tangent compliance `C_w = J (k − G)⁻¹ Jᵀ`.
+    #[pyo3(get, name = "C")]
+    c: Py<PyAny>,
+    /// `K` (6,6): the tangent stiffness `C_w⁻¹`, `None` when `C_w` is singular.
+    #[pyo3(get, name = "K")]
+    k: Option<Py<PyAny>>,
+    /// `G` (n,n): the geometric stiffness of the load, `∂(J(q)ᵀ w)/∂q`.
+    #[pyo3(get, name = "G")]
+    g: Py<PyAny>,
+    /// `tangent` (n,n): `k − G`.
+    #[pyo3(get)]
+    tangent: Py<PyAny>,
+    /// `J` (6,n): the Jacobian at P.
+    #[pyo3(get, name = "J")]
+    j: Py<PyAny>,
+    /// `point` (3,): P in base coordinates.
+    #[pyo3(get)]
+    point: Py<PyAny>,
+    /// `wrench` (6,): the load `[f; m]` referred to P.
+    #[pyo3(get)]
+    wrench: Py<PyAny>,
+    /// `K` itself, for the split.
+    stiffness: Option<Matrix6<f64>>,
+    dof: usize,
+    wrench_norm: f64,
+}
+
+impl PyLoadedStiffness {
+    fn new(py: Python<'_>, l: &LoadedStiffness) -> PyResult<Self> {
+        Ok(Self {
+            c: read_only(matrix_to_py(py, &l.compliance.matrix))?,
+            k: l.stiffness
+                .as_ref()
+                .map(|k| read_only(matrix_to_py(py, &k.matrix)))
+                .transpose()?,
+            g: read_only(matrix_to_py(py, &l.geometric))?,
+            tangent: read_only(matrix_to_py(py, &l.tangent))?,
+            j: read_only(matrix_to_py(py, &l.j))?,
+            point: read_only(vector_to_py(py, l.point.coords.as_slice()))?,
+            wrench: read_only(vector_to_py(py, l.wrench.to_vector().as_slice()))?,
+            stiffness: l.stiffness.as_ref().map(|k| k.matrix),
+            dof: l.j.ncols(),
+            wrench_norm: l.wrench.to_vector().norm(),
+        })
+    }
+
+    fn k_or_raise(&self) -> PyResult<&Matrix6<f64>> {
+        self.stiffness.as_ref().ok_or_else(|| {
+            raise(
+                ErrorClass::SingularMatrix,
+                "NoCartesianStiffness",
+                "the loaded compliance is singular: no Cartesian stiffness".into(),
+                &[],
+            )
+        })
+    }
+}
+
+#[pymethods]
+impl PyLoadedStiffness {
+    /// `(K + Kᵀ)/2`: the conservative part of the loaded stiffness (`SingularMatrixError` without `K`).
+    #[getter(K_sym)]
+    fn k_sym<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let k = self.k_or_raise()?;
+        Ok(matrix_to_py(py, &((k + k.transpose()) * 0.5)).into_any())
+    }
+
+    /// `(K − Kᵀ)/2`: the non-conservative part (zero unless the load has a couple).
+    #[getter(K_skew)]
+    fn k_skew<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let k = self.k_or_raise()?;
+        Ok(matrix_to_py(py, &((k - k.transpose()) * 0.5)).into_any())
+    }
+
+    /// `‖K_skew‖_F / ‖K‖_F` (0 for `K = 0`).
+    #[getter]
+    fn relative_skew(&self) -> PyResult<f64> {
+        let k = self.k_or_raise()?;
+        Ok(relative_skew(k))
+    }
+
+    fn __repr__(&self, py: Python<'_>) -> String {
+        let skew = self.stiffness.as_ref().map_or_else(
+            || "n/a".to_owned(),
+            |k| py_format(py, relative_skew(k), ".3g"),
+        );
+        format!(
+            "LoadedStiffness(dof={}, |w|={}, relative_skew={skew}, has_K={})",
+            self.dof,
+            py_format(py, self.wrench_norm, ".4g"),
+            if self.stiffness.is_some() {
+                "True"
+            } else {
+                "False"
+            }
+        )
+    }
+}
+
+fn relative_skew(k: &Matrix6<f64>) -> f64 {
+    let norm = k.norm();
+    if norm > 0.0 {
+        ((k - k.transpose()) * 0.5).norm() / norm
+    } else {
+        0.0
+    }
 }
 
 /// The loaded tangent compliance (and stiffness, when it exists) of `arm` at `q` with total joint stiffness
-/// `k` under the dead load `wrench`; a dict wrapped by `kinestat.loaded_compliance` / `loaded_stiffness`.
+/// `k` under the dead load `wrench`, as used by `kinestat.loaded`, `loaded_compliance` and `loaded_stiffness`.
 #[pyfunction]
 #[pyo3(signature = (arm, q, k, wrench, tool_point=None, wrench_point=None, max_cond=1e12))]
 #[allow(clippy::too_many_arguments)]
@@ -213,7 +323,7 @@ pub fn _loaded_compliance<'py>(
     tool_point: Option<&Bound<'py, PyAny>>,
     wrench_point: Option<&Bound<'py, PyAny>>,
     max_cond: f64,
-) -> PyResult<Bound<'py, PyDict>> {
+) -> PyResult<PyLoadedStiffness> {
     let chain = &arm.get().chain;
     let n = chain.dof();
     let q = vector(q, "q", Some(n))?;
@@ -231,7 +341,7 @@ pub fn _loaded_compliance<'py>(
         .detach(|| catch_panic(|| loaded_compliance(chain, &q, &k, &w, &params)))
         .map_err(internal)?
         .or_raise()?;
-    loaded_dict(py, &l)
+    PyLoadedStiffness::new(py, &l)
 }
 
 /// `_loaded_compliance` over the rows of `qs` `(N, n)`, in parallel with the GIL released; the wrench
@@ -283,8 +393,8 @@ pub fn _loaded_compliance_batch<'py>(
 }
 
 /// The load-aware synthesis: the arguments of `_synthesize` and the `preload` `[f; m]` (referred to the tool
-/// point, or to `preload_point` in base coordinates); returns a dict wrapped by
-/// `kinestat.synthesize_preloaded`.
+/// point, or to `preload_point` in base coordinates), as used by `kinestat.synthesize_preloaded`; the
+/// result carries the unloaded synthesis of the same target (`unloaded`, as `synthesize` returns it).
 #[pyfunction]
 #[pyo3(signature = (arm, q, kp, cd, cr, preload, kind="local", arrangement="parallel", wrench=None,
                     twist_axis_offset=None, wrench_point=None, tool_point=None, max_cond=1e4,
@@ -307,8 +417,9 @@ pub fn _synthesize_preloaded<'py>(
     max_cond: f64,
     project_offset: bool,
     preload_point: Option<&Bound<'py, PyAny>>,
-) -> PyResult<Bound<'py, PyDict>> {
+) -> PyResult<PyPreloadedSynthesisResult> {
     let chain = &arm.get().chain;
+    let q_in = q;
     let q = vector(q, "q", Some(chain.dof()))?;
     let req = Spec::parse(
         arm,
@@ -347,39 +458,171 @@ pub fn _synthesize_preloaded<'py>(
         })
         .map_err(internal)?
         .or_raise()?;
-    let d = PyDict::new(py);
-    d.set_item("q", vector_to_py(py, &q))?;
-    d.set_item("q_e", vector_to_py(py, &s.q_e))?;
-    d.set_item(
-        "preload",
-        vector_to_py(py, s.preload.to_vector().as_slice()),
+    let unloaded = crate::synthesis::synthesize(
+        py,
+        arm,
+        q_in,
+        kp,
+        cd,
+        cr,
+        kind,
+        arrangement,
+        wrench,
+        twist_axis_offset,
+        wrench_point,
+        tool_point,
+        max_cond,
+        project_offset,
+        None,
     )?;
-    d.set_item("point", vector_to_py(py, s.preload.point.coords.as_slice()))?;
-    d.set_item("G", matrix_to_py(py, &s.geometric))?;
-    d.set_item("kc", matrix_to_py(py, &s.kc_joint))?;
-    d.set_item("cc", s.cc_joint.as_ref().map(|c| matrix_to_py(py, c)))?;
-    d.set_item("total", matrix_to_py(py, &s.total_joint))?;
-    d.set_item("tangent", matrix_to_py(py, &s.tangent))?;
-    d.set_item("Kc", s.k_c.as_ref().map(|k| matrix_to_py(py, &k.matrix)))?;
-    d.set_item("C", matrix_to_py(py, &s.c.matrix))?;
-    d.set_item(
-        "C_target",
-        matrix_to_py(py, &s.unloaded.target.compliance.matrix),
-    )?;
-    d.set_item("kc_unloaded", matrix_to_py(py, &s.unloaded.kc_joint))?;
-    let unloaded = s.unloaded.realise().or_raise()?;
-    d.set_item("total_unloaded", matrix_to_py(py, &unloaded.total_joint))?;
-    d.set_item("target_residual", s.target_residual)?;
-    d.set_item("conservative", s.conservative)?;
-    d.set_item("kc_skew_norm", s.kc_parts.skew_norm)?;
-    d.set_item("kc_norm", s.kc_parts.norm)?;
-    d.set_item(
-        "tangent_sym_eigenvalues",
-        vector_to_py(py, s.tangent_sym_eigenvalues.as_slice()),
-    )?;
-    d.set_item("min_tangent_eigenvalue", s.min_tangent_eigenvalue)?;
-    d.set_item("stable", s.stable)?;
-    Ok(d)
+    let total_unloaded = s.unloaded.realise().or_raise()?.total_joint;
+    let m = |a: &DMatrix<f64>| read_only(matrix_to_py(py, a));
+    let v = |a: &[f64]| read_only(vector_to_py(py, a));
+    Ok(PyPreloadedSynthesisResult {
+        q: v(&q)?,
+        q_e: v(&s.q_e)?,
+        preload: v(s.preload.to_vector().as_slice())?,
+        point: v(s.preload.point.coords.as_slice())?,
+        g: m(&s.geometric)?,
+        kc: m(&s.kc_joint)?,
+        cc: s.cc_joint.as_ref().map(m).transpose()?,
+        total: m(&s.total_joint)?,
+        tangent: m(&s.tangent)?,
+        k_c: s
+            .k_c
+            .as_ref()
+            .map(|k| read_only(matrix_to_py(py, &k.matrix)))
+            .transpose()?,
+        c: read_only(matrix_to_py(py, &s.c.matrix))?,
+        c_target: read_only(matrix_to_py(py, &s.unloaded.target.compliance.matrix))?,
+        kc_unloaded: m(&s.unloaded.kc_joint)?,
+        total_unloaded: m(&total_unloaded)?,
+        target_residual: s.target_residual,
+        conservative: s.conservative,
+        stable: s.stable,
+        min_tangent_eigenvalue: s.min_tangent_eigenvalue,
+        tangent_sym_eigenvalues: v(s.tangent_sym_eigenvalues.as_slice())?,
+        kc_skew_norm: s.kc_parts.skew_norm,
+        kc_norm: s.kc_parts.norm,
+        preload_norm: s.preload.to_vector().norm(),
+        max_setpoint_offset: q
+            .iter()
+            .zip(&s.q_e)
+            .map(|(a, b)| (b - a).abs())
+            .fold(0.0, f64::max),
+        arrangement: arrangement.to_owned(),
+        unloaded: unloaded.into_any().unbind(),
+    })
+}
+
+/// The result of `kinestat.synthesize_preloaded`, immutable (arrays float64, read-only; Cartesian ones
+/// linear-first at P).
+///
+/// `q` the working posture under the preload and `q_e` the joint set-point that puts the loaded arm there
+/// (`total (q − q_e) = J(q)ᵀ w_0`); `preload` `w_0` at P (`point`); `G` its geometric stiffness at `q`; `kc`
+/// the load-aware joint control stiffness (parallel: the unloaded one plus `G`); `cc` the serial joint
+/// control compliance; `total` the total joint stiffness; `tangent` `total − G`; `Kc` Cartesian control
+/// stiffness (six joints; else `None`); `C` the realised tangent compliance under the preload and `C_target`;
+/// `target_residual`; `conservative` (`k_c` symmetric: derives from a potential), `stable` (symmetric part of
+/// `total − G` positive definite, `min_tangent_eigenvalue`, `tangent_sym_eigenvalues`); `kc_skew_norm`,
+/// `kc_norm`; `kc_unloaded`, `total_unloaded`; `arrangement`; `unloaded` the `kinestat.synthesize` result of
+/// the same target without the preload.
+///
+/// >>> import kinestat as ks
+/// >>> ex = ks.examples.puma_verotti2016()
+/// >>> r = ks.synthesize_preloaded(ex.arm, ex.q, ex.kp, ex.cd, ex.cr, preload=[0, 0, -50.0, 0, 0, 0])
+/// >>> r.stable, r.kc.flags.writeable, type(r.unloaded).__name__
+/// (True, False, 'SynthesisResult')
+#[pyclass(name = "PreloadedSynthesisResult", module = "kinestat._native", frozen)]
+pub struct PyPreloadedSynthesisResult {
+    /// `q` (n,): the working posture under the preload.
+    #[pyo3(get)]
+    q: Py<PyAny>,
+    /// `q_e` (n,): the joint set-point that the preload bends onto `q`.
+    #[pyo3(get)]
+    q_e: Py<PyAny>,
+    /// `preload` (6,): `w_0 = [f; m]` referred to P.
+    #[pyo3(get)]
+    preload: Py<PyAny>,
+    /// `point` (3,): P in base coordinates.
+    #[pyo3(get)]
+    point: Py<PyAny>,
+    /// `G` (n,n): the preload's geometric stiffness at `q`.
+    #[pyo3(get, name = "G")]
+    g: Py<PyAny>,
+    /// `kc` (n,n): the load-aware joint control stiffness.
+    #[pyo3(get)]
+    kc: Py<PyAny>,
+    /// `cc` (n,n): the serial joint control compliance (`None` in parallel).
+    #[pyo3(get)]
+    cc: Option<Py<PyAny>>,
+    /// `total` (n,n): the total joint stiffness.
+    #[pyo3(get)]
+    total: Py<PyAny>,
+    /// `tangent` (n,n): `total − G`.
+    #[pyo3(get)]
+    tangent: Py<PyAny>,
+    /// `Kc` (6,6): the Cartesian control stiffness (six joints; else `None`).
+    #[pyo3(get, name = "Kc")]
+    k_c: Option<Py<PyAny>>,
+    /// `C` (6,6): the realised tangent compliance under the preload.
+    #[pyo3(get, name = "C")]
+    c: Py<PyAny>,
+    /// `C_target` (6,6): the target compliance.
+    #[pyo3(get, name = "C_target")]
+    c_target: Py<PyAny>,
+    /// `kc_unloaded` (n,n): the joint control stiffness of the unloaded synthesis.
+    #[pyo3(get)]
+    kc_unloaded: Py<PyAny>,
+    /// `total_unloaded` (n,n): the total joint stiffness of the unloaded synthesis.
+    #[pyo3(get)]
+    total_unloaded: Py<PyAny>,
+    /// `‖C − C_target‖ / ‖C_target‖`.
+    #[pyo3(get)]
+    target_residual: f64,
+    /// Whether `k_c` is symmetric (derives from a potential).
+    #[pyo3(get)]
+    conservative: bool,
+    /// Whether the symmetric part of `total − G` is positive definite.
+    #[pyo3(get)]
+    stable: bool,
+    /// The smallest eigenvalue of the symmetric part of `total − G`.
+    #[pyo3(get)]
+    min_tangent_eigenvalue: f64,
+    /// `tangent_sym_eigenvalues` (n,): the eigenvalues of the symmetric part of `total − G`, ascending.
+    #[pyo3(get)]
+    tangent_sym_eigenvalues: Py<PyAny>,
+    /// `‖(k_c − k_cᵀ)/2‖_F`.
+    #[pyo3(get)]
+    kc_skew_norm: f64,
+    /// `‖k_c‖_F`.
+    #[pyo3(get)]
+    kc_norm: f64,
+    preload_norm: f64,
+    max_setpoint_offset: f64,
+    /// The arrangement, `'parallel'` or `'serial'`, as given.
+    #[pyo3(get)]
+    arrangement: String,
+    /// The `kinestat.synthesize` result of the same target without the preload.
+    #[pyo3(get)]
+    unloaded: Py<PyAny>,
+}
+
+#[pymethods]
+impl PyPreloadedSynthesisResult {
+    fn __repr__(&self, py: Python<'_>) -> String {
+        let b = |x: bool| if x { "True" } else { "False" };
+        format!(
+            "PreloadedSynthesisResult(arrangement='{}', |w0|={}, residual={}, conservative={}, stable={}, \
+             max|q_e - q|={} rad)",
+            self.arrangement,
+            py_format(py, self.preload_norm, ".4g"),
+            py_format(py, self.target_residual, ".3g"),
+            b(self.conservative),
+            b(self.stable),
+            py_format(py, self.max_setpoint_offset, ".3g"),
+        )
+    }
 }
 
 /// Add the functions of stiffness under load to the native module.
@@ -387,5 +630,7 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(_loaded_compliance, m)?)?;
     m.add_function(wrap_pyfunction!(_loaded_compliance_batch, m)?)?;
     m.add_function(wrap_pyfunction!(_synthesize_preloaded, m)?)?;
+    m.add_class::<PyLoadedStiffness>()?;
+    m.add_class::<PyPreloadedSynthesisResult>()?;
     Ok(())
 }

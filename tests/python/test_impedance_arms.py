@@ -48,7 +48,7 @@ def test_null_space_torque_exerts_no_tool_wrench(q, M, qdot, dq):
     H_v = PANDA.arm.fk(q)
     for m in (None, M):
         info = ctl.tick(q, qdot, H_v, M=m)
-        J, tns = info["jacobian"], info["null_space_torque"]
+        J, tns = info.jacobian, info.null_space_torque
         Minv = np.eye(7) if m is None else np.linalg.inv(m)
         Jst = np.linalg.inv(J @ Minv @ J.T) @ J @ Minv
         assert np.linalg.norm(Jst @ tns) <= 1e-8 * (1 + np.linalg.norm(Jst) * np.linalg.norm(tns))
@@ -71,10 +71,10 @@ def test_task_space_inertia_is_the_inverse_and_regularised_bounded(q, M):
 @given(spd(6, 100.0), spd(6), arrays(np.float64, (6,), elements=st.floats(0.2, 2.0)))
 def test_double_diagonalisation_decouples(K, L, zeta):
     d = imp.damping_double_diagonalization(K, L, zeta)
-    Phi, w = d["modes"], d["natural_frequencies"]
+    Phi, w = d.modes, d.natural_frequencies
     np.testing.assert_allclose(Phi.T @ L @ Phi, np.eye(6), atol=1e-8)
     np.testing.assert_allclose(Phi.T @ K @ Phi, np.diag(w**2), atol=1e-8 * np.abs(K).max())
-    np.testing.assert_allclose(Phi.T @ d["matrix"] @ Phi, np.diag(2 * zeta * w), atol=1e-8 * (1 + w.max()))
+    np.testing.assert_allclose(Phi.T @ d.matrix @ Phi, np.diag(2 * zeta * w), atol=1e-8 * (1 + w.max()))
     assert np.all(np.diff(w) >= 0)
     assert np.linalg.eigvalsh(imp.damping_constant_ratio(K, L, 0.7)).min() > 0
 
@@ -262,3 +262,33 @@ def test_cli_impedance_robot_panda(tmp_path, capsys):
     assert png.exists() and png.stat().st_size > 10_000
     assert report["hold_with_null_space"]["elbow_drift_final"] <= 1e-3
     assert set(report["orientation"]) >= {"geometric", "quaternion", "rotation-vector"}
+
+
+def test_tick_and_damping_design_are_native_read_only_and_indexable():
+    base = imp.ImpedanceController(PANDA.arm, compliance())
+    ctl = imp.ArmImpedanceController(base, null_space_stiffness=np.full(7, 50.0), null_space_damping=np.full(7, 5.0),
+                                     rest=PANDA.q, damping_ratio=0.7, task_damping="double")
+    q, qdot = PANDA.q + 0.05, np.full(7, 0.1)
+    H_v = PANDA.arm.fk(PANDA.q)
+    t = ctl.tick(q, qdot, H_v, M=np.eye(7))
+    assert type(t) is imp.ImpedanceTick and type(t).__module__ == "kinestat._native"
+    assert t.keys() == ["tau", "null_space_torque", "task_inertia", "task_damping", "jacobian", "tool_pose",
+                        "tool_velocity", "task_damping_wrench"]
+    for k in t.keys():
+        a = getattr(t, k)
+        assert a is t[k] and a.dtype == np.float64 and not a.flags.writeable, k
+    assert t.tau.shape == (7,) and t.jacobian.shape == (6, 7) and t.tool_pose.shape == (4, 4)
+    with pytest.raises(KeyError):
+        t["torque"]
+    with pytest.raises(AttributeError):
+        t.tau = np.zeros(7)
+    assert repr(t).startswith("ImpedanceTick(tau=(7,), null_space_torque=(7,), task_inertia=(6, 6)")
+    # `torque` is the tick's tau, as the caller's own writeable array.
+    tau = ctl.torque(q, qdot, H_v, M=np.eye(7))
+    assert tau.flags.writeable
+    np.testing.assert_array_equal(tau, t.tau)
+    d = ctl.damping_design(q, H_v, np.eye(7))
+    assert type(d) is imp.DampingDesign and d.keys() == ["matrix", "natural_frequencies", "modes"]
+    for k in d.keys():
+        assert getattr(d, k) is d[k] and not d[k].flags.writeable
+    assert repr(d).startswith("DampingDesign(natural_frequencies=[")

@@ -276,3 +276,41 @@ def test_cli_json_and_plot(tmp_path, capsys):
     assert doc["study"]["magnitude"] == [0.0, 50.0]
     assert doc["study"]["aware_angle_deg"][1] <= 0.15
     assert png.stat().st_size > 1000
+
+
+def test_loaded_results_are_native_frozen_and_read_only(puma):
+    s = ks.loaded(puma.arm, puma.q, puma.kp, PUSH)
+    assert type(s) is ks.LoadedStiffness and type(s).__module__ == "kinestat._native"
+    for name in ("C", "K", "G", "tangent", "J", "point", "wrench"):
+        a = getattr(s, name)
+        assert a.dtype == np.float64 and not a.flags.writeable, name
+        assert a is getattr(s, name)  # made once, shared by every access
+        with pytest.raises(ValueError):
+            a[...] = 0.0
+    with pytest.raises(AttributeError):
+        s.C = np.eye(6)
+    np.testing.assert_allclose(s.C @ s.K, np.eye(6), atol=1e-8)
+    np.testing.assert_allclose(s.wrench, PUSH)
+    # Without a Cartesian stiffness: K is None and the split raises the specific error.
+    arm1 = ks.SerialChain.from_dh([0.0], [1.0], [0.0])
+    t = ks.loaded(arm1, [0.0], [100.0], [10.0, 0, 0, 0, 0, 0])
+    assert t.K is None and repr(t) == "LoadedStiffness(dof=1, |w|=10, relative_skew=n/a, has_K=False)"
+    for name in ("K_sym", "K_skew", "relative_skew"):
+        with pytest.raises(ks.SingularMatrixError) as e:
+            getattr(t, name)
+        assert e.value.kind == "NoCartesianStiffness"
+
+
+def test_preloaded_result_is_native_frozen_and_read_only(puma):
+    r = ks.synthesize_preloaded(puma.arm, puma.q, puma.kp, puma.cd, puma.cr, preload=PUSH)
+    assert type(r) is ks.PreloadedSynthesisResult and type(r).__module__ == "kinestat._native"
+    for name in ("q", "q_e", "preload", "point", "G", "kc", "total", "tangent", "Kc", "C", "C_target",
+                 "tangent_sym_eigenvalues", "kc_unloaded", "total_unloaded"):
+        a = getattr(r, name)
+        assert a.dtype == np.float64 and not a.flags.writeable, name
+    with pytest.raises(AttributeError):
+        r.stable = False
+    assert r.arrangement == "parallel" and type(r.unloaded) is ks.SynthesisResult
+    np.testing.assert_allclose(r.kc_unloaded, r.unloaded.kc, rtol=0, atol=1e-12 * np.abs(r.kc).max())
+    np.testing.assert_allclose(r.total_unloaded, r.unloaded.total, rtol=0, atol=1e-12 * np.abs(r.total).max())
+    assert repr(r).startswith("PreloadedSynthesisResult(arrangement='parallel', |w0|=50, ")
