@@ -10,9 +10,10 @@ pub(crate) fn norm1(m: &Matrix3<f64>) -> f64 {
         .fold(0.0, f64::max)
 }
 
-/// `M⁻¹` by LU with partial pivoting, then one Newton–Schulz step `X ← X (2I − M X)`. (nalgebra's
-/// `try_inverse` uses the cofactor formula for 3×3, whose residual `‖M X − I‖` grows like `cond²·ε`: observed
-/// 2e-9 at cond 4e5, against 6e-13 for LU.) Off the hot path: the decomposition and contact construction.
+/// `M⁻¹` by nalgebra's LU with partial pivoting, then one Newton–Schulz step `X ← X (2I − M X)`. (nalgebra's
+/// `try_inverse` uses the cofactor formula for 3×3, which is not backward stable: its residual `‖M X − I‖` can
+/// grow like `cond²·ε` on badly scaled matrices, where LU stays near `cond·ε`.) Off the hot path: the
+/// decomposition and contact construction.
 pub(crate) fn inverse(m: &Matrix3<f64>) -> Option<Matrix3<f64>> {
     let x = m.lu().try_inverse()?;
     let two = Matrix3::identity() * 2.0;
@@ -52,34 +53,9 @@ pub(crate) fn checked_inverse(
     }
 }
 
-/// `adj(M) / det M`, written out (nalgebra's generic path for 3×3 costs about twice as much); `None` if
-/// `det M = 0` or is not finite.
-fn adjugate_inverse(m: &Matrix3<f64>) -> Option<Matrix3<f64>> {
-    let (a, b, c) = (m[(0, 0)], m[(0, 1)], m[(0, 2)]);
-    let (d, e, f) = (m[(1, 0)], m[(1, 1)], m[(1, 2)]);
-    let (g, h, i) = (m[(2, 0)], m[(2, 1)], m[(2, 2)]);
-    let (c00, c01, c02) = (e * i - f * h, f * g - d * i, d * h - e * g);
-    let det = a * c00 + b * c01 + c * c02;
-    if det == 0.0 || !det.is_finite() {
-        return None;
-    }
-    let r = 1.0 / det;
-    Some(Matrix3::new(
-        c00 * r,
-        (c * h - b * i) * r,
-        (b * f - c * e) * r,
-        c01 * r,
-        (a * i - c * g) * r,
-        (c * d - a * f) * r,
-        c02 * r,
-        (b * g - a * h) * r,
-        (a * e - b * d) * r,
-    ))
-}
-
-/// A checked 3×3 solver for the hot paths: the closed-form inverse `X` (cheap; LU beyond cond 1e6) plus one
-/// step of iterative refinement per solve, `x = X b`, `x += X (b − M x)`, which restores LU-level accuracy (see
-/// [`inverse`]) at the cost of two matrix-vector products.
+/// A checked 3×3 solver for the hot paths: nalgebra's closed-form (cofactor) inverse `X` (cheap; LU beyond
+/// cond 1e6) plus one step of iterative refinement per solve, `x = X b`, `x += X (b − M x)`, which restores
+/// LU-level accuracy (see [`inverse`]) at the cost of two matrix-vector products.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) struct Solver3 {
     m: Matrix3<f64>,
@@ -99,9 +75,9 @@ impl Solver3 {
             what,
             cond: f64::INFINITY,
         };
-        let mut x = adjugate_inverse(m).ok_or(singular.clone())?;
+        let mut x = m.try_inverse().ok_or(singular.clone())?;
         let mut cond = norm1(m) * norm1(&x);
-        // The adjugate inverse is accurate to about cond²·ε, so one refinement step contracts only while
+        // The cofactor inverse is accurate to about cond²·ε, so one refinement step contracts only while
         // cond²·ε ≪ 1: beyond cond = 1e6 switch to LU with partial pivoting (accurate to cond·ε).
         if cond > 1e6 && cond.is_finite() {
             x = m.lu().try_inverse().ok_or(singular.clone())?;
