@@ -81,7 +81,8 @@ pub enum NewtonError {
         /// The tolerance it had to meet.
         tolerance: f64,
     },
-    /// The residual at the start point, or a Newton step, is NaN or infinite.
+    /// The residual at the start point, a Newton step, or (without backtracking) the residual after a step is
+    /// NaN or infinite.
     #[error("non-finite Newton residual or step at iteration {iteration}")]
     NonFinite {
         /// The iteration (0 = the start point).
@@ -381,6 +382,12 @@ where
             *x += &ws.step;
             problem.residual(x, &mut ws.residual)?;
             norm = ws.residual.norm();
+            if !norm.is_finite() {
+                return Err(NewtonError::NonFinite {
+                    iteration: iterations,
+                }
+                .into());
+            }
             true
         } else {
             let mut alpha = 1.0;

@@ -285,6 +285,25 @@ fn non_finite_start_and_step_are_reported() {
         Err(CubeError::Newton(NewtonError::NonFinite { iteration: 1 })) => {}
         other => panic!("expected NonFinite at iteration 1, got {other:?}"),
     }
+    // Without backtracking a full step that lands where the residual overflows is reported, not taken on:
+    // x³ = 1 from x = 1e-60, the first step to about 3e119, where x³ overflows.
+    let mut x = DVector::from_element(1, 1e-60);
+    let no_backtracking = NewtonParams {
+        max_backtracks: 0,
+        ..Default::default()
+    };
+    match solve(
+        &mut Cubes {
+            c: vec![1.0],
+            refuse_above: f64::INFINITY,
+        },
+        &mut x,
+        &mut NewtonWorkspace::new(1),
+        &no_backtracking,
+    ) {
+        Err(CubeError::Newton(NewtonError::NonFinite { iteration: 1 })) => {}
+        other => panic!("expected NonFinite at iteration 1, got {other:?}"),
+    }
 }
 
 #[test]
