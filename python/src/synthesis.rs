@@ -6,7 +6,7 @@
 //! and the report are `Synthesis::realise` / `Synthesis::report` on first access, cached. Matrices cross to
 //! Python as read-only numpy arrays made on first access (a result that is never read costs no array).
 
-use crate::convert::{point3, vector, vector3, vector6, with_rows};
+use crate::convert::{point3, py_format, vector, vector3, vector6, with_rows};
 use crate::errors::{catch_panic, dimension, internal, invalid_input, OrRaise};
 use crate::isocomp::{isotropy_error, joint_stiffness, parse_arrangement, parse_kind, report_dict};
 use crate::screw::PySerialChain;
@@ -802,14 +802,6 @@ impl PySynthesisResult {
             PyTuple::new(py, [args.into_any(), kwargs.into_any()])?,
         ))
     }
-}
-
-/// `format(x, spec)` as Python writes it (the repr's numbers read as Python's).
-fn py_format(py: Python<'_>, x: f64, spec: &str) -> String {
-    pyo3::types::PyFloat::new(py, x)
-        .call_method1(pyo3::intern!(py, "__format__"), (spec,))
-        .and_then(|s| s.extract::<String>())
-        .unwrap_or_else(|_| x.to_string())
 }
 
 /// `obj` with every numpy array replaced by nested lists (dicts and lists walked).
