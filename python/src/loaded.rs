@@ -23,6 +23,7 @@ use nalgebra::{DMatrix, DVector, Matrix6, Matrix6xX, Point3};
 use numpy::ndarray::{Array3, Array4};
 use numpy::{PyArray3, PyArray4, PyUntypedArrayMethods};
 use pyo3::prelude::*;
+use pyo3::types::{PyBool, PyFloat, PyString, PyTuple};
 use rayon::prelude::*;
 use screw_core::{SerialChain, Wrench};
 
@@ -222,6 +223,8 @@ pub struct PyLoadedStiffness {
     /// `wrench` (6,): the load `[f; m]` referred to P.
     #[pyo3(get)]
     wrench: Py<PyAny>,
+    /// The arguments of the `_loaded_compliance` call that made it (for pickling: it is rebuilt by that call).
+    arguments: Option<Py<PyTuple>>,
     /// `K` itself, for the split.
     stiffness: Option<Matrix6<f64>>,
     dof: usize,
@@ -231,6 +234,7 @@ pub struct PyLoadedStiffness {
 impl PyLoadedStiffness {
     fn new(py: Python<'_>, l: &LoadedStiffness) -> PyResult<Self> {
         Ok(Self {
+            arguments: None,
             c: read_only(matrix_to_py(py, &l.compliance.matrix))?,
             k: l.stiffness
                 .as_ref()
@@ -261,6 +265,22 @@ impl PyLoadedStiffness {
 
 #[pymethods]
 impl PyLoadedStiffness {
+    /// Pickled as the call that made it, rebuilt bit for bit on unpickling.
+    fn __reduce__<'py>(
+        &self,
+        py: Python<'py>,
+    ) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyTuple>)> {
+        let args = self.arguments.as_ref().ok_or_else(|| {
+            pyo3::exceptions::PyTypeError::new_err(format!(
+                "cannot pickle this {}",
+                "LoadedStiffness"
+            ))
+        })?;
+        let rebuild = py
+            .import(pyo3::intern!(py, "kinestat._native"))?
+            .getattr(pyo3::intern!(py, "_loaded_compliance"))?;
+        Ok((rebuild, args.bind(py).clone()))
+    }
     /// `(K + Kᵀ)/2`: the conservative part of the loaded stiffness (`SingularMatrixError` without `K`).
     #[getter(K_sym)]
     fn k_sym<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
@@ -326,6 +346,7 @@ pub fn _loaded_compliance<'py>(
 ) -> PyResult<PyLoadedStiffness> {
     let chain = &arm.get().chain;
     let n = chain.dof();
+    let (q_in, k_in) = (q, k);
     let q = vector(q, "q", Some(n))?;
     let k = joint_matrix(k, "k", n)?;
     let params = params(tool_point, max_cond)?;
@@ -341,7 +362,24 @@ pub fn _loaded_compliance<'py>(
         .detach(|| catch_panic(|| loaded_compliance(chain, &q, &k, &w, &params)))
         .map_err(internal)?
         .or_raise()?;
-    PyLoadedStiffness::new(py, &l)
+    let mut r = PyLoadedStiffness::new(py, &l)?;
+    let none = || py.None().into_bound(py);
+    r.arguments = Some(
+        PyTuple::new(
+            py,
+            [
+                arm.clone().into_any(),
+                q_in.clone(),
+                k_in.clone(),
+                wrench.clone(),
+                tool_point.cloned().unwrap_or_else(none),
+                wrench_point.cloned().unwrap_or_else(none),
+                PyFloat::new(py, max_cond).into_any(),
+            ],
+        )?
+        .unbind(),
+    );
+    Ok(r)
 }
 
 /// `_loaded_compliance` over the rows of `qs` `(N, n)`, in parallel with the GIL released; the wrench
@@ -478,6 +516,8 @@ pub fn _synthesize_preloaded<'py>(
     let total_unloaded = s.unloaded.realise().or_raise()?.total_joint;
     let m = |a: &DMatrix<f64>| read_only(matrix_to_py(py, a));
     let v = |a: &[f64]| read_only(vector_to_py(py, a));
+    let opt =
+        |a: Option<&Bound<'py, PyAny>>| a.cloned().unwrap_or_else(|| py.None().into_bound(py));
     Ok(PyPreloadedSynthesisResult {
         q: v(&q)?,
         q_e: v(&s.q_e)?,
@@ -512,6 +552,29 @@ pub fn _synthesize_preloaded<'py>(
             .fold(0.0, f64::max),
         arrangement: arrangement.to_owned(),
         unloaded: unloaded.into_any().unbind(),
+        arguments: Some(
+            PyTuple::new(
+                py,
+                [
+                    arm.clone().into_any(),
+                    q_in.clone(),
+                    kp.clone(),
+                    PyFloat::new(py, cd).into_any(),
+                    PyFloat::new(py, cr).into_any(),
+                    preload.clone(),
+                    PyString::new(py, kind).into_any(),
+                    PyString::new(py, arrangement).into_any(),
+                    opt(wrench),
+                    opt(twist_axis_offset),
+                    opt(wrench_point),
+                    opt(tool_point),
+                    PyFloat::new(py, max_cond).into_any(),
+                    PyBool::new(py, project_offset).to_owned().into_any(),
+                    opt(preload_point),
+                ],
+            )?
+            .unbind(),
+        ),
     })
 }
 
@@ -606,10 +669,28 @@ pub struct PyPreloadedSynthesisResult {
     /// The `kinestat.synthesize` result of the same target without the preload.
     #[pyo3(get)]
     unloaded: Py<PyAny>,
+    /// The arguments of the `_synthesize_preloaded` call that made it (for pickling).
+    arguments: Option<Py<PyTuple>>,
 }
 
 #[pymethods]
 impl PyPreloadedSynthesisResult {
+    /// Pickled as the call that made it, rebuilt bit for bit on unpickling.
+    fn __reduce__<'py>(
+        &self,
+        py: Python<'py>,
+    ) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyTuple>)> {
+        let args = self.arguments.as_ref().ok_or_else(|| {
+            pyo3::exceptions::PyTypeError::new_err(format!(
+                "cannot pickle this {}",
+                "PreloadedSynthesisResult"
+            ))
+        })?;
+        let rebuild = py
+            .import(pyo3::intern!(py, "kinestat._native"))?
+            .getattr(pyo3::intern!(py, "_synthesize_preloaded"))?;
+        Ok((rebuild, args.bind(py).clone()))
+    }
     fn __repr__(&self, py: Python<'_>) -> String {
         let b = |x: bool| if x { "True" } else { "False" };
         format!(

@@ -314,3 +314,21 @@ def test_preloaded_result_is_native_frozen_and_read_only(puma):
     np.testing.assert_allclose(r.kc_unloaded, r.unloaded.kc, rtol=0, atol=1e-12 * np.abs(r.kc).max())
     np.testing.assert_allclose(r.total_unloaded, r.unloaded.total, rtol=0, atol=1e-12 * np.abs(r.total).max())
     assert repr(r).startswith("PreloadedSynthesisResult(arrangement='parallel', |w0|=50, ")
+
+
+@pytest.mark.parametrize("arrangement", ["parallel", "serial"])
+def test_loaded_results_pickle_as_the_call_that_made_them(puma, arrangement):
+    import pickle
+
+    s = ks.loaded(puma.arm, puma.q, np.asarray(puma.kp) * 3, PUSH, [0.0, 0.0, 0.05], wrench_point=np.zeros(3))
+    t = pickle.loads(pickle.dumps(s))
+    assert type(t) is ks.LoadedStiffness and repr(t) == repr(s)
+    for name in ("C", "K", "G", "tangent", "J", "point", "wrench"):
+        np.testing.assert_array_equal(getattr(t, name), getattr(s, name), err_msg=name)
+    r = ks.synthesize_preloaded(puma.arm, puma.q, puma.kp, puma.cd, puma.cr, preload=PUSH,
+                                arrangement=arrangement, tool_point=[0.0, 0.0, 0.05])
+    u = pickle.loads(pickle.dumps(r))
+    assert type(u) is ks.PreloadedSynthesisResult and repr(u) == repr(r) and u.arrangement == arrangement
+    for name in ("q_e", "kc", "total", "C", "C_target", "G"):
+        np.testing.assert_array_equal(getattr(u, name), getattr(r, name), err_msg=name)
+    np.testing.assert_array_equal(u.unloaded.kc, r.unloaded.kc)
