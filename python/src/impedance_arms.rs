@@ -20,6 +20,7 @@ use isocomp::impedance::{
 use nalgebra::{DMatrix, Matrix3, Matrix6, Matrix6xX, Quaternion, UnitQuaternion, Vector6};
 use numpy::{PyArray1, PyArray2};
 use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyTuple};
 use std::sync::Mutex;
 
 /// `"log-euclidean"` / `"affine-invariant"` → the Rust enum.
@@ -314,6 +315,41 @@ fn shapes_repr(r: &Bound<'_, PyAny>, names: &[&str]) -> PyResult<String> {
     Ok(format!("{}({})", r.get_type().name()?, parts.join(", ")))
 }
 
+/// The fields `names` of a result as a dict, for pickling.
+fn fields_state<'py>(r: &Bound<'py, PyAny>, names: &[&str]) -> PyResult<Bound<'py, PyDict>> {
+    let state = PyDict::new(r.py());
+    for n in names {
+        state.set_item(*n, r.getattr(*n)?)?;
+    }
+    Ok(state)
+}
+
+/// Field `name` of a pickled state: a float64 array, made read-only again (unpickled arrays are writeable).
+fn state_field(state: &Bound<'_, PyDict>, class: &str, name: &str) -> PyResult<Py<PyAny>> {
+    let v = state.get_item(name)?.ok_or_else(|| {
+        invalid_input("state", format!("a {class} state needs the field {name:?}"))
+    })?;
+    let a = v.cast_into::<numpy::PyArrayDyn<f64>>().map_err(|_| {
+        invalid_input(
+            "state",
+            format!("{class} state: {name:?} must be a float64 array"),
+        )
+    })?;
+    crate::convert::read_only(a)
+}
+
+/// `(cls._from_state, (state,))`: a result pickled as its fields.
+fn reduce_by_state<'py>(
+    r: &Bound<'py, PyAny>,
+    names: &[&str],
+) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyTuple>)> {
+    let state = fields_state(r, names)?;
+    Ok((
+        r.get_type().getattr("_from_state")?,
+        PyTuple::new(r.py(), [state])?,
+    ))
+}
+
 const TICK_FIELDS: [&str; 8] = [
     "tau",
     "null_space_torque",
@@ -368,6 +404,29 @@ pub struct PyImpedanceTick {
 
 #[pymethods]
 impl PyImpedanceTick {
+    /// A tick from the fields of a pickled one.
+    #[staticmethod]
+    fn _from_state(state: &Bound<'_, PyDict>) -> PyResult<Self> {
+        let f = |name: &str| state_field(state, "ImpedanceTick", name);
+        Ok(Self {
+            tau: f("tau")?,
+            null_space_torque: f("null_space_torque")?,
+            task_inertia: f("task_inertia")?,
+            task_damping: f("task_damping")?,
+            jacobian: f("jacobian")?,
+            tool_pose: f("tool_pose")?,
+            tool_velocity: f("tool_velocity")?,
+            task_damping_wrench: f("task_damping_wrench")?,
+        })
+    }
+
+    /// Pickled as its fields.
+    fn __reduce__<'py>(
+        slf: &Bound<'py, Self>,
+    ) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyTuple>)> {
+        reduce_by_state(slf.as_any(), &TICK_FIELDS)
+    }
+
     /// The field names.
     fn keys(&self) -> Vec<&'static str> {
         TICK_FIELDS.to_vec()
@@ -407,6 +466,24 @@ pub struct PyDampingDesign {
 
 #[pymethods]
 impl PyDampingDesign {
+    /// A design from the fields of a pickled one.
+    #[staticmethod]
+    fn _from_state(state: &Bound<'_, PyDict>) -> PyResult<Self> {
+        let f = |name: &str| state_field(state, "DampingDesign", name);
+        Ok(Self {
+            matrix: f("matrix")?,
+            natural_frequencies: f("natural_frequencies")?,
+            modes: f("modes")?,
+        })
+    }
+
+    /// Pickled as its fields.
+    fn __reduce__<'py>(
+        slf: &Bound<'py, Self>,
+    ) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyTuple>)> {
+        reduce_by_state(slf.as_any(), &DESIGN_FIELDS)
+    }
+
     /// The field names.
     fn keys(&self) -> Vec<&'static str> {
         DESIGN_FIELDS.to_vec()

@@ -292,3 +292,22 @@ def test_tick_and_damping_design_are_native_read_only_and_indexable():
     for k in d.keys():
         assert getattr(d, k) is d[k] and not d[k].flags.writeable
     assert repr(d).startswith("DampingDesign(natural_frequencies=[")
+
+
+def test_tick_and_damping_design_pickle_as_their_fields():
+    import pickle
+
+    base = imp.ImpedanceController(PANDA.arm, compliance())
+    ctl = imp.ArmImpedanceController(base, null_space_stiffness=np.full(7, 50.0), null_space_damping=np.full(7, 5.0),
+                                     rest=PANDA.q, damping_ratio=0.7, task_damping="double")
+    q, qdot, H_v = PANDA.q + 0.05, np.full(7, 0.1), PANDA.arm.fk(PANDA.q)
+    for r in (ctl.tick(q, qdot, H_v, M=np.eye(7)), ctl.damping_design(q, H_v, np.eye(7))):
+        u = pickle.loads(pickle.dumps(r))
+        assert type(u) is type(r) and u.keys() == r.keys() and repr(u) == repr(r)
+        for k in r.keys():
+            np.testing.assert_array_equal(u[k], r[k], err_msg=k)
+            assert not u[k].flags.writeable, k
+    with pytest.raises(InvalidInputError):
+        imp.ImpedanceTick._from_state({"tau": np.zeros(7)})
+    with pytest.raises(InvalidInputError):
+        imp.DampingDesign._from_state({"matrix": [[1.0]], "natural_frequencies": np.ones(6), "modes": np.eye(6)})
