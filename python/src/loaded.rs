@@ -263,6 +263,21 @@ impl PyLoadedStiffness {
     }
 }
 
+/// `(kinestat._native.<function>, arguments)`: a result pickled as the call that made it.
+fn reduce_by_call<'py>(
+    py: Python<'py>,
+    arguments: Option<&Py<PyTuple>>,
+    function: &str,
+) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyTuple>)> {
+    let args = arguments.ok_or_else(|| {
+        pyo3::exceptions::PyTypeError::new_err("cannot pickle a result not made by its call")
+    })?;
+    let rebuild = py
+        .import(pyo3::intern!(py, "kinestat._native"))?
+        .getattr(function)?;
+    Ok((rebuild, args.bind(py).clone()))
+}
+
 #[pymethods]
 impl PyLoadedStiffness {
     /// Pickled as the call that made it, rebuilt bit for bit on unpickling.
@@ -270,16 +285,7 @@ impl PyLoadedStiffness {
         &self,
         py: Python<'py>,
     ) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyTuple>)> {
-        let args = self.arguments.as_ref().ok_or_else(|| {
-            pyo3::exceptions::PyTypeError::new_err(format!(
-                "cannot pickle this {}",
-                "LoadedStiffness"
-            ))
-        })?;
-        let rebuild = py
-            .import(pyo3::intern!(py, "kinestat._native"))?
-            .getattr(pyo3::intern!(py, "_loaded_compliance"))?;
-        Ok((rebuild, args.bind(py).clone()))
+        reduce_by_call(py, self.arguments.as_ref(), "_loaded_compliance")
     }
     /// `(K + Kᵀ)/2`: the conservative part of the loaded stiffness (`SingularMatrixError` without `K`).
     #[getter(K_sym)]
@@ -680,16 +686,7 @@ impl PyPreloadedSynthesisResult {
         &self,
         py: Python<'py>,
     ) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyTuple>)> {
-        let args = self.arguments.as_ref().ok_or_else(|| {
-            pyo3::exceptions::PyTypeError::new_err(format!(
-                "cannot pickle this {}",
-                "PreloadedSynthesisResult"
-            ))
-        })?;
-        let rebuild = py
-            .import(pyo3::intern!(py, "kinestat._native"))?
-            .getattr(pyo3::intern!(py, "_synthesize_preloaded"))?;
-        Ok((rebuild, args.bind(py).clone()))
+        reduce_by_call(py, self.arguments.as_ref(), "_synthesize_preloaded")
     }
     fn __repr__(&self, py: Python<'_>) -> String {
         let b = |x: bool| if x { "True" } else { "False" };
