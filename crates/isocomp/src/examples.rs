@@ -1,5 +1,7 @@
 //! Robots ready to use: the worked example of Verotti et al. 2016 (§11, the PUMA-like 6R arm) and two 7-DoF
-//! research arms, the Franka Emika Panda and the KUKA LBR iiwa 14 R820.
+//! research arms, the Franka Emika Panda and the UFACTORY xArm7. Both 7-DoF chains give the Jacobian of the
+//! URDFs of the `example-robot-data` package (`panda_description`, `xarm_description`) to 1e-12 (checked by
+//! the Python test suite).
 //!
 //! Each [`RobotExample`] carries the chain (base to flange, metres and radians), a passive joint stiffness
 //! `k_p` (N·m/rad), a nominal posture `q` away from singularity and a target local isotropic compliance
@@ -7,14 +9,18 @@
 //!
 //! Where the numbers come from:
 //! * **PUMA** — Verotti et al. 2016, Table 2 (standard DH), §11 (`q_e`, `c_d`, `c_r`).
-//! * **Panda** — Franka's published modified (Craig) DH parameters, flange `d = 0.107` m after joint 7.
-//! * **iiwa 14** — standard DH with the link offsets of KUKA's data sheet (`d₁ = 0.36`, `d₃ = 0.42`,
-//!   `d₅ = 0.40` m) and the flange at `0.126` m after joint 7 (the media flange adds more).
-//! * **Joint stiffnesses of the 7-DoF arms** — illustrative values of a harmonic-drive arm with joint torque
-//!   sensors: the torsional stiffness of a harmonic drive of the size used at each joint (size 25 at the
-//!   shoulder and elbow, 14–17 at the wrist: roughly `1e4` to `3e4` N·m/rad in the makers' catalogues),
-//!   lowered by the torque sensor in series. They are not identified on a real robot: a calibration from
-//!   measured loads and deflections is what gives a particular arm's values.
+//! * **Panda** — Franka's published modified (Craig) DH parameters, flange `d = 0.107` m after joint 7 (the
+//!   `panda_link8` of Franka's URDF).
+//! * **xArm7** — the joint origins of UFACTORY's URDF (see [`xarm7`]).
+//! * **Joint stiffnesses of the 7-DoF arms** — plausible, not identified. A joint is a harmonic drive in
+//!   series with what follows it, so `1/k = 1/k_gear + 1/k_rest`. `k_gear` is the catalogue torsional
+//!   stiffness (Harmonic Drive CSF/CSG series, the high-torque-region value `K₃`) of the gear size such a joint
+//!   uses: of order `4e4` N·m/rad for size 25 (shoulder, elbow), `1.3e4` for size 17 and `0.6e4` for size 14
+//!   (wrist). The Panda's joint torque sensors (strain-gauge flexures) and the output bearings halve that:
+//!   `k_p = [2.0, 2.0, 1.8, 1.8, 1.0, 1.0, 1.0]·1e4` N·m/rad. The xArm7 has no torque sensors but smaller
+//!   gears (sizes 20 and 14), and the catalogue's low-torque-region value `K₁`, about half of `K₃`, applies
+//!   at the small loads of a compliance test: `k_p = [1.6, 1.6, 1.0, 1.0, 0.5, 0.5, 0.5]·1e4` N·m/rad. A
+//!   calibration of a particular arm from measured loads and deflections is what gives its real values.
 //!
 //! ```
 //! use isocomp::examples;
@@ -26,8 +32,8 @@
 //! assert!((tip.translation.vector.z - 0.926).abs() < 1e-12);
 //! ```
 
-use nalgebra::Isometry3;
-use screw_core::{DhOptions, SerialChain};
+use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
+use screw_core::{DhOptions, Joint, JointKind, SerialChain};
 use std::f64::consts::FRAC_PI_2;
 
 /// A robot, its passive joint stiffness, a nominal posture and a target local isotropic compliance.
@@ -39,7 +45,7 @@ use std::f64::consts::FRAC_PI_2;
 /// ```
 #[derive(Debug, Clone, PartialEq)]
 pub struct RobotExample {
-    /// A short name (`"puma"`, `"panda"`, `"iiwa14"`).
+    /// A short name (`"puma"`, `"panda"`, `"xarm7"`).
     pub name: &'static str,
     /// Base to flange (the PUMA: to the origin of frame 6, the paper's tool point).
     pub arm: SerialChain,
@@ -102,26 +108,60 @@ pub fn panda() -> RobotExample {
     }
 }
 
-/// The KUKA LBR iiwa 14 R820, base to flange: standard DH with `d = [0.36, 0, 0.42, 0, 0.40, 0, 0.126]` m,
-/// `a = 0`, `α = [−π/2, π/2, π/2, −π/2, −π/2, π/2, 0]`; nominal posture `[0, 0.5, 0, −1.2, 0, 1.0, 0]` rad
-/// (shoulder, elbow and wrist bent, so no two joint axes align); target as for [`panda`].
+/// The UFACTORY xArm7, base (`link_base`) to flange (`link_eef`, the frame of joint 7): the joint origins of
+/// UFACTORY's URDF (`xarm_description/urdf/xarm7.urdf`, as shipped by the `example-robot-data` package),
+/// row `(x, y, z, roll)` of each joint frame in the previous one, every axis `z`. Those are the modified DH
+/// parameters UFACTORY publishes (`d₁ = 0.267`, `d₃ = 0.293`, `a₃ = 0.0525`, `a₄ = 0.0775`, `d₅ = 0.3425`,
+/// `a₆ = 0.076`, `d₇ = 0.097` m), written as the URDF writes them: the twists are `±1.5708` rad there, not
+/// `±π/2`, and kept so, so that the Jacobian is that of the URDF to rounding. Nominal posture
+/// `[0, −0.5, 0, 0.9, 0, 1.4, 0]` rad (shoulder, elbow and wrist bent: `cond(J) ≈ 8.9`); target as for
+/// [`panda`].
 ///
 /// ```
-/// let ex = isocomp::examples::iiwa14();
+/// let ex = isocomp::examples::xarm7();
 /// let tip = ex.arm.base_from_tip(&[0.0; 7]).unwrap();
-/// assert!((tip.translation.vector.z - 1.306).abs() < 1e-12); // stretched upright
+/// // Zero posture: up 0.267 + 0.293, the forearm and flange back down, 0.0525 + 0.0775 + 0.076 forward.
+/// assert!((tip.translation.vector.z - (0.267 + 0.293 - 0.3425 - 0.097)).abs() < 1e-4);
+/// assert!((tip.translation.vector.x - 0.206).abs() < 1e-4);
 /// ```
-pub fn iiwa14() -> RobotExample {
-    let d = [0.36, 0.0, 0.42, 0.0, 0.40, 0.0, 0.126];
-    let a = [0.0; 7];
-    let alpha = [
-        -FRAC_PI_2, FRAC_PI_2, FRAC_PI_2, -FRAC_PI_2, -FRAC_PI_2, FRAC_PI_2, 0.0,
+pub fn xarm7() -> RobotExample {
+    // The URDF's quarter turn, written to four decimals there: kept so that J is the URDF's to rounding.
+    #[allow(clippy::approx_constant)]
+    const Q: f64 = 1.5708;
+    // (x, y, z, roll) of each joint origin, from the URDF.
+    const ORIGINS: [[f64; 4]; 7] = [
+        [0.0, 0.0, 0.267, 0.0],
+        [0.0, 0.0, 0.0, -Q],
+        [0.0, -0.293, 0.0, Q],
+        [0.0525, 0.0, 0.0, Q],
+        [0.0775, -0.3425, 0.0, Q],
+        [0.0, 0.0, 0.0, Q],
+        [0.076, 0.097, 0.0, -Q],
     ];
+    let joints = ORIGINS
+        .iter()
+        .enumerate()
+        .map(|(i, &[x, y, z, roll])| {
+            Joint::new(
+                format!("joint{}", i + 1),
+                JointKind::Revolute,
+                Isometry3::from_parts(
+                    Translation3::new(x, y, z),
+                    UnitQuaternion::from_euler_angles(roll, 0.0, 0.0),
+                ),
+                Vector3::z_axis(),
+            )
+        })
+        .collect();
+    let arm = match SerialChain::new(joints, Isometry3::identity()) {
+        Ok(arm) => arm,
+        Err(e) => unreachable!("constant joint table rejected: {e}"),
+    };
     RobotExample {
-        name: "iiwa14",
-        arm: dh_chain(&d, &a, &alpha, false, 0.0),
-        kp: vec![3.0e4, 3.0e4, 2.0e4, 2.0e4, 1.2e4, 1.0e4, 1.0e4],
-        q: vec![0.0, 0.5, 0.0, -1.2, 0.0, 1.0, 0.0],
+        name: "xarm7",
+        arm,
+        kp: vec![1.6e4, 1.6e4, 1.0e4, 1.0e4, 0.5e4, 0.5e4, 0.5e4],
+        q: vec![0.0, -0.5, 0.0, 0.9, 0.0, 1.4, 0.0],
         cd: 1.0e-3,
         cr: 2.0e-2,
     }
@@ -131,13 +171,13 @@ pub fn iiwa14() -> RobotExample {
 ///
 /// ```
 /// let names: Vec<_> = isocomp::examples::all().iter().map(|e| e.name).collect();
-/// assert_eq!(names, ["puma", "panda", "iiwa14"]);
+/// assert_eq!(names, ["puma", "panda", "xarm7"]);
 /// ```
 pub fn all() -> Vec<RobotExample> {
-    vec![puma_verotti2016(), panda(), iiwa14()]
+    vec![puma_verotti2016(), panda(), xarm7()]
 }
 
-/// The example called `name` (`"puma"`, `"panda"`, `"iiwa14"`), or `None`.
+/// The example called `name` (`"puma"`, `"panda"`, `"xarm7"`), or `None`.
 ///
 /// ```
 /// assert!(isocomp::examples::by_name("panda").is_some());
@@ -147,7 +187,7 @@ pub fn by_name(name: &str) -> Option<RobotExample> {
     match name {
         "puma" => Some(puma_verotti2016()),
         "panda" => Some(panda()),
-        "iiwa14" => Some(iiwa14()),
+        "xarm7" => Some(xarm7()),
         _ => None,
     }
 }

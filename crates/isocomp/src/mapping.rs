@@ -576,7 +576,7 @@ pub fn jacobian_cond(j: &Matrix6xX<f64>) -> f64 {
 }
 
 /// `sqrt(λ_max / λ_min)` of a symmetric positive semi-definite 6×6 matrix; `∞` when `λ_min ≤ 0` (numerically).
-fn spd_cond_sqrt(gram: &Matrix6<f64>) -> f64 {
+pub(crate) fn spd_cond_sqrt(gram: &Matrix6<f64>) -> f64 {
     let ev = SymmetricEigen::new(*gram).eigenvalues;
     let (min, max) = (ev.min(), ev.max());
     // Eigenvalues below eps·λ_max are rounding noise of a rank-deficient Gram matrix.

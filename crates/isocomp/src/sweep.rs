@@ -295,7 +295,7 @@ impl Sweep {
                 kp: kp.clone(),
                 target: *target,
                 arrangement,
-                params: *params,
+                params: params.clone(),
             }
         };
         let k = kp.to_matrix();

@@ -42,6 +42,6 @@ fn by_name_matches_the_constructors() {
         Some(examples::puma_verotti2016())
     );
     assert_eq!(examples::by_name("panda"), Some(examples::panda()));
-    assert_eq!(examples::by_name("iiwa14"), Some(examples::iiwa14()));
+    assert_eq!(examples::by_name("xarm7"), Some(examples::xarm7()));
     assert_eq!(examples::by_name("PUMA"), None);
 }

@@ -593,7 +593,7 @@ fn constructor_refusals() {
     ));
     let nan = SynthesisParams {
         max_cond: f64::NAN,
-        ..p
+        ..p.clone()
     };
     assert!(matches!(
         new(&puma(), &kp, &t, &nan),
@@ -604,7 +604,7 @@ fn constructor_refusals() {
     ));
     let neg = SynthesisParams {
         max_cc_cond: -1.0,
-        ..p
+        ..p.clone()
     };
     assert!(matches!(
         new(&puma(), &kp, &t, &neg),

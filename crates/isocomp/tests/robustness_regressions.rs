@@ -166,7 +166,10 @@ fn synthesis_invalid_input_classes() {
     ));
     // Non-positive or NaN thresholds.
     for bad in [0.0, -1.0, f64::NAN] {
-        let p_bad = SynthesisParams { max_cond: bad, ..p };
+        let p_bad = SynthesisParams {
+            max_cond: bad,
+            ..p.clone()
+        };
         assert!(matches!(
             run(&qe(), &kp(), &local, &p_bad),
             Err(IsotropyError::NonPositive { .. })

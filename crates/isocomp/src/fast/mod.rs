@@ -37,6 +37,9 @@ use screw_core::{Compliance, SerialChain, Stiffness};
 
 pub(crate) mod batch;
 mod kernels;
+mod seven;
+
+pub(crate) use seven::{Engine7, Matrix6x7, Synthesis7};
 
 use kernels::{
     all_finite, diagonal_minus, frobenius2, inv6, jt_m_j, minus_diagonal, sum_outer_one, transpose,
@@ -169,7 +172,7 @@ impl Engine6 {
             local_stiffness,
             finite_bounds,
             arrangement,
-            params: *params,
+            params: params.clone(),
         })
     }
 

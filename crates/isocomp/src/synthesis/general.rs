@@ -1,7 +1,9 @@
 //! The n-joint route of the synthesis (any `n ≥ 6`; the front door uses it for `n ≠ 6`): dynamic matrices,
 //! `K_p` through the Cholesky factor of `C_p`.
 
-use super::{resolve_target, synthesizer::Core, Arrangement, Synthesis, SynthesisParams, Target};
+use super::{
+    nullspace, resolve_target, synthesizer::Core, Arrangement, Synthesis, SynthesisParams, Target,
+};
 use crate::mapping::{
     cartesian_compliance, cond6, jacobian_cond, joint_stiffness, symmetrize, JointStiffness,
 };
@@ -72,6 +74,14 @@ pub(super) fn from_jacobian(
     } else {
         joint_stiffness(&j, &k_c)
     };
+    // A requested self-motion stiffness: in the parallel arrangement its terms go into k_c (the serial one
+    // adds them to the joint control compliance, see `Synthesis::realise`).
+    let kc_joint = match (&core.nullspace, arrangement) {
+        (Some(kn), Arrangement::Parallel) => {
+            nullspace::parallel_control(&kc_joint, kp_joint, &nullspace::null_basis(&j), kn)?
+        }
+        _ => kc_joint,
+    };
     // Finite inputs near the ends of the f64 range can still overflow in any of the products above (found by
     // fuzzing: K_p from a C_p near f64::MIN_POSITIVE): no infinite or NaN matrix is ever returned.
     let all_finite = [
@@ -103,6 +113,7 @@ pub(super) fn from_jacobian(
         cond,
         kind: target.kind,
         arrangement: *arrangement,
+        nullspace_stiffness: core.nullspace.clone(),
     })
 }
 

@@ -69,12 +69,14 @@
 
 mod batch;
 mod general;
+mod nullspace;
 mod report;
 mod result;
 mod synthesizer;
 mod target;
 
 pub use batch::{synthesize_batch, Batch, BatchOutputs, BatchStatus, Refusals};
+pub use nullspace::{null_basis, self_motion_drift, self_motion_stiffness, NullspaceStiffness};
 pub use report::{AxisCheck, Report, SymSkew, NON_CONSERVATIVE_TOL};
 pub use result::{Realisation, Synthesis};
 pub use synthesizer::{synthesize, synthesize_from_jacobian, Synthesizer};
@@ -134,7 +136,7 @@ pub enum Arrangement {
 /// let strict = SynthesisParams { max_cond: 100.0, ..Default::default() };
 /// assert_eq!(strict.pitch_tol, SynthesisParams::default().pitch_tol);
 /// ```
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct SynthesisParams {
     /// Refuse postures with `cond(J) > max_cond` ([`crate::IsotropyError::SingularPosture`], §10.1). Default `1e4`:
     /// the control authority along the weakest Cartesian direction is then `1e-8` of the strongest
@@ -154,6 +156,11 @@ pub struct SynthesisParams {
     /// Serial arrangement: refuse `C_c = C_target − C_p` with `cond(C_c) > max_cc_cond`
     /// ([`crate::IsotropyError::Singular`]). Default `1e10`.
     pub max_cc_cond: f64,
+    /// Redundant arms (`n > 6`): the self-motion stiffness `Nᵀ k N` to realise while the tool compliance stays
+    /// the target (both arrangements; [`NullspaceStiffness`] has the formulas). Default `None`: the synthesis
+    /// leaves the self-motion stiffness the formulas give (parallel `Nᵀ k_p N`); [`Report::self_motion_stiffness`]
+    /// gives the result either way. A request for a 6-joint arm is refused (it has no self-motion).
+    pub nullspace_stiffness: Option<NullspaceStiffness>,
 }
 
 impl Default for SynthesisParams {
@@ -165,6 +172,7 @@ impl Default for SynthesisParams {
             project_offset: false,
             point_tol: 1e-9,
             max_cc_cond: 1e10,
+            nullspace_stiffness: None,
         }
     }
 }

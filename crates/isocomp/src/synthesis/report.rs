@@ -137,6 +137,11 @@ pub struct Report {
     /// The control is non-conservative: `K_c` has a skew part above [`NON_CONSERVATIVE_TOL`] (relative). The screw
     /// targets are not symmetric, so their control does net work around closed paths and needs power.
     pub non_conservative: bool,
+    /// Redundant arms (`n > 6`): the self-motion stiffness `Nᵀ k N` of the total joint stiffness `k` (parallel
+    /// `k_p + k_c`, serial `(k_p⁻¹ + c_c,joint)⁻¹`), `N` the orthonormal null basis of `J` of
+    /// [`super::null_basis`]; `None` for `n = 6`. Set by
+    /// [`super::SynthesisParams::nullspace_stiffness`], or what the default synthesis leaves (parallel `Nᵀ k_p N`).
+    pub self_motion_stiffness: Option<DMatrix<f64>>,
 }
 
 /// The check wrenches of a kind, at the target's point.
@@ -244,6 +249,7 @@ pub(crate) fn build(
         kc_cartesian,
         kc_joint: SymSkew::of(kc_joint),
         non_conservative: kc_cartesian.relative_skew() > NON_CONSERVATIVE_TOL,
+        self_motion_stiffness: None,
     })
 }
 

@@ -1,9 +1,9 @@
 //! The one result type of the synthesis, and what is computed from it on demand: the realisation in joint
 //! space and the report.
 
-use super::{report, Arrangement, IsotropyKind, Report, ResolvedTarget};
+use super::{nullspace, report, Arrangement, IsotropyKind, Report, ResolvedTarget};
 use crate::classify::ClassifyParams;
-use crate::fast::Out6;
+use crate::fast::{Out6, Synthesis7};
 use crate::mapping::{cartesian_compliance_general, jacobian_cond};
 use crate::IsotropyError;
 use nalgebra::{DMatrix, Matrix6, Matrix6xX, Point3};
@@ -50,12 +50,19 @@ pub struct Synthesis {
     pub kc_joint: DMatrix<f64>,
     /// The condition figure of the refusal test, `≥ cond₂(J)`: for six joints the bound `‖J‖_F ‖J⁻¹‖_F`
     /// (`cond₂ ≤ cond ≤ 6 cond₂`), or the exact `cond₂(J)` where the bound could not decide; for more joints the
-    /// exact `cond₂(J)`. [`Synthesis::jacobian_cond`] is always exact.
+    /// exact `cond₂(J)`; for seven joints the bound `sqrt(‖C_p‖_F ‖K_p‖_F cond(k_p))`, or the exact value where
+    /// the bound could not decide. [`Synthesis::jacobian_cond`] is always exact.
     pub cond: f64,
     /// The kind that was synthesised.
     pub kind: IsotropyKind,
     /// The arrangement of control and passive stiffness.
     pub arrangement: Arrangement,
+    /// Redundant arms: the requested self-motion stiffness `K_n = Nᵀ k N` (`(n−6) × (n−6)`, in the coordinates of
+    /// [`crate::synthesis::null_basis`]) that the control realises; `None` when none was requested
+    /// ([`crate::synthesis::SynthesisParams::nullspace_stiffness`]). In the parallel arrangement `kc_joint`
+    /// already holds its terms; in the serial one [`Synthesis::realise`] adds the null-space term to the joint
+    /// control compliance.
+    pub nullspace_stiffness: Option<DMatrix<f64>>,
 }
 
 /// The control realised in joint space, and the compliance the arm then shows (see the module docs of
@@ -151,7 +158,22 @@ impl Synthesis {
                 // ε·cond(C_p), not ε·cond(C_p)².
                 let jw_pinv_t: Matrix6xX<f64> = chol.solve(&(j * &kp_inv));
                 let cc = self.c_c.map(|m| m.matrix).unwrap_or_else(Matrix6::zeros);
-                let cc_joint: DMatrix<f64> = jw_pinv_t.transpose() * cc * &jw_pinv_t;
+                let mut cc_joint: DMatrix<f64> = jw_pinv_t.transpose() * cc * &jw_pinv_t;
+                if let Some(kn) = &self.nullspace_stiffness {
+                    let default_total =
+                        (&kp_inv + &cc_joint)
+                            .try_inverse()
+                            .ok_or(IsotropyError::Singular {
+                                what: "total joint compliance k_p^-1 + c_c,joint",
+                                cond: f64::INFINITY,
+                            })?;
+                    cc_joint = nullspace::serial_control_compliance(
+                        &cc_joint,
+                        &default_total,
+                        &nullspace::null_basis(j),
+                        kn,
+                    )?;
+                }
                 let total_compliance = &kp_inv + &cc_joint;
                 let jc: Matrix6<f64> = j * &total_compliance * j.transpose();
                 let total = total_compliance
@@ -211,7 +233,7 @@ impl Synthesis {
     /// ```
     pub fn report(&self, params: &ClassifyParams) -> Result<Report, IsotropyError> {
         let r = self.realise()?;
-        report::build(
+        let mut report = report::build(
             self.kind,
             self.arrangement,
             self.jacobian_cond(),
@@ -221,7 +243,12 @@ impl Synthesis {
             &self.k_c.matrix,
             &self.kc_joint,
             params,
-        )
+        )?;
+        // Redundant arms: the self-motion stiffness N^T k N of the realised total joint stiffness.
+        report.self_motion_stiffness = (self.j.ncols() > 6).then(|| {
+            nullspace::self_motion_stiffness(&nullspace::null_basis(&self.j), &r.total_joint)
+        });
+        Ok(report)
     }
 
     /// The result of the six-joint engine, with the passive joint stiffness `kp_joint`.
@@ -245,6 +272,7 @@ impl Synthesis {
             cond: o.cond_frobenius,
             kind,
             arrangement,
+            nullspace_stiffness: None,
         }
     }
 
@@ -279,5 +307,65 @@ impl Synthesis {
         self.cond = o.cond_frobenius;
         self.kind = kind;
         self.arrangement = arrangement;
+        self.nullspace_stiffness = None;
+    }
+
+    /// The result of the seven-joint engine, with the passive joint stiffness `kp_joint` and the requested
+    /// self-motion stiffness `kn`.
+    pub(crate) fn from_seven(
+        o: &Synthesis7,
+        kp_joint: DMatrix<f64>,
+        kind: IsotropyKind,
+        arrangement: Arrangement,
+        kn: Option<&DMatrix<f64>>,
+    ) -> Self {
+        Self {
+            j: Matrix6xX::from_fn(7, |r, c| o.j[(r, c)]),
+            point: o.point,
+            target: o.target,
+            c_p: o.c_p,
+            k_p: o.k_p,
+            k_c: o.k_c,
+            c_c: o.c_c,
+            kp_joint,
+            kc_joint: DMatrix::from_fn(7, 7, |r, c| o.kc_joint[(r, c)]),
+            cond: o.cond_bound,
+            kind,
+            arrangement,
+            nullspace_stiffness: kn.cloned(),
+        }
+    }
+
+    /// Overwrite with the result of the seven-joint engine: no allocation when `self` already has seven joints
+    /// (and, with a request, a self-motion stiffness of the same size).
+    pub(crate) fn write_seven(
+        &mut self,
+        o: &Synthesis7,
+        kp_joint: &DMatrix<f64>,
+        kind: IsotropyKind,
+        arrangement: Arrangement,
+        kn: Option<&DMatrix<f64>>,
+    ) {
+        if self.j.ncols() != 7 || self.kc_joint.shape() != (7, 7) || self.kp_joint.shape() != (7, 7)
+        {
+            *self = Self::from_seven(o, kp_joint.clone(), kind, arrangement, kn);
+            return;
+        }
+        self.j.copy_from(&o.j);
+        self.point = o.point;
+        self.target = o.target;
+        self.c_p = o.c_p;
+        self.k_p = o.k_p;
+        self.k_c = o.k_c;
+        self.c_c = o.c_c;
+        self.kp_joint.copy_from(kp_joint);
+        self.kc_joint.copy_from(&o.kc_joint);
+        self.cond = o.cond_bound;
+        self.kind = kind;
+        self.arrangement = arrangement;
+        match (&mut self.nullspace_stiffness, kn) {
+            (Some(a), Some(b)) if a.shape() == b.shape() => a.copy_from(b),
+            (slot, b) => *slot = b.cloned(),
+        }
     }
 }

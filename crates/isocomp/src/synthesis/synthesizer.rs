@@ -1,7 +1,8 @@
-//! The front door: one set of parameter checks, then the six-joint kernels or the n-joint route.
+//! The front door: one set of parameter checks, then the six-joint kernels, the seven-joint engine or the
+//! n-joint route.
 
 use super::{general, Arrangement, Synthesis, SynthesisParams, Target};
-use crate::fast::Engine6;
+use crate::fast::{Engine6, Engine7, Matrix6x7, Synthesis7};
 use crate::mapping::JointStiffness;
 use crate::IsotropyError;
 use nalgebra::{DMatrix, Matrix6, Matrix6xX, Point3};
@@ -14,6 +15,8 @@ use screw_core::SerialChain;
 pub(super) enum Engine {
     /// Six joints: the fixed-size kernels (stack matrices, SIMD batch).
     Six(Engine6),
+    /// Seven joints: the fixed-size 7-joint engine (stack matrices, no allocation per posture).
+    Seven(Engine7),
     /// Any other joint count: the n-joint route.
     General,
 }
@@ -26,6 +29,8 @@ pub(super) struct Core {
     pub(super) target: Target,
     pub(super) arrangement: Arrangement,
     pub(super) params: SynthesisParams,
+    /// The requested self-motion stiffness, resolved to `(n−6) × (n−6)`.
+    pub(super) nullspace: Option<DMatrix<f64>>,
     pub(super) engine: Engine,
 }
 
@@ -41,6 +46,8 @@ impl Core {
         let mut core = Self::new_n_joint(n, kp, target, arrangement, params)?;
         if n == 6 {
             core.engine = Engine::Six(Engine6::new(kp, target, arrangement, params)?);
+        } else if n == 7 {
+            core.engine = Engine::Seven(Engine7::new(kp, target, arrangement, params)?);
         }
         Ok(core)
     }
@@ -72,12 +79,18 @@ impl Core {
                 return Err(IsotropyError::NonPositive { what, value });
             }
         }
+        let nullspace = params
+            .nullspace_stiffness
+            .as_ref()
+            .map(|k| k.resolve(n - 6))
+            .transpose()?;
         Ok(Self {
             kp: kp.clone(),
             kp_joint: kp.to_matrix(),
             target: *target,
             arrangement,
-            params: *params,
+            params: params.clone(),
+            nullspace,
             engine: Engine::General,
         })
     }
@@ -99,6 +112,7 @@ impl Core {
                     self.arrangement,
                 ))
             }
+            Engine::Seven(e) => Ok(self.seven_result(&e.run(arm, q)?)),
             Engine::General => {
                 let mut j = Matrix6xX::zeros(arm.dof());
                 let tip = arm.jacobian_into(q, &self.target.tool_point, &mut j)?;
@@ -124,8 +138,23 @@ impl Core {
                     self.arrangement,
                 ))
             }
+            Engine::Seven(e) => {
+                let o = e.run_jacobian(Matrix6x7::from_fn(|r, c| j[(r, c)]), point)?;
+                Ok(self.seven_result(&o))
+            }
             Engine::General => general::from_jacobian(j, point, self),
         }
+    }
+
+    /// The one result type from the seven-joint engine's.
+    fn seven_result(&self, o: &Synthesis7) -> Synthesis {
+        Synthesis::from_seven(
+            o,
+            self.kp_joint.clone(),
+            self.target.kind,
+            self.arrangement,
+            self.nullspace.as_ref(),
+        )
     }
 }
 
@@ -205,7 +234,7 @@ pub fn synthesize_from_jacobian(
 
 /// An arm, its passive joint stiffness, a target and the synthesis parameters, validated once; then
 /// [`Synthesizer::synthesize`] / [`Synthesizer::synthesize_into`] per posture or
-/// [`Synthesizer::synthesize_batch_into`] for many. Six joints run the fixed-size kernels
+/// [`Synthesizer::synthesize_batch_into`] for many. Six and seven joints run fixed-size engines
 /// ([`Synthesizer::synthesize_into`] allocates nothing), other joint counts the n-joint route.
 ///
 /// ```
@@ -303,8 +332,9 @@ impl Synthesizer {
         self.core.synthesize(&self.arm, q)
     }
 
-    /// [`Synthesizer::synthesize`] into `out`, overwritten only on success. For six joints nothing is allocated
-    /// when `out` already holds a six-joint result (the control-loop form); other joint counts allocate.
+    /// [`Synthesizer::synthesize`] into `out`, overwritten only on success. For six and seven joints nothing is
+    /// allocated when `out` already holds a result of the same joint count (the control-loop form); other joint
+    /// counts allocate.
     ///
     /// # Errors
     /// As [`Synthesizer::synthesize`]; `out` is left as it was.
@@ -318,6 +348,17 @@ impl Synthesizer {
                     &self.core.kp_joint,
                     self.core.target.kind,
                     self.core.arrangement,
+                );
+                Ok(())
+            }
+            super::synthesizer::Engine::Seven(e) => {
+                let o = e.run(&self.arm, q)?;
+                out.write_seven(
+                    &o,
+                    &self.core.kp_joint,
+                    self.core.target.kind,
+                    self.core.arrangement,
+                    self.core.nullspace.as_ref(),
                 );
                 Ok(())
             }
