@@ -14,7 +14,9 @@ array([0., 2., 0.])
 Subpackages: :mod:`kinestat.examples` (the papers' worked examples), :mod:`kinestat.impedance`,
 :mod:`kinestat.hybrid`, :mod:`kinestat.sim`, :mod:`kinestat.preload` (imported on first use), :mod:`kinestat.plot`
 (needs matplotlib), :mod:`kinestat.testing` (hypothesis strategies and assertions for property tests of your own
-arms); workspace studies :func:`kinestat.sweep` (``kinestat[sweep]``: xarray, dask, zarr, imported only when used).
+arms); workspace studies :func:`kinestat.sweep` (``kinestat[sweep]``: xarray, dask, zarr, imported only when used);
+:mod:`kinestat.redundant` (7-DoF arms: the null-space basis of ``nullspace_stiffness``, the elbow drift) and
+:mod:`kinestat.panda_study` (the Panda in MuJoCo, imported on first use).
 """
 
 from __future__ import annotations
@@ -22,7 +24,7 @@ from __future__ import annotations
 import importlib
 from typing import Any, List
 
-from . import _native, errors, examples
+from . import _native, errors, examples, redundant
 from ._native import (
     Screw,
     SerialChain,
@@ -131,6 +133,7 @@ __all__ = [
     "LoadedStiffness",
     "PreloadedSynthesisResult",
     "examples",
+    "redundant",
     "errors",
     "KinestatError",
     "InvalidInputError",

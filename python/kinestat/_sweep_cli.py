@@ -31,7 +31,7 @@ def _parser() -> argparse.ArgumentParser:
         ),
     )
     src = p.add_argument_group("arm (default: the PUMA of Verotti et al. 2016 Table 2)")
-    src.add_argument("--robot", choices=["puma", "panda", "iiwa14"], default=None, help="a built-in example")
+    src.add_argument("--robot", choices=["puma", "panda", "xarm7"], default=None, help="a built-in example")
     src.add_argument("--urdf", metavar="FILE", help="URDF file of the arm (with --base, --tip, --kp)")
     src.add_argument("--base", metavar="LINK", help="base link (with --urdf)")
     src.add_argument("--tip", metavar="LINK", help="tip link (with --urdf)")

@@ -1,6 +1,7 @@
 """``kinestat synth``: control-stiffness synthesis for isotropic compliance from the command line.
 
-Default: the PUMA example of Verotti et al. 2016 §11 (local isotropy, parallel arrangement). Angles in degrees.
+Default: the PUMA example of Verotti et al. 2016 §11 (local isotropy, parallel arrangement); ``--robot panda``
+or ``--robot xarm7`` for the 7-DoF examples, ``--urdf FILE --base L --tip L`` for any arm. Angles in degrees.
 """
 
 from __future__ import annotations
@@ -26,6 +27,8 @@ def _parser() -> argparse.ArgumentParser:
         ),
     )
     src = p.add_argument_group("arm (default: the PUMA of Verotti et al. 2016 Table 2)")
+    src.add_argument("--robot", default="puma", choices=("puma", "panda", "xarm7"),
+                     help="an example arm with its k_p, nominal posture, c_d and c_r (default puma)")
     src.add_argument("--urdf", metavar="FILE", help="URDF file of the arm")
     src.add_argument("--base", metavar="LINK", help="base link of the chain (with --urdf)")
     src.add_argument("--tip", metavar="LINK", help="tip link of the chain (with --urdf)")
@@ -45,6 +48,9 @@ def _parser() -> argparse.ArgumentParser:
                    help="twist axis offset r from the tool point, metres, perpendicular to f (kind screw)")
     p.add_argument("--tool-point", nargs=3, type=float, metavar=("X", "Y", "Z"),
                    help="tool point in tip-frame coordinates (default: the tip origin)")
+    p.add_argument("--nullspace-stiffness", type=float, metavar="K",
+                   help="redundant arms: the self-motion stiffness N^T k N to set, N m/rad (default: the "
+                        "synthesis' own)")
     p.add_argument("--max-cond", type=float, default=1e4, help="refuse postures with cond(J) above (1e4)")
     p.add_argument("--json", action="store_true", help="machine-readable output (keys J, Cp, Kp, Kc, kc, C, report)")
     p.add_argument("--plot", metavar="PNG", help="draw the compliance ellipsoids before/after control (matplotlib)")
@@ -111,6 +117,10 @@ def _human(res: SynthesisResult, q_deg: Sequence[float], source: str, precision:
         f"stable: {'yes' if r['stable'] else 'NO'}    all checks hold: {'yes' if r['all_checks_hold'] else 'NO'}"
         f"    non-conservative control: {'yes' if r['non_conservative'] else 'no'}",
     ]
+    sm = r.get("self_motion_stiffness")
+    if sm is not None:
+        vals = ", ".join(f"{v:.6g}" for v in np.atleast_1d(np.linalg.eigvalsh(0.5 * (sm + sm.T))))
+        out.append(f"self-motion stiffness N^T k N (eigenvalues) = [{vals}] N m/rad")
     if r["non_conservative"]:
         skew = r["kc_cartesian"]["relative_skew"]
         out.append(f"  (K_c has a skew-symmetric part, |skew|/|K_c| = {skew:.3g}: the control needs power)")
@@ -124,7 +134,7 @@ def run_synth(argv: List[str]) -> int:
 
     parser = _parser()
     a = parser.parse_args(argv)
-    ex = examples.puma_verotti2016()
+    ex = examples.by_name(a.robot)
     try:
         if a.urdf:
             if not (a.base and a.tip):
@@ -135,7 +145,11 @@ def run_synth(argv: List[str]) -> int:
             source = f"{a.urdf} ({a.base} -> {a.tip})"
         else:
             arm = ex.arm
-            source = "PUMA example, Verotti et al. 2016 section 11"
+            source = {
+                "puma": "PUMA example, Verotti et al. 2016 section 11",
+                "panda": "Franka Emika Panda example (Franka's modified DH, flange at 0.107 m)",
+                "xarm7": "UFACTORY xArm7 example (joint origins of UFACTORY's URDF)",
+            }[a.robot]
         q_in = np.asarray(a.q if a.q is not None else ex.q_deg, dtype=np.float64)
         kp = np.asarray(a.kp if a.kp is not None else ex.kp, dtype=np.float64)
         if q_in.shape != (arm.dof,):
@@ -156,6 +170,7 @@ def run_synth(argv: List[str]) -> int:
             wrench_point=a.wrench_point,
             tool_point=a.tool_point,
             max_cond=a.max_cond,
+            nullspace_stiffness=a.nullspace_stiffness,
         )
     except KinestatError as e:
         print(f"kinestat synth: error: {e}", file=sys.stderr)

@@ -16,13 +16,15 @@ import sys
 from typing import List, Optional
 
 # Subcommands implemented in other modules: name -> module whose ``main(argv) -> int`` runs them.
-_DISPATCH = {"simulate": "sim", "hybrid": "hybrid", "impedance": "impedance", "sweep": "sweep"}
+_DISPATCH = {"simulate": "sim", "hybrid": "hybrid", "impedance": "impedance", "sweep": "sweep",
+             "panda-study": "panda_study"}
 
 _USAGE = """usage: kinestat <command> [options]
 
 commands:
   synth       control-stiffness synthesis for isotropic compliance (Verotti et al. 2016); default: the PUMA example
   simulate    closed-loop simulations (`simulate --preload 50`: isotropy about a preloaded posture)
+  panda-study the Franka Panda in MuJoCo: isotropic tool compliance, elbow drift vs nullspace_stiffness
   hybrid      3-RPR wrist: rigidity, hybrid force/position control (Module 5)
   impedance   spatial impedance control (Fasse & Broenink 1997); --robot panda: closed loop in MuJoCo
   sweep       workspace study: feasibility, gains, conditioning over many postures (in-process or Dask)

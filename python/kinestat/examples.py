@@ -3,9 +3,10 @@
 Each example has ``arm`` (base to flange), ``kp`` (passive joint stiffnesses, N m/rad), ``q`` (a nominal
 posture away from singularity, rad), ``cd`` (m/N) and ``cr`` (rad/(N m)), the target local isotropic
 compliance. The numbers live in Rust (``isocomp::examples``), where their sources are documented: the PUMA
-from Verotti et al. 2016 Table 2; the Panda from Franka's modified DH table (flange at 0.107 m); the iiwa 14
-from KUKA's link offsets. The 7-DoF joint stiffnesses are illustrative harmonic-drive values, not
-identified on a real robot.
+from Verotti et al. 2016 Table 2; the Panda from Franka's modified DH table (flange at 0.107 m); the xArm7
+from the joint origins of UFACTORY's URDF. Both 7-DoF Jacobians match the URDFs of the ``example-robot-data``
+package to 1e-12. Their joint stiffnesses are plausible harmonic-drive values (catalogue torsional stiffness
+of the gear sizes, lowered by what is in series with the gear), not identified on a real robot.
 
 >>> import numpy as np, kinestat as ks
 >>> ex = ks.examples.puma_verotti2016()
@@ -25,7 +26,7 @@ import numpy as np
 
 from ._native import SerialChain, _example
 
-__all__ = ["RobotExample", "PumaExample", "puma_verotti2016", "panda", "iiwa14", "by_name"]
+__all__ = ["RobotExample", "PumaExample", "puma_verotti2016", "panda", "xarm7", "by_name"]
 
 @dataclass(frozen=True)
 class RobotExample:
@@ -51,15 +52,15 @@ PumaExample = RobotExample
 
 
 def by_name(name: str) -> RobotExample:
-    """The example called ``name``: ``"puma"``, ``"panda"`` or ``"iiwa14"``.
+    """The example called ``name``: ``"puma"``, ``"panda"`` or ``"xarm7"``.
 
     >>> import kinestat as ks
-    >>> ks.examples.by_name("iiwa14").arm.dof
+    >>> ks.examples.by_name("xarm7").arm.dof
     7
     >>> ks.examples.by_name("ur5")
     Traceback (most recent call last):
     ...
-    kinestat.errors.InvalidInputError: unknown example "ur5"; expected one of "puma", "panda", "iiwa14"
+    kinestat.errors.InvalidInputError: unknown example "ur5"; expected one of "puma", "panda", "xarm7"
     """
     arm, kp, q_list, cd, cr = _example(name)
     q = np.asarray(q_list, dtype=float)
@@ -99,12 +100,16 @@ def panda() -> RobotExample:
     return by_name("panda")
 
 
-def iiwa14() -> RobotExample:
-    """The KUKA LBR iiwa 14 R820 (base to flange) at a bent nominal posture.
+def xarm7() -> RobotExample:
+    """The UFACTORY xArm7 (base ``link_base`` to flange ``link_eef``) at a bent nominal posture.
 
-    >>> import kinestat as ks
-    >>> ex = ks.examples.iiwa14()
+    The joint origins are those of UFACTORY's URDF (twists of ``±1.5708`` rad as written there).
+
+    >>> import numpy as np, kinestat as ks
+    >>> ex = ks.examples.xarm7()
     >>> ex.arm.dof, ex.kp.shape
     (7, (7,))
+    >>> np.round(ex.q, 2) + 0.0
+    array([ 0. , -0.5,  0. ,  0.9,  0. ,  1.4,  0. ])
     """
-    return by_name("iiwa14")
+    return by_name("xarm7")

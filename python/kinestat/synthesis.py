@@ -16,8 +16,9 @@ the report says so.
 Three names, one engine: :func:`synthesize` (one posture, a frozen :class:`SynthesisResult`),
 :func:`synthesize_batch` (``N`` postures in parallel with the GIL released, a frozen :class:`BatchResult`) and
 :class:`Synthesizer` (the inputs validated once, for control loops). A 6-joint arm runs the fixed-size engine
-(one LU of ``J``, SIMD packs of postures in the batch); other arms the general n-joint synthesis. The realised
-compliance ``C``, ``K``, the joint totals and the ``report`` are computed on first access.
+(one LU of ``J``, SIMD packs of postures in the batch), a 7-joint arm the fixed-size 7-joint engine (with the
+self-motion stiffness ``nullspace_stiffness=`` as a parameter, :mod:`kinestat.redundant`); other arms the general
+n-joint synthesis. The realised compliance ``C``, ``K``, the joint totals and the ``report`` are computed on first access.
 
 All Cartesian matrices are linear-first, base axes, referred to the tool point P (the tip origin, or
 ``tool_point`` in tip coordinates).

@@ -224,6 +224,12 @@ pub(crate) fn report_dict<'py>(
         sym_skew_dict(py, &r.kc_joint)?,
     )?;
     d.set_item(pyo3::intern!(py, "non_conservative"), r.non_conservative)?;
+    d.set_item(
+        pyo3::intern!(py, "self_motion_stiffness"),
+        r.self_motion_stiffness
+            .as_ref()
+            .map(|m| crate::convert::matrix_to_py(py, m)),
+    )?;
     d.set_item(pyo3::intern!(py, "wrench_pitch"), s.target.wrench_pitch)?;
     d.set_item(pyo3::intern!(py, "twist_pitch"), s.target.twist_pitch)?;
     d.set_item(

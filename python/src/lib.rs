@@ -18,6 +18,7 @@ pub mod impedance_arms;
 pub mod isocomp;
 pub mod lie;
 pub mod loaded;
+pub mod redundant;
 pub mod screw;
 pub mod sweep;
 pub mod synthesis;
@@ -36,6 +37,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     impedance::register(m)?;
     hybrid::register(m)?;
     examples::register(m)?;
+    redundant::register(m)?;
     lie::register(m)?;
     sweep::register(m)?;
     #[cfg(feature = "test-hooks")]

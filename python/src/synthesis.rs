@@ -1,21 +1,21 @@
 //! The synthesis front door: `synthesize`, `synthesize_batch`, `Synthesizer` and their frozen result classes
 //! `SynthesisResult` and `BatchResult` (Verotti et al. 2016 §9–10).
 //!
-//! Every posture runs `isocomp::synthesis` (the fixed-size kernels for 6 joints, the n-joint route otherwise:
-//! the Rust type picks). A result holds the Rust `Synthesis`; the realised compliance, the total joint stiffness
+//! Every posture runs `isocomp::synthesis` (the fixed-size kernels for 6 joints, the fixed-size 7-joint engine
+//! for 7, the n-joint route otherwise: the Rust type picks). A result holds the Rust `Synthesis`; the realised compliance, the total joint stiffness
 //! and the report are `Synthesis::realise` / `Synthesis::report` on first access, cached. Matrices cross to
 //! Python as read-only numpy arrays made on first access (a result that is never read costs no array).
 
-use crate::convert::{point3, vector, vector3, vector6, with_rows};
+use crate::convert::{dmatrix, point3, vector, vector3, vector6, with_rows};
 use crate::errors::{catch_panic, dimension, internal, invalid_input, OrRaise};
 use crate::isocomp::{isotropy_error, joint_stiffness, parse_arrangement, parse_kind, report_dict};
 use crate::screw::PySerialChain;
 use isocomp::classify::ClassifyParams;
 use isocomp::mapping::JointStiffness;
 use isocomp::synthesis::{
-    resolve_target, synthesize as synthesize_rs, synthesize_from_jacobian, Arrangement,
-    BatchOutputs, BatchStatus, IsotropyKind, Realisation, Report, Synthesis, SynthesisParams,
-    Synthesizer, Target,
+    null_basis, resolve_target, self_motion_stiffness, synthesize as synthesize_rs,
+    synthesize_from_jacobian, Arrangement, BatchOutputs, BatchStatus, IsotropyKind,
+    NullspaceStiffness, Realisation, Report, Synthesis, SynthesisParams, Synthesizer, Target,
 };
 use isocomp::IsotropyError;
 use nalgebra::{DMatrix, Matrix6xX, Point3, Vector3, Vector6};
@@ -230,8 +230,31 @@ impl Spec {
         kwargs.set_item("tool_point", vec(self.tool_point.coords.as_slice()))?;
         kwargs.set_item("max_cond", self.params.max_cond)?;
         kwargs.set_item("project_offset", self.params.project_offset)?;
+        match &self.params.nullspace_stiffness {
+            Some(NullspaceStiffness::Scalar(k)) => kwargs.set_item("nullspace_stiffness", *k)?,
+            Some(NullspaceStiffness::Matrix(m)) => kwargs.set_item(
+                "nullspace_stiffness",
+                matrix_py(py, m.as_slice(), m.nrows(), m.ncols()),
+            )?,
+            None => {}
+        }
         Ok((args, kwargs))
     }
+}
+
+/// `nullspace_stiffness=`: a float `k_n` (`K_n = k_n I`) or an `(n−6, n−6)` symmetric positive definite array
+/// (validated by the synthesis: a 6-joint arm, a size, sign or definiteness that does not fit are refused).
+fn nullspace_arg(obj: Option<&Bound<'_, PyAny>>) -> PyResult<Option<NullspaceStiffness>> {
+    let Some(obj) = obj else { return Ok(None) };
+    if let Ok(x) = obj.extract::<f64>() {
+        return Ok(Some(NullspaceStiffness::Scalar(x)));
+    }
+    Ok(Some(NullspaceStiffness::Matrix(dmatrix(
+        obj,
+        "nullspace_stiffness",
+        None,
+        None,
+    )?)))
 }
 
 /// `(column-major entries, rows, columns)` of batch output `k` (`J, Cp, Kp, Kc, kc`) of a synthesis.
@@ -425,7 +448,9 @@ impl Field {
 ///   (`None` for parallel); `kc` (n, n) the joint control stiffness `Jᵀ K_c J` (eq. 70); `K_target`,
 ///   `C_target` the target at P; `kp` (n, n) the passive joint stiffness;
 /// - `cond` the condition number of `J` of the refusal test: for 6 joints the bound `‖J‖_F ‖J⁻¹‖_F`
-///   (`cond₂ ≤ cond ≤ 6 cond₂`), for n ≠ 6 `cond₂(J)`; `report["jacobian_cond"]` is always `cond₂(J)`;
+///   (`cond₂ ≤ cond ≤ 6 cond₂`), for 7 the bound `sqrt(‖C_p‖_F ‖K_p‖_F cond(k_p))`
+///   (`cond₂ ≤ cond ≤ √6 cond₂ cond(k_p)`), for other n `cond₂(J)`; each bound is replaced by the exact value
+///   where it cannot decide the refusal; `report["jacobian_cond"]` is always `cond₂(J)`;
 /// - computed from this synthesis on first access and cached: `C`, `K` the realised compliance and stiffness
 ///   (from joint space), `cc` (serial joint control compliance), `total` (joint stiffness) and `report` (a new
 ///   dict on each access: the parallelism checks, eigenvalues, sym/skew split).
@@ -683,6 +708,26 @@ impl PySynthesisResult {
         self.spec.dof()
     }
 
+    /// Redundant arms (n > 6): the self-motion stiffness `Nᵀ k N` `(n−6, n−6)` of the total joint stiffness `k`
+    /// (`total`), `N` the orthonormal null basis of `J` (`kinestat.redundant.null_basis`): the requested
+    /// `nullspace_stiffness`, or what the synthesis leaves without one (parallel: `Nᵀ k_p N`). `None` for 6
+    /// joints. A new read-only array on each access; also `report["self_motion_stiffness"]`.
+    ///
+    /// >>> import kinestat as ks
+    /// >>> ex = ks.examples.panda()
+    /// >>> res = ks.synthesize(ex.arm, ex.q, ex.kp, ex.cd, ex.cr, nullspace_stiffness=2000.0)
+    /// >>> res.self_motion_stiffness.shape, round(float(res.self_motion_stiffness[0, 0]), 6)
+    /// ((1, 1), 2000.0)
+    #[getter]
+    fn self_motion_stiffness(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
+        if self.synthesis.j.ncols() <= 6 {
+            return Ok(py.None());
+        }
+        let total = &self.realised(py)?.total_joint;
+        let m = self_motion_stiffness(&null_basis(&self.synthesis.j), total);
+        Ok(frozen_matrix(py, m.as_slice(), m.nrows(), m.ncols()).unbind())
+    }
+
     /// The matrices this result offers, in the order of `kinestat.OUTPUTS`.
     #[getter]
     fn outputs<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyTuple>> {
@@ -826,10 +871,13 @@ fn synthesize_one<'py>(
 /// `wrench_point`, base coordinates). `twist_axis_offset`: r (3,), base axes, from P, ⊥ f (kind `"screw"`;
 /// `project_offset=True` projects it). `tool_point`: P in tip coordinates (default the tip origin). Postures
 /// with `cond(J) > max_cond` are refused. `outputs`: the matrices to build, among `J, Cp, Kp, Kc, kc, C, K`
-/// (default: all, each made on first access).
+/// (default: all, each made on first access). `nullspace_stiffness` (redundant arms, n > 6): the self-motion
+/// stiffness `Nᵀ k N` to realise, a float `k_n` (`k_n I`) or an `(n−6, n−6)` symmetric positive definite
+/// array, in the coordinates of `kinestat.redundant.null_basis(J)`; the tool compliance stays the target, in
+/// both arrangements (default: the synthesis' own, parallel `Nᵀ k_p N`; `self_motion_stiffness` gives it).
 ///
-/// A 6-joint arm runs the fixed-size engine (one LU of `J`: `K_p` error `O(ε cond J)`); other arms the general
-/// n-joint synthesis. Raises `SingularPostureError` (`e.cond`), `SingularMatrixError` (serial: `C_c` singular),
+/// A 6-joint arm runs the fixed-size engine (one LU of `J`: `K_p` error `O(ε cond J)`), a 7-joint arm the
+/// fixed-size 7-joint engine; other arms the general n-joint synthesis. Raises `SingularPostureError` (`e.cond`), `SingularMatrixError` (serial: `C_c` singular),
 /// `DimensionError`, `NonFiniteError`, `InvalidInputError` (`kp`, `cd`, `cr` ≤ 0, unknown kind or output,
 /// missing wrench), `DegenerateGeometryError` (zero, pure-couple or zero-pitch task wrench, offset not ⊥ f,
 /// screw-B axis not through P).
@@ -848,7 +896,7 @@ fn synthesize_one<'py>(
 #[pyfunction]
 #[pyo3(signature = (arm, q, kp, cd, cr, kind="local", arrangement="parallel", wrench=None,
                     twist_axis_offset=None, *, wrench_point=None, tool_point=None, max_cond=1e4,
-                    project_offset=false, outputs=None))]
+                    project_offset=false, outputs=None, nullspace_stiffness=None))]
 #[allow(clippy::too_many_arguments)]
 pub fn synthesize<'py>(
     py: Python<'py>,
@@ -866,8 +914,9 @@ pub fn synthesize<'py>(
     max_cond: f64,
     project_offset: bool,
     outputs: Option<&Bound<'py, PyAny>>,
+    nullspace_stiffness: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PySynthesisResult>> {
-    let spec = Spec::parse(
+    let mut spec = Spec::parse(
         arm,
         kp,
         cd,
@@ -881,6 +930,7 @@ pub fn synthesize<'py>(
         max_cond,
         project_offset,
     )?;
+    spec.params.nullspace_stiffness = nullspace_arg(nullspace_stiffness)?;
     // One call: the free function (its checks, no synthesizer and no copy of the arm).
     synthesize_one(py, Arc::new(spec), None, q, outputs)
 }
@@ -1369,7 +1419,8 @@ fn synthesize_many<'py>(
 #[pyfunction]
 #[pyo3(signature = (arm, Q, kp, cd, cr, kind="local", arrangement="parallel", wrench=None,
                     twist_axis_offset=None, *, wrench_point=None, tool_point=None, max_cond=1e4,
-                    project_offset=false, on_error="raise", outputs=None, out=None))]
+                    project_offset=false, on_error="raise", outputs=None, out=None,
+                    nullspace_stiffness=None))]
 #[allow(clippy::too_many_arguments, non_snake_case)]
 pub fn synthesize_batch<'py>(
     py: Python<'py>,
@@ -1389,8 +1440,9 @@ pub fn synthesize_batch<'py>(
     on_error: &str,
     outputs: Option<&Bound<'py, PyAny>>,
     out: Option<&Bound<'py, PyDict>>,
+    nullspace_stiffness: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<PyBatchResult> {
-    let spec = Spec::parse(
+    let mut spec = Spec::parse(
         arm,
         kp,
         cd,
@@ -1404,6 +1456,7 @@ pub fn synthesize_batch<'py>(
         max_cond,
         project_offset,
     )?;
+    spec.params.nullspace_stiffness = nullspace_arg(nullspace_stiffness)?;
     // One synthesizer for the whole batch (the Rust batch runs the SIMD packs for 6 joints).
     let fixed = spec.synthesizer().or_raise()?;
     synthesize_many(py, &spec, fixed.as_ref(), Q, on_error, outputs, out)
@@ -1435,7 +1488,7 @@ impl PySynthesizer {
     #[new]
     #[pyo3(signature = (arm, kp, cd, cr, kind="local", arrangement="parallel", wrench=None,
                         twist_axis_offset=None, *, wrench_point=None, tool_point=None, max_cond=1e4,
-                        project_offset=false))]
+                        project_offset=false, nullspace_stiffness=None))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         arm: &Bound<'_, PySerialChain>,
@@ -1450,8 +1503,9 @@ impl PySynthesizer {
         tool_point: Option<&Bound<'_, PyAny>>,
         max_cond: f64,
         project_offset: bool,
+        nullspace_stiffness: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
-        let spec = Spec::parse(
+        let mut spec = Spec::parse(
             arm,
             kp,
             cd,
@@ -1465,6 +1519,7 @@ impl PySynthesizer {
             max_cond,
             project_offset,
         )?;
+        spec.params.nullspace_stiffness = nullspace_arg(nullspace_stiffness)?;
         if spec.kind.needs_wrench() && spec.wrench.is_none() {
             return Err(isotropy_error(IsotropyError::MissingTaskWrench {
                 kind: spec.kind,
@@ -1529,8 +1584,15 @@ impl PySynthesizer {
     }
 
     fn __repr__(&self) -> String {
+        let kn = match &self.spec.params.nullspace_stiffness {
+            Some(NullspaceStiffness::Scalar(k)) => format!(", nullspace_stiffness={k:?}"),
+            Some(NullspaceStiffness::Matrix(m)) => {
+                format!(", nullspace_stiffness=<{}x{} matrix>", m.nrows(), m.ncols())
+            }
+            None => String::new(),
+        };
         format!(
-            "Synthesizer(kind='{}', arrangement='{}', dof={}, cd={:?}, cr={:?}, max_cond={:?})",
+            "Synthesizer(kind='{}', arrangement='{}', dof={}, cd={:?}, cr={:?}, max_cond={:?}{kn})",
             self.spec.kind.name(),
             self.spec.arrangement.name(),
             self.spec.dof(),

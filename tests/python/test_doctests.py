@@ -19,6 +19,8 @@ MODULES = [
     "kinestat.loaded",
     "kinestat.preload",
     "kinestat.sweep",
+    "kinestat.redundant",
+    "kinestat.panda_study",
 ]
 
 

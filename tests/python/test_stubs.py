@@ -38,7 +38,7 @@ def test_package_is_mypy_strict_clean(tmp_path):
     modules = ["kinestat", "kinestat.errors", "kinestat.examples", "kinestat.synthesis", "kinestat.cli",
                "kinestat._synth_cli", "kinestat.plot", "kinestat.impedance", "kinestat.hybrid", "kinestat.sim",
                "kinestat.testing", "kinestat.loaded", "kinestat.preload", "kinestat.impedance_sim",
-               "kinestat.sweep", "kinestat._sweep_cli"]
+               "kinestat.sweep", "kinestat._sweep_cli", "kinestat.redundant", "kinestat.panda_study"]
     args = [sys.executable, "-m", "mypy", "--strict", "--no-incremental", "--ignore-missing-imports"]
     for m in modules:
         args += ["-m", m]

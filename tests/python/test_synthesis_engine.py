@@ -161,7 +161,7 @@ def test_a_wrench_at_the_tool_point_moves_with_the_posture():
     assert not np.allclose(bat.Kc[1:], fixed.Kc[1:])
 
 
-def test_seven_joints_run_the_general_path_under_the_same_names():
+def test_seven_joints_run_the_seven_joint_engine_under_the_same_names():
     arm = arm7()
     kp = np.full(7, 400.0)
     rng = np.random.default_rng(5)
@@ -177,7 +177,11 @@ def test_seven_joints_run_the_general_path_under_the_same_names():
             assert np.isnan(bat.J[i]).all() and np.isnan(bat.kc[i]).all()
             continue
         one = ks.synthesize(arm, q, kp, EX.cd, EX.cr)
-        assert type(one) is ks.SynthesisResult and one.cond == one.report["jacobian_cond"]
+        # The 7-joint engine's refusal test: cond₂(J) ≤ sqrt(‖C_p‖_F ‖K_p‖_F cond(k_p)) ≤ √6 cond₂(J) for the
+        # uniform k_p here (cond(k_p) = 1).
+        exact = one.report["jacobian_cond"]
+        assert type(one) is ks.SynthesisResult and exact <= one.cond * (1 + 1e-12)
+        assert one.cond <= np.sqrt(6.0) * exact * (1 + 1e-12)
         again = synth.synthesize(q)
         for name in ks.BATCH_OUTPUTS:
             assert np.array_equal(getattr(bat, name)[i], getattr(one, name)), name
