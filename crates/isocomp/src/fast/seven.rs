@@ -8,12 +8,17 @@
 //! J, C_p = J k_p⁻¹ Jᵀ (eq. 5), K_p = C_p⁻¹ (Cholesky)                           (eq. 51)
 //! cond(J) ≤ sqrt(‖C_p‖_F ‖K_p‖_F cond(k_p))         (refusal test; exact cond(J) only when it cannot decide)
 //! parallel:  K_c = K_target − K_p,  k_c = Jᵀ K_c J                                  (eq. 56–70)
-//! serial:    C_c = C_target − C_p,  K_c = C_c⁻¹,  k_c = Jᵀ K_c J,  c_c,joint = J_w⁺ C_c J_w⁺ᵀ   (eq. 71–84)
-//! n̂          = the normalised column of largest diagonal entry of the projector I − k_p⁻¹ Jᵀ K_p J, refined once
-//! self-motion stiffness k_n = n̂ᵀ k n̂ of the total joint stiffness; with a request k_n* (see
-//! synthesis::NullspaceStiffness): parallel k_c += (1/k_n* − 1/s) u uᵀ + (k_n* − s) n̂ n̂ᵀ, s = n̂ᵀ k_p n̂,
-//! u = k_p n̂ − s n̂; serial c_c,joint += (1/k_n* − 1/s_c) n̂ n̂ᵀ, s_c the default's n̂ᵀ k n̂
+//! serial:    C_c = C_target − C_p,  K_c = C_c⁻¹,  k_c = Jᵀ K_c J                     (eq. 71–84)
+//! parallel, with a requested self-motion stiffness k_n* (see synthesis::NullspaceStiffness):
+//!   n̂ = the normalised column of largest diagonal entry of the projector I − k_p⁻¹ Jᵀ K_p J, refined once
+//!   k_c += (1/k_n* − 1/s) u uᵀ + (k_n* − s) n̂ n̂ᵀ,  s = n̂ᵀ k_p n̂,  u = k_p n̂ − s n̂
 //! ```
+//!
+//! Only what the result holds is computed per posture: the serial arrangement's joint control compliance
+//! (with its self-motion term) and the self-motion stiffness that results are [`crate::synthesis::Synthesis::realise`]
+//! and [`crate::synthesis::Synthesis::report`], on demand. With a diagonal `k_p` the products by `k_p⁻¹` are
+//! column scalings; with the local kind's diagonal `K_target` the parallel `K_c J = K_target J − K_p J` reuses
+//! `K_p J`, and the symmetric products (`C_p`, and `k_c` of the local kind) are formed as upper triangles.
 //!
 //! The results are the general path's to rounding (the agreement tests check every output), and so are the
 //! refusals (same thresholds; near them the exact condition numbers are computed the same way). The front door
@@ -26,7 +31,7 @@ use crate::synthesis::{
     Target,
 };
 use crate::IsotropyError;
-use nalgebra::{Matrix6, Point3, SMatrix, SVector};
+use nalgebra::{Matrix6, Point3, SMatrix, SVector, Vector6};
 use screw_core::{Compliance, SerialChain, Stiffness};
 
 /// The 6×7 Jacobian.
@@ -57,14 +62,6 @@ pub(crate) struct Synthesis7 {
     /// The joint control stiffness: `Jᵀ K_c J` (eq. 70), plus the self-motion terms in the parallel
     /// arrangement when a self-motion stiffness was requested.
     pub kc_joint: Matrix7,
-    /// Serial: the joint control compliance `J_w⁺ C_c J_w⁺ᵀ` (plus the self-motion term when requested);
-    /// `None` for parallel.
-    pub cc_joint: Option<Matrix7>,
-    /// The unit null vector `n̂` of `J` (sign of the factorisation).
-    pub null: Vector7,
-    /// The self-motion stiffness `n̂ᵀ k n̂` of the total joint stiffness `k` (N·m/rad): the request when one was
-    /// made, else what the default leaves (parallel `n̂ᵀ k_p n̂`).
-    pub self_motion_stiffness: f64,
     /// An upper bound of `cond(J)`, `sqrt(‖C_p‖_F ‖K_p‖_F cond(k_p))`, or the exact value when the bound could
     /// not decide the refusal.
     pub cond_bound: f64,
@@ -76,6 +73,10 @@ pub(crate) struct Synthesis7 {
 pub(crate) struct Engine7 {
     kp: Matrix7,
     kp_inv: Matrix7,
+    /// The diagonal of `k_p⁻¹` when `k_p` is diagonal (products by it are column scalings).
+    kp_inv_diag: Option<Vector7>,
+    /// The diagonal of the local kind's `K_target` (diagonal, independent of `P`).
+    kt_diag: Option<Vector6<f64>>,
     /// `cond₂(k_p)`, for the refusal bound.
     kp_cond: f64,
     target: Target,
@@ -148,9 +149,20 @@ impl Engine7 {
         } else {
             None
         };
+        let kp_inv_diag = match kp {
+            JointStiffness::Diagonal(_) => Some(kp_inv.diagonal()),
+            JointStiffness::Full(_) => None,
+        };
+        let kt_diag = local.and_then(|t| {
+            let m = t.stiffness.matrix;
+            let diagonal = (0..6).all(|r| (0..6).all(|c| r == c || m[(r, c)] == 0.0));
+            diagonal.then(|| m.diagonal())
+        });
         Ok(Self {
             kp: k,
             kp_inv,
+            kp_inv_diag,
+            kt_diag,
             kp_cond,
             target: *target,
             local,
@@ -167,6 +179,7 @@ impl Engine7 {
     /// [`IsotropyError::SingularPosture`] when `cond(J) > max_cond`; the errors of [`resolve_target`] for the
     /// screw kinds; serial: [`IsotropyError::Singular`] when `cond(C_c) > max_cc_cond`;
     /// [`IsotropyError::NonFinite`] when a finite input overflows.
+    #[inline]
     pub(crate) fn run(&self, arm: &SerialChain, q: &[f64]) -> Result<Synthesis7, IsotropyError> {
         let mut j = Matrix6x7::zeros();
         let tip = arm.jacobian_into(q, &self.target.tool_point, &mut j)?;
@@ -177,15 +190,18 @@ impl Engine7 {
     ///
     /// # Errors
     /// As [`Engine7::run`], but for `q`.
+    #[inline]
     pub(crate) fn run_jacobian(
         &self,
         j: Matrix6x7,
         point: Point3<f64>,
     ) -> Result<Synthesis7, IsotropyError> {
         // C_p = J k_p⁻¹ Jᵀ, symmetric by construction (symmetrised as the general path does).
-        let jk = j * self.kp_inv;
-        let c_p = jk * j.transpose();
-        let c_p = c_p * 0.5 + c_p.transpose() * 0.5;
+        let jk = match &self.kp_inv_diag {
+            Some(d) => Matrix6x7::from_fn(|r, c| j[(r, c)] * d[c]),
+            None => j * self.kp_inv,
+        };
+        let c_p = symmetric_mul_tr(&jk, &j);
         if !c_p.iter().all(|x| x.is_finite()) {
             return Err(IsotropyError::NonFinite {
                 what: "compliance J k^-1 J^T (overflow)",
@@ -205,7 +221,7 @@ impl Engine7 {
         let max_cond = self.params.max_cond;
         let cond = decide(bound, max_cond, exact_cond)
             .map_err(|cond| IsotropyError::SingularPosture { cond, max_cond })?;
-        let (Some(chol), Some(k_p)) = (chol, k_p) else {
+        let Some(k_p) = k_p else {
             return Err(IsotropyError::SingularPosture { cond, max_cond });
         };
         let k_p = k_p * 0.5 + k_p.transpose() * 0.5;
@@ -218,11 +234,32 @@ impl Engine7 {
             None => resolve_target(&self.target, point, &self.params)?,
         };
         let (k_target, c_target) = (target.stiffness.matrix, target.compliance.matrix);
-        let null = null_vector(&j, &jk, &k_p);
-        let (k_c, c_c, mut kc_joint, cc_joint) = match self.arrangement {
+        let (k_c, c_c, kc_joint) = match self.arrangement {
             Arrangement::Parallel => {
                 let k_c = k_target - k_p;
-                (k_c, None, j.tr_mul(&(k_c * j)), None)
+                // K_c J = K_target J − K_p J; K_p J is the null vector's too.
+                let kp_j = k_p * j;
+                let kc_j = match &self.kt_diag {
+                    Some(t) => Matrix6x7::from_fn(|r, c| t[r] * j[(r, c)] - kp_j[(r, c)]),
+                    None => k_target * j - kp_j,
+                };
+                // Symmetric for the local kind; a screw kind's K_target may have a skew part.
+                let mut kc_joint = match &self.kt_diag {
+                    Some(_) => symmetric_tr_mul(&j, &kc_j),
+                    None => j.tr_mul(&kc_j),
+                };
+                if let Some(kn) = self.nullspace {
+                    let null = null_vector(&j, &jk, &k_p, &kp_j);
+                    let kp_null = match &self.kp_inv_diag {
+                        Some(_) => null.component_mul(&self.kp.diagonal()),
+                        None => self.kp * null,
+                    };
+                    let s = null.dot(&kp_null);
+                    let u = kp_null - null * s;
+                    kc_joint += u * u.transpose() * (1.0 / kn - 1.0 / s)
+                        + null * null.transpose() * (kn - s);
+                }
+                (k_c, None, kc_joint)
             }
             Arrangement::Serial => {
                 let c_c = c_target - c_p;
@@ -235,45 +272,17 @@ impl Engine7 {
                 let cc_cond =
                     decide(bound, self.params.max_cc_cond, || cond6(&c_c)).map_err(singular)?;
                 let k_c = k_c.ok_or(singular(cc_cond))?;
-                // J_w⁺ᵀ = C_p⁻¹ J k_p⁻¹, by the Cholesky factor of C_p (as the general path).
-                let jw_pinv_t = chol.solve(&jk);
-                let cc_joint = jw_pinv_t.tr_mul(&(c_c * jw_pinv_t));
-                (k_c, Some(c_c), j.tr_mul(&(k_c * j)), Some(cc_joint))
-            }
-        };
-        let (cc_joint, self_motion) = match (self.arrangement, cc_joint) {
-            (Arrangement::Parallel, _) => {
-                let s = null.dot(&(self.kp * null));
-                if let Some(kn) = self.nullspace {
-                    let u = self.kp * null - null * s;
-                    kc_joint += u * u.transpose() * (1.0 / kn - 1.0 / s)
-                        + null * null.transpose() * (kn - s);
-                }
-                (None, null.dot(&((self.kp + kc_joint) * null)))
-            }
-            (Arrangement::Serial, Some(mut cc)) => {
-                let total_of = |cc: &Matrix7| {
-                    (self.kp_inv + cc)
-                        .try_inverse()
-                        .ok_or(IsotropyError::Singular {
-                            what: "total joint compliance k_p^-1 + c_c,joint",
-                            cond: f64::INFINITY,
-                        })
+                let kc_j = k_c * j;
+                let kc_joint = match &self.kt_diag {
+                    Some(_) => symmetric_tr_mul(&j, &kc_j),
+                    None => j.tr_mul(&kc_j),
                 };
-                let s_c = null.dot(&(total_of(&cc)? * null));
-                if let Some(kn) = self.nullspace {
-                    cc += null * null.transpose() * (1.0 / kn - 1.0 / s_c);
-                }
-                let s = null.dot(&(total_of(&cc)? * null));
-                (Some(cc), s)
+                (k_c, Some(c_c), kc_joint)
             }
-            (Arrangement::Serial, None) => unreachable!("the serial branch forms c_c,joint"),
         };
         let finite = [k_p.as_slice(), k_c.as_slice(), kc_joint.as_slice()]
             .iter()
-            .all(|m| m.iter().all(|x| x.is_finite()))
-            && cc_joint.is_none_or(|m| m.iter().all(|x| x.is_finite()))
-            && self_motion.is_finite();
+            .all(|m| m.iter().all(|x| x.is_finite()));
         if !finite {
             return Err(IsotropyError::NonFinite {
                 what: "fast synthesis (overflow)",
@@ -288,9 +297,6 @@ impl Engine7 {
             k_c: Stiffness::new(k_c, point),
             c_c: c_c.map(|m| Compliance::new(m, point)),
             kc_joint,
-            cc_joint,
-            null,
-            self_motion_stiffness: self_motion,
             cond_bound: cond,
         })
     }
@@ -303,8 +309,8 @@ impl Engine7 {
 /// range of `k_p⁻¹ Jᵀ`. Cheaper than a Householder QR of `Jᵀ` with its full `Q`; the sign is that of `P`'s
 /// column (every quantity here is invariant under it).
 #[inline]
-fn null_vector(j: &Matrix6x7, jk: &Matrix6x7, k_p: &Matrix6<f64>) -> Vector7 {
-    let m = k_p * j; // K_p J (6×7): P = I − jkᵀ M
+fn null_vector(j: &Matrix6x7, jk: &Matrix6x7, k_p: &Matrix6<f64>, m: &Matrix6x7) -> Vector7 {
+    // m = K_p J (6×7): P = I − jkᵀ M
     let mut best = (0, f64::NEG_INFINITY);
     for i in 0..7 {
         let p_ii = 1.0 - jk.column(i).dot(&m.column(i));
@@ -318,4 +324,53 @@ fn null_vector(j: &Matrix6x7, jk: &Matrix6x7, k_p: &Matrix6<f64>) -> Vector7 {
     let r = j * v;
     v -= jk.tr_mul(&(k_p * r));
     v / v.norm()
+}
+
+/// `a bᵀ` (`N × N`) for a product known to be symmetric (`C_p = (J k_p⁻¹) Jᵀ`): the upper triangle as sums of
+/// outer products of columns, mirrored, so the result is exactly symmetric (half the multiplications).
+#[inline]
+fn symmetric_mul_tr<const N: usize, const K: usize>(
+    a: &SMatrix<f64, N, K>,
+    b: &SMatrix<f64, N, K>,
+) -> SMatrix<f64, N, N> {
+    let mut out = SMatrix::<f64, N, N>::zeros();
+    for k in 0..K {
+        for c in 0..N {
+            let bck = b[(c, k)];
+            for r in 0..=c {
+                out[(r, c)] += a[(r, k)] * bck;
+            }
+        }
+    }
+    mirror_upper(&mut out);
+    out
+}
+
+/// `aᵀ b` (`N × N`) for a product known to be symmetric (`k_c = Jᵀ (K_c J)` with the symmetric `K_c` of the
+/// local kind; a screw kind's `K_c` may have a skew-symmetric part, and takes the full product): the upper
+/// triangle as dot products of columns, mirrored, so the result is exactly symmetric.
+#[inline]
+fn symmetric_tr_mul<const K: usize, const N: usize>(
+    a: &SMatrix<f64, K, N>,
+    b: &SMatrix<f64, K, N>,
+) -> SMatrix<f64, N, N> {
+    let mut out = SMatrix::<f64, N, N>::zeros();
+    for c in 0..N {
+        let bc = b.column(c);
+        for r in 0..=c {
+            out[(r, c)] = a.column(r).dot(&bc);
+        }
+    }
+    mirror_upper(&mut out);
+    out
+}
+
+/// Copy the strict upper triangle onto the lower one.
+#[inline]
+fn mirror_upper<const N: usize>(m: &mut SMatrix<f64, N, N>) {
+    for c in 0..N {
+        for r in 0..c {
+            m[(c, r)] = m[(r, c)];
+        }
+    }
 }
