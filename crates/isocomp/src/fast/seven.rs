@@ -5,7 +5,7 @@
 //! Per posture (Verotti et al. 2016 §10, `n = 7`; `n̂` the unit null vector of `J`):
 //!
 //! ```text
-//! J, C_p = J k_p⁻¹ Jᵀ (eq. 5), K_p = C_p⁻¹ (Cholesky)                           (eq. 51)
+//! J, C_p = J k_p⁻¹ Jᵀ (eq. 5), K_p = C_p⁻¹ = L⁻ᵀ L⁻¹ (Cholesky C_p = L Lᵀ)       (eq. 51)
 //! cond(J) ≤ sqrt(‖C_p‖_F ‖K_p‖_F cond(k_p))         (refusal test; exact cond(J) only when it cannot decide)
 //! parallel:  K_c = K_target − K_p,  k_c = Jᵀ K_c J                                  (eq. 56–70)
 //! serial:    C_c = C_target − C_p,  K_c = C_c⁻¹,  k_c = Jᵀ K_c J                     (eq. 71–84)
@@ -214,7 +214,7 @@ impl Engine7 {
             spd_cond_sqrt(&(j * j.transpose()))
         };
         let chol = c_p.cholesky();
-        let k_p = chol.map(|c| c.inverse());
+        let k_p = chol.map(|c| spd_inverse6(c.l_dirty()));
         let bound = k_p.map_or(f64::INFINITY, |k| {
             (c_p.norm() * k.norm() * self.kp_cond).sqrt()
         });
@@ -224,7 +224,6 @@ impl Engine7 {
         let Some(k_p) = k_p else {
             return Err(IsotropyError::SingularPosture { cond, max_cond });
         };
-        let k_p = k_p * 0.5 + k_p.transpose() * 0.5;
         let target = match &self.local {
             Some(t) => ResolvedTarget {
                 stiffness: Stiffness::new(t.stiffness.matrix, point),
@@ -256,8 +255,8 @@ impl Engine7 {
                     };
                     let s = null.dot(&kp_null);
                     let u = kp_null - null * s;
-                    kc_joint += u * u.transpose() * (1.0 / kn - 1.0 / s)
-                        + null * null.transpose() * (kn - s);
+                    let (a, b) = (1.0 / kn - 1.0 / s, kn - s);
+                    kc_joint += Matrix7::from_fn(|r, c| a * u[r] * u[c] + b * null[r] * null[c]);
                 }
                 (k_c, None, kc_joint)
             }
@@ -373,4 +372,34 @@ fn mirror_upper<const N: usize>(m: &mut SMatrix<f64, N, N>) {
             m[(c, r)] = m[(r, c)];
         }
     }
+}
+
+/// `C⁻¹` of a symmetric positive definite 6×6 `C = L Lᵀ` from its Cholesky factor (only the lower triangle of
+/// `l` is read): `L⁻¹` by forward substitution, then `C⁻¹ = L⁻ᵀ L⁻¹`, whose entry `(r, c)`, `r ≤ c`, is
+/// `Σ_{k ≥ c} (L⁻¹)_{kr} (L⁻¹)_{kc}`, as an upper triangle mirrored (exactly symmetric).
+#[inline]
+fn spd_inverse6(l: &Matrix6<f64>) -> Matrix6<f64> {
+    let mut li = Matrix6::<f64>::zeros();
+    for c in 0..6 {
+        li[(c, c)] = 1.0 / l[(c, c)];
+        for r in c + 1..6 {
+            let mut s = 0.0;
+            for k in c..r {
+                s += l[(r, k)] * li[(k, c)];
+            }
+            li[(r, c)] = -s / l[(r, r)];
+        }
+    }
+    let mut out = Matrix6::<f64>::zeros();
+    for c in 0..6 {
+        for r in 0..=c {
+            let mut s = 0.0;
+            for k in c..6 {
+                s += li[(k, r)] * li[(k, c)];
+            }
+            out[(r, c)] = s;
+        }
+    }
+    mirror_upper(&mut out);
+    out
 }
