@@ -233,6 +233,21 @@ def test_the_result_pickles_with_its_request() -> None:
     assert res.self_motion_stiffness is None and res.report["self_motion_stiffness"] is None
 
 
+def test_a_repeated_call_with_another_nullspace_stiffness_is_another_request() -> None:
+    """ks.synthesize reuses the synthesizer of a repeated request: a changed nullspace_stiffness is a new one."""
+    ex = ks.examples.panda()
+    args = (ex.arm, ex.q, ex.kp, ex.cd, ex.cr)
+    a = ks.synthesize(*args, nullspace_stiffness=500.0)
+    b = ks.synthesize(*args, nullspace_stiffness=500.0)
+    np.testing.assert_array_equal(a.kc, b.kc)
+    for kn in (2000.0, np.array([[900.0]]), None):
+        r = ks.synthesize(*args, nullspace_stiffness=kn)
+        want = float(np.ravel(kn)[0]) if kn is not None else float(
+            null_basis(r.J)[:, 0] @ np.diag(ex.kp) @ null_basis(r.J)[:, 0])
+        assert abs(r.self_motion_stiffness[0, 0] - want) <= 1e-9 * want, kn
+        assert not np.array_equal(r.kc, a.kc)
+
+
 def test_bad_requests_get_typed_errors() -> None:
     ex = ks.examples.panda()
     puma = ks.examples.puma_verotti2016()
