@@ -474,6 +474,7 @@ pub fn _synthesize_preloaded<'py>(
         max_cond,
         project_offset,
         None,
+        None,
     )?;
     let total_unloaded = s.unloaded.realise().or_raise()?.total_joint;
     let m = |a: &DMatrix<f64>| read_only(matrix_to_py(py, a));
