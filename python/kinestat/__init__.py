@@ -15,6 +15,8 @@ Subpackages: :mod:`kinestat.examples` (the papers' worked examples), :mod:`kines
 :mod:`kinestat.hybrid`, :mod:`kinestat.sim`, :mod:`kinestat.preload` (imported on first use), :mod:`kinestat.plot`
 (needs matplotlib), :mod:`kinestat.testing` (hypothesis strategies and assertions for property tests of your own
 arms); workspace studies :func:`kinestat.sweep` (``kinestat[sweep]``: xarray, dask, zarr, imported only when used);
+:mod:`kinestat.redundant` (7-DoF arms: the null-space basis of ``nullspace_stiffness``, the elbow drift);
+:mod:`kinestat.panda_study` (the Panda in MuJoCo, imported on first use);
 :mod:`kinestat.identify` (stiffness from measurements).
 """
 
@@ -23,7 +25,7 @@ from __future__ import annotations
 import importlib
 from typing import Any, List
 
-from . import _native, errors, examples
+from . import _native, errors, examples, redundant
 from ._native import (
     Screw,
     SerialChain,
@@ -137,6 +139,7 @@ __all__ = [
     "design_postures",
     "identify",
     "examples",
+    "redundant",
     "errors",
     "KinestatError",
     "InvalidInputError",

@@ -114,6 +114,20 @@ pub fn with_view<R>(
 
 /// A 1-D array of length `n` (any length for `None`), finite.
 pub fn vector(obj: &Bound<'_, PyAny>, what: &str, n: Option<usize>) -> PyResult<Vec<f64>> {
+    // A contiguous native float64 vector (a posture in a control loop) is copied out directly: the copy is
+    // made with the GIL held, so it needs no entry in numpy's borrow registry (whose lock and lookup cost
+    // more than the copy).
+    if let Ok(arr) = obj.cast::<PyArray1<f64>>() {
+        if let Ok(v) = arr.to_vec() {
+            if n.is_some_and(|n| n != v.len()) {
+                return Err(dimension(what, &[n], &[v.len()]));
+            }
+            if !v.iter().all(|x| x.is_finite()) {
+                return Err(non_finite(what));
+            }
+            return Ok(v);
+        }
+    }
     with_view(obj, what, &[n], true, |v| v.iter().copied().collect())
 }
 
@@ -251,4 +265,23 @@ pub fn vector_to_py<'py>(py: Python<'py>, v: &[f64]) -> Bound<'py, PyArray1<f64>
 /// An isometry as its 4×4 homogeneous matrix.
 pub fn isometry_to_py<'py>(py: Python<'py>, t: &Isometry3<f64>) -> Bound<'py, PyArray2<f64>> {
     matrix_to_py(py, &t.to_homogeneous())
+}
+
+/// A new array, read-only, as the value a frozen result keeps and hands out on every access (so that one
+/// caller cannot change what another reads).
+pub fn read_only<T: numpy::Element, D: numpy::ndarray::Dimension>(
+    a: Bound<'_, numpy::PyArray<T, D>>,
+) -> PyResult<Py<PyAny>> {
+    a.try_readwrite()
+        .map_err(|e| crate::errors::internal(e.to_string()))?
+        .make_nonwriteable();
+    Ok(a.into_any().unbind())
+}
+
+/// `format(x, spec)` as Python writes it (a repr's numbers read as Python's).
+pub fn py_format(py: Python<'_>, x: f64, spec: &str) -> String {
+    pyo3::types::PyFloat::new(py, x)
+        .call_method1(pyo3::intern!(py, "__format__"), (spec,))
+        .and_then(|s| s.extract::<String>())
+        .unwrap_or_else(|_| x.to_string())
 }

@@ -37,6 +37,9 @@ use screw_core::{Compliance, SerialChain, Stiffness};
 
 pub(crate) mod batch;
 mod kernels;
+mod seven;
+
+pub(crate) use seven::{Engine7, Matrix6x7, Synthesis7};
 
 use kernels::{
     all_finite, diagonal_minus, frobenius2, inv6, jt_m_j, minus_diagonal, sum_outer_one, transpose,
@@ -169,7 +172,7 @@ impl Engine6 {
             local_stiffness,
             finite_bounds,
             arrangement,
-            params: *params,
+            params: params.clone(),
         })
     }
 
@@ -191,6 +194,29 @@ impl Engine6 {
             }
         }
         screw_core::lanes::on_widest_target(Run(self, arm, q, lean))
+    }
+
+    /// [`Engine6::run_on_widest_target`] with its result handed to `then` inside the same compiled function,
+    /// so that `then` can store the fields where they belong without first moving the 2 kB result around.
+    #[inline]
+    pub(crate) fn run_then_on_widest_target<R>(
+        &self,
+        arm: &SerialChain,
+        q: &[f64],
+        then: impl FnOnce(&Out6) -> Result<R, IsotropyError>,
+    ) -> Result<R, IsotropyError> {
+        struct Run<'a, F>(&'a Engine6, &'a SerialChain, &'a [f64], F);
+        impl<R, F: FnOnce(&Out6) -> Result<R, IsotropyError>> screw_core::lanes::TargetKernel
+            for Run<'_, F>
+        {
+            type Output = Result<R, IsotropyError>;
+            #[inline(always)]
+            fn run(self) -> Self::Output {
+                let o = self.0.run(self.1, self.2, false)?;
+                (self.3)(&o)
+            }
+        }
+        screw_core::lanes::on_widest_target(Run(self, arm, q, then))
     }
 
     /// The target of a result at its point: the screw kinds' as resolved, the local one (resolved once) moved
