@@ -15,8 +15,9 @@ Subpackages: :mod:`kinestat.examples` (the papers' worked examples), :mod:`kines
 :mod:`kinestat.hybrid`, :mod:`kinestat.sim`, :mod:`kinestat.preload` (imported on first use), :mod:`kinestat.plot`
 (needs matplotlib), :mod:`kinestat.testing` (hypothesis strategies and assertions for property tests of your own
 arms); workspace studies :func:`kinestat.sweep` (``kinestat[sweep]``: xarray, dask, zarr, imported only when used);
-:mod:`kinestat.redundant` (7-DoF arms: the null-space basis of ``nullspace_stiffness``, the elbow drift) and
-:mod:`kinestat.panda_study` (the Panda in MuJoCo, imported on first use).
+:mod:`kinestat.redundant` (7-DoF arms: the null-space basis of ``nullspace_stiffness``, the elbow drift);
+:mod:`kinestat.panda_study` (the Panda in MuJoCo, imported on first use);
+:mod:`kinestat.identify` (stiffness from measurements).
 """
 
 from __future__ import annotations
@@ -70,6 +71,7 @@ from .loaded import (
     synthesize_preloaded,
 )
 from .sweep import Grid, Samples, grid, samples, sweep
+from .identify import design_postures, fit_stiffness, identify_joint_stiffness
 from .errors import (
     ConvergenceError,
     DegenerateGeometryError,
@@ -132,6 +134,10 @@ __all__ = [
     "synthesize_preloaded",
     "LoadedStiffness",
     "PreloadedSynthesisResult",
+    "fit_stiffness",
+    "identify_joint_stiffness",
+    "design_postures",
+    "identify",
     "examples",
     "redundant",
     "errors",

@@ -21,6 +21,7 @@ MODULES = [
     "kinestat.sweep",
     "kinestat.redundant",
     "kinestat.panda_study",
+    "kinestat.identify",
 ]
 
 
