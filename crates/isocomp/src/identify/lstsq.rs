@@ -14,8 +14,8 @@
 //! common), so the normal equations would lose 6–8 digits where QR loses 3–4; the project's own checks ask
 //! for exact data to give the exact stiffness to 1e-9. QR costs about twice the flops of forming `AᵀA`,
 //! which the bench `cargo bench -p isocomp --bench identify` measures ([`Backend::NormalEquations`] is kept
-//! for that comparison). With the default cargo feature `faer` the QR is faer's blocked Householder QR;
-//! without it, nalgebra's.
+//! for that comparison). The QR is nalgebra's; with the cargo feature `faer` it is faer's blocked Householder
+//! QR (off by default: on these few-column regressions nalgebra's measured 1.6–3× faster).
 
 use super::IdentifyError;
 use nalgebra::{DMatrix, DVector};
@@ -28,7 +28,7 @@ use nalgebra::{DMatrix, DVector};
 /// ```
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Backend {
-    /// faer's blocked Householder QR (cargo feature `faer`, on by default).
+    /// faer's blocked Householder QR (cargo feature `faer`; the default backend when that feature is on).
     #[cfg(feature = "faer")]
     #[default]
     Faer,
