@@ -733,7 +733,8 @@ impl PySynthesisResult {
     }
 
     /// The condition number of `J` of the refusal test: for 6 joints `‖J‖_F ‖J⁻¹‖_F` (`cond₂ ≤ cond ≤ 6 cond₂`),
-    /// else `cond₂(J)`.
+    /// for 7 joints `sqrt(‖C_p‖_F ‖K_p‖_F cond(k_p))`, each the exact `cond₂(J)` where it cannot decide; else
+    /// `cond₂(J)`.
     #[getter]
     fn cond(&self) -> f64 {
         self.synthesis.cond

@@ -49,9 +49,9 @@ pub struct Synthesis {
     /// The joint control stiffness `k_c = Jᵀ K_c J` (eq. 70), n×n.
     pub kc_joint: DMatrix<f64>,
     /// The condition figure of the refusal test, `≥ cond₂(J)`: for six joints the bound `‖J‖_F ‖J⁻¹‖_F`
-    /// (`cond₂ ≤ cond ≤ 6 cond₂`), or the exact `cond₂(J)` where the bound could not decide; for more joints the
-    /// exact `cond₂(J)`; for seven joints the bound `sqrt(‖C_p‖_F ‖K_p‖_F cond(k_p))`, or the exact value where
-    /// the bound could not decide. [`Synthesis::jacobian_cond`] is always exact.
+    /// (`cond₂ ≤ cond ≤ 6 cond₂`), for seven joints the bound `sqrt(‖C_p‖_F ‖K_p‖_F cond(k_p))`, each replaced
+    /// by the exact `cond₂(J)` where it could not decide; for other joint counts the exact `cond₂(J)`.
+    /// [`Synthesis::jacobian_cond`] is always exact.
     pub cond: f64,
     /// The kind that was synthesised.
     pub kind: IsotropyKind,
