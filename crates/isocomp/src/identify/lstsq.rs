@@ -85,7 +85,8 @@ pub fn least_squares(a: &DMatrix<f64>, b: &DVector<f64>) -> Result<LeastSquares,
     least_squares_with(a, b, Backend::default())
 }
 
-/// `min ‖A x − b‖₂` by the factorisation `backend` (see the [module docs](self)).
+/// `min ‖A x − b‖₂` by the factorisation `backend`: the QR of the column-scaled `[A S⁻¹ | b]`, then at full rank
+/// the back substitution `R y = c`, `x = S⁻¹ y` (dependent columns: the minimum-norm solution from the SVD of `R`).
 ///
 /// # Errors
 /// [`IdentifyError::DimensionMismatch`] when `b` has not one entry per row of `A`,

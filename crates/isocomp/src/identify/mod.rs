@@ -11,8 +11,8 @@
 //!   loads, and a Huber loss for outliers).
 //! * [`design_postures`] — a greedy D-optimal subset of candidate postures, so that a calibration measures
 //!   20 postures instead of 200.
-//! * [`least_squares`] — the tall dense least squares under all of them (faer's QR with the default cargo
-//!   feature `faer`, nalgebra's otherwise).
+//! * [`least_squares`] — the tall dense least squares under all of them (nalgebra's QR; faer's with the cargo
+//!   feature `faer`).
 //!
 //! ```
 //! use nalgebra::{DMatrix, Matrix6, Point3, Vector6};
