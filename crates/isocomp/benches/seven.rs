@@ -10,7 +10,8 @@
 //! With `KINESTAT_COUNT=<kernel>:<N>` the binary runs that kernel `N` times and exits without criterion, for
 //! instruction counts under callgrind (`(I(N) − I(0)) / N`, stable on a loaded machine). Kernels:
 //! `fast6_parallel`, `fast6_serial`, `fast7_parallel`, `fast7_serial`, `fast7_parallel_nullspace`,
-//! `fast6_batch`, `fast7_batch` (N postures in one call, `k_c` only).
+//! `fast6_batch`, `fast7_batch_plain` (the 7-DoF SIMD packs), `fast7_batch` (with `nullspace_stiffness`: the
+//! single call per posture) (N postures in one call, `k_c` only).
 #![allow(missing_docs)]
 
 use criterion::{BenchmarkId, Criterion, Throughput};
@@ -195,6 +196,7 @@ fn count(spec: &str) {
         "fast7_serial" => run(fast7(Arrangement::Serial, None), &q7),
         "fast7_parallel_nullspace" => run(fast7(Arrangement::Parallel, Some(300.0)), &q7),
         "fast6_batch" => many(fast6(Arrangement::Parallel), &q6, 6),
+        "fast7_batch_plain" => many(fast7(Arrangement::Parallel, None), &q7, 7),
         "fast7_batch" => many(fast7(Arrangement::Parallel, Some(300.0)), &q7, 7),
         other => eprintln!("unknown kernel {other}"),
     }

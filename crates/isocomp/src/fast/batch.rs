@@ -60,7 +60,7 @@ impl ChunkStatus<'_> {
 /// Record posture `i`'s outcome: accepted with its condition figure, or refused (the condition number of a
 /// [`IsotropyError::SingularPosture`], NaN otherwise) and listed.
 #[inline(always)]
-fn record(status: Split<'_>, i: usize, r: Result<f64, IsotropyError>) {
+pub(super) fn record(status: Split<'_>, i: usize, r: Result<f64, IsotropyError>) {
     let (ok, cond, refusals, offset) = status;
     match r {
         Ok(c) => {
@@ -81,7 +81,7 @@ fn record(status: Split<'_>, i: usize, r: Result<f64, IsotropyError>) {
 /// A chunk's status as separate values (`ok`, `cond`, refusals, offset): the pack loop keeps the slices in
 /// registers (a struct whose address is taken would be reloaded after every output store, which the optimiser
 /// cannot prove does not alias it: 25 % more instructions per posture, measured).
-type Split<'a> = (
+pub(super) type Split<'a> = (
     &'a mut [bool],
     &'a mut [f64],
     &'a mut Vec<(usize, IsotropyError)>,

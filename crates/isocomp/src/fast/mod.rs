@@ -36,6 +36,7 @@ use screw_core::lanes::Lanes;
 use screw_core::{Compliance, SerialChain, Stiffness};
 
 pub(crate) mod batch;
+pub(crate) mod batch7;
 mod kernels;
 mod seven;
 

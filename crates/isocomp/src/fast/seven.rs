@@ -24,6 +24,7 @@
 //! refusals (same thresholds; near them the exact condition numbers are computed the same way). The front door
 //! [`crate::synthesis::Synthesizer`] runs this engine for 7 joints.
 
+use super::batch7::PackConfig7;
 use super::decide;
 use crate::mapping::{cond6, spd_cond_sqrt, JointStiffness};
 use crate::synthesis::{
@@ -170,6 +171,27 @@ impl Engine7 {
             params: params.clone(),
             nullspace: nullspace.map(|m| m[(0, 0)]),
         })
+    }
+
+    /// The pack kernel's constants ([`super::batch7`]), or `None` when the configuration needs the scalar path
+    /// (full `k_p`, a target that depends on the tool point, the serial arrangement, a self-motion stiffness
+    /// request).
+    pub(super) fn pack_config(&self) -> Option<PackConfig7> {
+        match (
+            &self.kp_inv_diag,
+            &self.kt_diag,
+            self.arrangement,
+            self.nullspace,
+        ) {
+            (Some(kp_inv), Some(d), Arrangement::Parallel, None) => Some(PackConfig7 {
+                kp_inv: core::array::from_fn(|i| kp_inv[i]),
+                d: core::array::from_fn(|i| d[i]),
+                kp_cond: self.kp_cond,
+                max_cond: self.params.max_cond,
+                tool_point: self.target.tool_point,
+            }),
+            _ => None,
+        }
     }
 
     /// Synthesise at posture `q` (7 joint coordinates). No heap allocation.

@@ -5,7 +5,7 @@
 use super::synthesizer::{Core, Engine};
 use super::{Arrangement, Synthesis, SynthesisParams, Synthesizer, Target};
 use crate::fast::batch::{Chunk, ChunkStatus, LaneChoice};
-use crate::fast::Engine7;
+use crate::fast::batch7::Chunk7;
 use crate::mapping::JointStiffness;
 use crate::IsotropyError;
 use nalgebra::{Dim, Matrix, RawStorage};
@@ -364,36 +364,17 @@ impl Synthesizer {
                 lean,
             }
             .run(lanes),
-            Engine::Seven(engine) => seven_chunk(&self.arm, engine, q, status, &mut outputs),
+            Engine::Seven(engine) => Chunk7 {
+                engine,
+                arm: &self.arm,
+                q,
+                status,
+                outputs: outputs.each_mut(),
+            }
+            .run(lanes),
             Engine::General => general_chunk(&self.arm, &self.core, q, status, &mut outputs),
         }
     }
-}
-
-/// A chunk of postures by the seven-joint engine: stack results, nothing allocated per posture.
-fn seven_chunk(
-    arm: &SerialChain,
-    engine: &Engine7,
-    q: &[f64],
-    mut status: ChunkStatus<'_>,
-    outputs: &mut [Option<&mut [f64]>; 5],
-) -> Refusals {
-    for i in 0..status.ok.len() {
-        let r = engine.run(arm, &q[7 * i..7 * (i + 1)]);
-        let [oj, ocp, okp, okc, okcj] = outputs;
-        match &r {
-            Ok(s) => {
-                put_rows(oj, i, &s.j);
-                put_rows(ocp, i, &s.c_p.matrix);
-                put_rows(okp, i, &s.k_p.matrix);
-                put_rows(okc, i, &s.k_c.matrix);
-                put_rows(okcj, i, &s.kc_joint);
-            }
-            Err(_) => fill_nan([oj, ocp, okp, okc, okcj], 7, i),
-        }
-        status.set(i, r.map(|s| s.cond_bound));
-    }
-    status.refusals
 }
 
 /// NaN in posture `i`'s slot of every wanted output (a refused posture).
