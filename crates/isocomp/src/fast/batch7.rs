@@ -155,6 +155,33 @@ impl<L: Lanes> Pack7<L> {
     }
 }
 
+/// Which of the matrices only some outputs need a chunk wants formed: `C_p`, `K_c`.
+#[derive(Debug, Clone, Copy)]
+struct Want {
+    c_p: bool,
+    k_c: bool,
+}
+
+/// Write the full pack's entries `flat` (every lane accepted; row-major) into the slots of postures
+/// `base..base + N` (skipped when the output is not wanted), the lane index a constant of the unrolled loop.
+#[inline(always)]
+fn write_full<L: Lanes, const E: usize>(
+    chunk: &mut Option<&mut [f64]>,
+    base: usize,
+    flat: [&L; E],
+) {
+    if let Some(slots) = chunk
+        .as_deref_mut()
+        .and_then(|c| c.get_mut(E * base..E * (base + L::N)))
+    {
+        for l in 0..L::N {
+            for (dst, src) in slots[E * l..E * (l + 1)].iter_mut().zip(flat) {
+                *dst = src.lane(l);
+            }
+        }
+    }
+}
+
 /// Lanes whose every entry is finite.
 #[inline(always)]
 fn finite_mask<L: Lanes>(m: L::Mask, xs: impl IntoIterator<Item = L>) -> L::Mask {
@@ -190,7 +217,13 @@ fn frobenius6<L: Lanes>(m: &[[L; 6]; 6]) -> L {
 /// pack's dimensions (not reachable: checked at construction).
 #[allow(clippy::needless_range_loop)]
 #[inline(always)]
-fn pack7<L: Lanes>(c: &PackConfig7, arm: &SerialChain, q: &[L; 7], out: &mut Pack7<L>) -> bool {
+fn pack7<L: Lanes>(
+    c: &PackConfig7,
+    arm: &SerialChain,
+    q: &[L; 7],
+    want: Want,
+    out: &mut Pack7<L>,
+) -> bool {
     if arm
         .jacobian_lanes(q, &c.tool_point, &mut out.columns)
         .is_err()
@@ -216,7 +249,6 @@ fn pack7<L: Lanes>(c: &PackConfig7, arm: &SerialChain, q: &[L; 7], out: &mut Pac
             cp[col][r] = cp[r][col];
         }
     }
-    let cp_finite = finite_mask::<L>(all_true::<L>(), cp.iter().flatten().copied());
     // Cholesky C_p = L Lᵀ, nalgebra's column order (left-looking); a non-positive (or NaN) pivot masks the lane.
     let mut l = cp;
     let mut pivots_ok = all_true::<L>();
@@ -265,15 +297,18 @@ fn pack7<L: Lanes>(c: &PackConfig7, arm: &SerialChain, q: &[L; 7], out: &mut Pac
     let kp = &out.k_p;
     out.cond = (frobenius6(&cp) * frobenius6(kp) * L::splat(c.kp_cond)).sqrt();
     let cond_ok = cheap_accept(out.cond, c.max_cond);
-    // K_c = K_target − K_p; K_c J = K_target J − K_p J; k_c = Jᵀ (K_c J) as an upper triangle, mirrored.
-    for r in 0..6 {
-        for col in 0..6 {
-            let t = if r == col {
-                L::splat(c.d[r])
-            } else {
-                L::splat(0.0)
-            };
-            out.k_c[r][col] = t - kp[r][col];
+    // K_c = K_target − K_p (formed only when wanted); K_c J = K_target J − K_p J; k_c = Jᵀ (K_c J) as an
+    // upper triangle, mirrored.
+    if want.k_c {
+        for r in 0..6 {
+            for col in 0..6 {
+                let t = if r == col {
+                    L::splat(c.d[r])
+                } else {
+                    L::splat(0.0)
+                };
+                out.k_c[r][col] = t - kp[r][col];
+            }
         }
     }
     let mut kc_j = [[L::splat(0.0); 7]; 6];
@@ -300,17 +335,19 @@ fn pack7<L: Lanes>(c: &PackConfig7, arm: &SerialChain, q: &[L; 7], out: &mut Pac
             out.kc_joint[col][r] = out.kc_joint[r][col];
         }
     }
-    out.c_p = cp;
-    let finite = finite_mask::<L>(
-        all_true::<L>(),
-        out.k_p
-            .iter()
-            .flatten()
-            .chain(out.k_c.iter().flatten())
-            .chain(out.kc_joint.iter().flatten())
-            .copied(),
-    );
-    out.accepted = [q_finite, cp_finite, pivots_ok, cond_ok, finite]
+    if want.c_p {
+        out.c_p = cp;
+    }
+    // The finiteness tests of `run_jacobian`: a cheaply accepted bound is finite, so are ‖C_p‖_F and ‖K_p‖_F
+    // and with them every entry of C_p and K_p; K_c = diag(d) − K_p then is finite too (d > 0 and K_p's
+    // diagonal, a sum of squares, ≥ 0: no overflow). Only k_c (upper triangle, mirrored) is left to test.
+    let mut finite = all_true::<L>();
+    for col in 0..7 {
+        for r in 0..=col {
+            finite = L::and(finite, out.kc_joint[r][col].abs().le(L::splat(f64::MAX)));
+        }
+    }
+    out.accepted = [q_finite, pivots_ok, cond_ok, finite]
         .into_iter()
         .fold(all_true::<L>(), L::and);
     true
@@ -370,6 +407,13 @@ impl LaneKernel for Chunk7<'_, '_, '_> {
             return refusals;
         };
         let count = ok.len();
+        let want = {
+            let [_, ocp, _, okc, _] = &outputs;
+            Want {
+                c_p: ocp.is_some(),
+                k_c: okc.is_some(),
+            }
+        };
         let mut pack = Pack7::<L>::zeros();
         let mut base = 0;
         while base < count {
@@ -379,7 +423,26 @@ impl LaneKernel for Chunk7<'_, '_, '_> {
             for (jj, x) in qp.iter_mut().enumerate() {
                 *x = L::from_fn(|l| q[7 * (base + l.min(lanes - 1)) + jj]);
             }
-            let computed = pack7::<L>(&config, arm, &qp, &mut pack);
+            let computed = pack7::<L>(&config, arm, &qp, want, &mut pack);
+            if computed && lanes == L::N && L::all(pack.accepted) {
+                let [oj, ocp, okp, okc, okcj] = &mut outputs;
+                let p = &pack;
+                write_full::<L, 42>(oj, base, core::array::from_fn(|e| &p.columns[e % 7][e / 7]));
+                write_full::<L, 36>(ocp, base, core::array::from_fn(|e| &p.c_p[e / 6][e % 6]));
+                write_full::<L, 36>(okp, base, core::array::from_fn(|e| &p.k_p[e / 6][e % 6]));
+                write_full::<L, 36>(okc, base, core::array::from_fn(|e| &p.k_c[e / 6][e % 6]));
+                write_full::<L, 49>(
+                    okcj,
+                    base,
+                    core::array::from_fn(|e| &p.kc_joint[e / 7][e % 7]),
+                );
+                ok[base..base + L::N].fill(true);
+                for (l, c) in cond[base..base + L::N].iter_mut().enumerate() {
+                    *c = pack.cond.lane(l);
+                }
+                base += L::N;
+                continue;
+            }
             for l in 0..lanes {
                 let i = base + l;
                 if computed && L::mask_lane(pack.accepted, l) {

@@ -1,6 +1,8 @@
 //! Fixed-size fast path of the synthesis for 7-DoF arms (Franka Panda, KUKA iiwa, Kinova Gen3, xArm7): the
 //! general path's formulas ([`crate::synthesis`], redundant arms) on stack matrices (`SMatrix<f64, 6, 7>`,
-//! `Matrix6`, `SMatrix<f64, 7, 7>`), nothing allocated per posture, and a batch on the rayon pool.
+//! `Matrix6`, `SMatrix<f64, 7, 7>`), nothing allocated per posture, and a batch on the rayon pool: four-lane
+//! SIMD packs of postures ([`super::batch7`]) for diagonal `k_p`, the local target, the parallel arrangement
+//! and no self-motion stiffness, the single call per posture otherwise.
 //!
 //! Per posture (Verotti et al. 2016 §10, `n = 7`; `n̂` the unit null vector of `J`):
 //!

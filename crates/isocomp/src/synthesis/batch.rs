@@ -178,7 +178,9 @@ struct Task<'a> {
 impl Synthesizer {
     /// [`Synthesizer::synthesize`] for `N` postures (`qs` row-major `N × n`) on the rayon pool, writing the
     /// wanted [`BatchOutputs`] and the [`BatchStatus`]; the refusals are returned. Six joints run the SIMD pack
-    /// kernel (diagonal `k_p`, local target; the scalar kernel otherwise) and allocate nothing per posture (a
+    /// kernel (diagonal `k_p`, local target; the scalar kernel otherwise), seven joints theirs (diagonal `k_p`,
+    /// local target, parallel, no `nullspace_stiffness`; the single call otherwise), and allocate nothing per
+    /// posture (a
     /// few small vectors of chunk handles per call, and the refusals); in the parallel arrangement, when none of
     /// `c_p`, `k_p`, `k_c` is wanted, those matrices are not formed at all (the same `J`, `k_c` and refusals).
     /// The lanes use fused multiply-adds where the CPU has them: results agree with [`Synthesizer::synthesize`]
