@@ -174,8 +174,21 @@ fn write_full<L: Lanes, const E: usize>(
         .as_deref_mut()
         .and_then(|c| c.get_mut(E * base..E * (base + L::N)))
     {
+        // Posture by posture, four consecutive entries at a time (as the 6-joint packs: a 4 × 4 transpose in
+        // registers and one vector store per four entries), then the remainder entry by entry.
+        let whole = E / 4 * 4;
         for l in 0..L::N {
-            for (dst, src) in slots[E * l..E * (l + 1)].iter_mut().zip(flat) {
+            let (head, tail) = slots[E * l..E * (l + 1)].split_at_mut(whole);
+            for (dst, src) in head.chunks_exact_mut(4).zip(flat.chunks_exact(4)) {
+                let v = [
+                    src[0].lane(l),
+                    src[1].lane(l),
+                    src[2].lane(l),
+                    src[3].lane(l),
+                ];
+                dst.copy_from_slice(&v);
+            }
+            for (dst, src) in tail.iter_mut().zip(&flat[whole..]) {
                 *dst = src.lane(l);
             }
         }
