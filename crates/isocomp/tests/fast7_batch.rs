@@ -1,9 +1,9 @@
 //! The 7-joint batch on SIMD packs (diagonal `k_p`, local target, parallel, no self-motion stiffness) against
 //! the single call, posture by posture: random 7R arms and the example arms, postures from well conditioned to
 //! near-singular and refused, non-finite ones, batch sizes that leave a partial last pack, any subset of the
-//! outputs wanted. `synthesize_batch_into` agrees to fused rounding (its error bound grows with `cond(C_p)`),
-//! `synthesize_batch_into_reproducible` bit for bit; the refusals are the same (indices, variants, fields), and
-//! every entry of every wanted output is written (sentinel-filled buffers).
+//! outputs wanted. `synthesize_batch_into` and `synthesize_batch_into_reproducible` give the single call's bits
+//! (the packs run unfused lanes for 7 joints); the refusals are the same (indices, variants, fields), and every
+//! entry of every wanted output is written (sentinel-filled buffers).
 
 use isocomp::examples;
 use isocomp::mapping::JointStiffness;
@@ -81,22 +81,9 @@ fn single_rows(s: &Synthesis) -> [Vec<f64>; 5] {
     ]
 }
 
-fn max_abs(v: &[f64]) -> f64 {
-    v.iter().fold(0.0f64, |m, x| m.max(x.abs()))
-}
-
-/// Check the batch `o` against the single call posture by posture. `bitwise`: the same bits; otherwise every
-/// entry within `64 ε cond²` of the single call's, relative to the scale of its matrix (for `k_c = Jᵀ K_c J`
-/// the scale of `Jᵀ K_p J`, which it may cancel), `cond` the single call's bound of `cond(J)` (which includes
-/// `cond(k_p)`): the forward error of the Cholesky inverse of `C_p`, whose condition is `cond(J)²` at most
-/// (the condition figure too: it is formed from `‖K_p‖_F`).
-fn check(
-    f: &Synthesizer,
-    qs: &[f64],
-    o: &Outs,
-    want: [bool; 5],
-    bitwise: bool,
-) -> Result<usize, TestCaseError> {
+/// Check the batch `o` against the single call posture by posture: every wanted output and the condition
+/// figure bit for bit, NaN and the same error where the single call refuses; the number of accepted postures.
+fn check(f: &Synthesizer, qs: &[f64], o: &Outs, want: [bool; 5]) -> Result<usize, TestCaseError> {
     let n = qs.len() / 7;
     let mut expected_refusals: Vec<(usize, IsotropyError)> = Vec::new();
     let mut packed = 0;
@@ -107,48 +94,14 @@ fn check(
             Ok(s) => {
                 prop_assert!(o.ok[i], "posture {i} accepted by the single call");
                 let rows = single_rows(&s);
-                let tol = 64.0 * f64::EPSILON * s.cond * s.cond;
-                if bitwise {
-                    prop_assert_eq!(o.cond[i].to_bits(), s.cond.to_bits());
-                } else {
-                    prop_assert!(
-                        (o.cond[i] - s.cond).abs() <= tol.max(1e-14) * s.cond,
-                        "cond {} vs {}",
-                        o.cond[i],
-                        s.cond
-                    );
-                }
-                let jmax = max_abs(&rows[0]);
-                let kp_scale = max_abs(&rows[2]);
+                prop_assert_eq!(o.cond[i].to_bits(), s.cond.to_bits());
                 for k in 0..5 {
-                    if !want[k] {
-                        continue;
-                    }
-                    let got = &outs[k][sizes[k] * i..sizes[k] * (i + 1)];
-                    if bitwise {
+                    if want[k] {
+                        let got = &outs[k][sizes[k] * i..sizes[k] * (i + 1)];
                         let a: Vec<u64> = got.iter().map(|x| x.to_bits()).collect();
                         let b: Vec<u64> = rows[k].iter().map(|x| x.to_bits()).collect();
                         prop_assert_eq!(a, b, "output {} of posture {}", k, i);
-                        continue;
                     }
-                    let scale = match k {
-                        0 => jmax,
-                        4 => max_abs(&rows[4]).max(kp_scale * jmax * jmax),
-                        3 => max_abs(&rows[3]).max(kp_scale),
-                        _ => max_abs(&rows[k]),
-                    };
-                    let err = got
-                        .iter()
-                        .zip(&rows[k])
-                        .fold(0.0f64, |e, (a, b)| e.max((a - b).abs()));
-                    // J: the same FK walk, one rounding per fused multiply-add at most.
-                    let bound = if k == 0 { 1e-13 } else { tol.max(1e-14) };
-                    prop_assert!(
-                        err <= bound * scale,
-                        "output {k} of posture {i}: error {err:e} > {:e} (cond {:e})",
-                        bound * scale,
-                        s.cond
-                    );
                 }
                 packed += 1;
             }
@@ -223,7 +176,7 @@ fn synthesizer(arm: &SerialChain, kp: &[f64], cd: f64, cr: f64, max_cond: f64) -
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(48))]
 
-    /// Random 7R arms: the widest lanes to fused rounding, the portable ones bit for bit, the same refusals.
+    /// Random 7R arms: both entry points bit for bit the single call, the same refusals.
     #[test]
     fn fast7_pack_batch_is_the_single_call(
         (arm, q) in chain_and_posture_away_from_singularity(7, 100.0),
@@ -238,7 +191,7 @@ proptest! {
         let qs = postures(&q, count, nonfinite, &shrink);
         for reproducible in [false, true] {
             let o = run_batch(&f, &qs, want, reproducible);
-            check(&f, &qs, &o, want, reproducible)?;
+            check(&f, &qs, &o, want)?;
         }
     }
 }
@@ -254,7 +207,7 @@ fn example_arms_pack_batch() {
             for want in [[true; 5], [true, false, false, false, true]] {
                 for reproducible in [false, true] {
                     let o = run_batch(&f, &qs, want, reproducible);
-                    let packed = check(&f, &qs, &o, want, reproducible).unwrap();
+                    let packed = check(&f, &qs, &o, want).unwrap();
                     assert!(packed * 2 >= count, "{}: {packed} of {count}", ex.name);
                 }
             }

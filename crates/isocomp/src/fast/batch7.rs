@@ -9,15 +9,16 @@
 //!
 //! A lane that anything refuses or cannot decide cheaply (a non-finite posture, a non-positive pivot, a bound
 //! too close to `max_cond`, an overflow) is recomputed by the scalar [`Engine7::run`], which gives it its exact
-//! value or typed error: the pack only ever accepts what the scalar path accepts, with the same arithmetic up to
-//! fused rounding (the multiply-adds of [`screw_core::lanes::F64x4Fma`]), bit-for-bit on [`F64x4`].
+//! value or typed error: the pack only ever accepts what the scalar path accepts, with the same arithmetic in the
+//! same order: on [`F64x4`] (unfused, compiled for AVX2 where the CPU has it) every output and status is
+//! bit-for-bit the single call's.
 
 use super::batch::{record, ChunkOutputs, ChunkStatus, LaneChoice, Split};
 use super::kernels::all_true;
 use super::seven::{Engine7, Synthesis7};
 use crate::IsotropyError;
 use nalgebra::Point3;
-use screw_core::lanes::{with_widest_lanes, F64x4, LaneKernel, Lanes};
+use screw_core::lanes::{on_widest_target, F64x4, LaneKernel, Lanes, TargetKernel};
 use screw_core::SerialChain;
 
 /// The constants of the 7-joint pack kernel: the diagonal of `k_p⁻¹`, the diagonal `d` of the local
@@ -46,7 +47,7 @@ impl Chunk7<'_, '_, '_> {
     pub(crate) fn run(self, lanes: LaneChoice) -> Vec<(usize, IsotropyError)> {
         if self.engine.pack_config().is_some() {
             return match lanes {
-                LaneChoice::Widest => with_widest_lanes(self),
+                LaneChoice::Widest => on_widest_target(Unfused(self)),
                 LaneChoice::Portable => LaneKernel::run::<F64x4>(self),
             };
         }
@@ -74,6 +75,21 @@ impl Chunk7<'_, '_, '_> {
             );
         }
         refusals
+    }
+}
+
+/// The packs on [`F64x4`] compiled for the widest target features (AVX2 where the CPU has it): unfused
+/// multiply-adds, so every output is bit-for-bit that of the single call on every CPU (the 7-joint batch's
+/// contract). Fused lanes ([`screw_core::lanes::F64x4Fma`]) would take about 11 % fewer instructions
+/// (callgrind) and agree only to rounding.
+struct Unfused<K>(K);
+
+impl<K: LaneKernel> TargetKernel for Unfused<K> {
+    type Output = K::Output;
+
+    #[inline(always)]
+    fn run(self) -> K::Output {
+        self.0.run::<F64x4>()
     }
 }
 

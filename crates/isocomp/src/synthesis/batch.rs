@@ -180,11 +180,12 @@ impl Synthesizer {
     /// wanted [`BatchOutputs`] and the [`BatchStatus`]; the refusals are returned. Six joints run the SIMD pack
     /// kernel (diagonal `k_p`, local target; the scalar kernel otherwise), seven joints theirs (diagonal `k_p`,
     /// local target, parallel, no `nullspace_stiffness`; the single call otherwise), and allocate nothing per
-    /// posture (a
-    /// few small vectors of chunk handles per call, and the refusals); in the parallel arrangement, when none of
-    /// `c_p`, `k_p`, `k_c` is wanted, those matrices are not formed at all (the same `J`, `k_c` and refusals).
-    /// The lanes use fused multiply-adds where the CPU has them: results agree with [`Synthesizer::synthesize`]
-    /// to rounding ([`Synthesizer::synthesize_batch_into_reproducible`] for the same bits).
+    /// posture (a few small vectors of chunk handles per call, and the refusals); in the parallel arrangement,
+    /// when none of `c_p`, `k_p`, `k_c` is wanted, those matrices are not formed at all (the same `J`, `k_c` and
+    /// refusals).
+    /// The six-joint lanes use fused multiply-adds where the CPU has them: results agree with
+    /// [`Synthesizer::synthesize`] to rounding ([`Synthesizer::synthesize_batch_into_reproducible`] for the same
+    /// bits); the seven-joint ones do not: the same bits as the single call.
     ///
     /// # Errors
     /// [`IsotropyError::DimensionMismatch`] when `qs.len()` is not a multiple of `n`, when a status slice does
