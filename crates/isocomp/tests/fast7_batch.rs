@@ -214,3 +214,28 @@ fn example_arms_pack_batch() {
         }
     }
 }
+
+/// Links so long (`1e154`) that `C_p = J k_p⁻¹ Jᵀ` overflows: those postures refused with the single call's
+/// typed error (the pack's bound is not finite, the lane goes to the single call), the others as by the single
+/// call, full and partial packs.
+#[test]
+fn overflowing_compliance_is_refused_as_by_the_single_call() {
+    let arm = SerialChain::from_dh(
+        &[0.0; 7],
+        &[1e154; 7],
+        &[1.0, -0.7, 1.2, 0.4, -1.1, 0.9, 0.3],
+    )
+    .unwrap();
+    let f = synthesizer(&arm, &[1.0; 7], 1e-3, 1e-2, 1e4);
+    let qs = postures(&[0.3, -0.5, 0.8, -1.2, 0.6, 1.0, -0.4], 7, false, &[1.0]);
+    for reproducible in [false, true] {
+        let o = run_batch(&f, &qs, [true; 5], reproducible);
+        let accepted = check(&f, &qs, &o, [true; 5]).unwrap();
+        let overflows = o
+            .refusals
+            .iter()
+            .filter(|(_, e)| matches!(e, IsotropyError::NonFinite { .. }))
+            .count();
+        assert!(overflows >= 4, "{overflows} overflows, {accepted} accepted");
+    }
+}
