@@ -1,6 +1,8 @@
 //! Fixed-size fast path of the synthesis for 7-DoF arms (Franka Panda, KUKA iiwa, Kinova Gen3, xArm7): the
 //! general path's formulas ([`crate::synthesis`], redundant arms) on stack matrices (`SMatrix<f64, 6, 7>`,
-//! `Matrix6`, `SMatrix<f64, 7, 7>`), nothing allocated per posture, and a batch on the rayon pool.
+//! `Matrix6`, `SMatrix<f64, 7, 7>`), nothing allocated per posture, and a batch on the rayon pool: four-lane
+//! SIMD packs of postures ([`super::batch7`]) for diagonal `k_p`, the local target, the parallel arrangement
+//! and no self-motion stiffness, the single call per posture otherwise.
 //!
 //! Per posture (Verotti et al. 2016 §10, `n = 7`; `n̂` the unit null vector of `J`):
 //!
@@ -24,6 +26,7 @@
 //! refusals (same thresholds; near them the exact condition numbers are computed the same way). The front door
 //! [`crate::synthesis::Synthesizer`] runs this engine for 7 joints.
 
+use super::batch7::PackConfig7;
 use super::decide;
 use crate::mapping::{cond6, spd_cond_sqrt, JointStiffness};
 use crate::synthesis::{
@@ -170,6 +173,27 @@ impl Engine7 {
             params: params.clone(),
             nullspace: nullspace.map(|m| m[(0, 0)]),
         })
+    }
+
+    /// The pack kernel's constants ([`super::batch7`]), or `None` when the configuration needs the scalar path
+    /// (full `k_p`, a target that depends on the tool point, the serial arrangement, a self-motion stiffness
+    /// request).
+    pub(super) fn pack_config(&self) -> Option<PackConfig7> {
+        match (
+            &self.kp_inv_diag,
+            &self.kt_diag,
+            self.arrangement,
+            self.nullspace,
+        ) {
+            (Some(kp_inv), Some(d), Arrangement::Parallel, None) => Some(PackConfig7 {
+                kp_inv: core::array::from_fn(|i| kp_inv[i]),
+                d: core::array::from_fn(|i| d[i]),
+                kp_cond: self.kp_cond,
+                max_cond: self.params.max_cond,
+                tool_point: self.target.tool_point,
+            }),
+            _ => None,
+        }
     }
 
     /// Synthesise at posture `q` (7 joint coordinates). No heap allocation.
