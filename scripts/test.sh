@@ -44,6 +44,13 @@ if [ "$RUST" = 1 ]; then
   RUSTDOCFLAGS="-D warnings" cargo doc --workspace --exclude kinestat-python --no-deps --all-features
 
   step "cargo package (the publishable crates, in dependency order, each built from its package)"
+  # The verification builds each crate against its sibling packages through a local overlay registry, whose
+  # sources cargo extracts once per version under $CARGO_HOME/registry/src/-<hash>/ (local registries have no
+  # host name) and never refreshes: a copy left by an earlier run of the same version would be built instead of
+  # today's package. Remove those copies of our own crates first (crates.io's are untouched).
+  for stale in "${CARGO_HOME:-$HOME/.cargo}"/registry/src/-*/{screw-core,hybrid3rpr,isocomp}-[0-9]*; do
+    if [ -d "$stale" ]; then rm -rf "$stale"; fi
+  done
   cargo package --workspace --exclude kinestat-python --locked
 
   # Supply chain (licenses, bans, sources; offline). cargo-deny takes ~8 min to build, so it is not installed
