@@ -215,20 +215,31 @@ impl<L: Lanes> Pack<L> {
     }
 }
 
-/// Write the full pack `m` (every lane accepted) row-major into the slots of postures `base..base + N`:
-/// entry by entry, with the lane index a constant of the unrolled inner loop (a lane extract, not a memory
-/// round trip).
+/// Write the full pack `m` (every lane accepted) row-major into the slots of postures `base..base + N`.
 #[inline(always)]
 fn write_full_pack<L: Lanes>(chunk: &mut Option<&mut [f64]>, base: usize, m: &Rows<L>) {
+    write_full::<L, 36>(chunk, base, core::array::from_fn(|e| &m[e / 6][e % 6]));
+}
+
+/// Write the full pack's entries `flat` (every lane accepted; row-major) into the slots of postures
+/// `base..base + N` (skipped when the output is not wanted), the lane index a constant of the unrolled loop.
+#[inline(always)]
+pub(super) fn write_full<L: Lanes, const E: usize>(
+    chunk: &mut Option<&mut [f64]>,
+    base: usize,
+    flat: [&L; E],
+) {
     if let Some(slots) = chunk
         .as_deref_mut()
-        .and_then(|c| c.get_mut(36 * base..36 * (base + L::N)))
+        .and_then(|c| c.get_mut(E * base..E * (base + L::N)))
     {
-        // Posture by posture, four consecutive entries at a time: a 4 × 4 transpose in registers and one
-        // vector store per four entries, instead of a lane extract and a scalar store per entry.
-        let flat: [&L; 36] = core::array::from_fn(|e| &m[e / 6][e % 6]);
-        for (l, slot) in slots.chunks_exact_mut(36).enumerate() {
-            for (dst, src) in slot.chunks_exact_mut(4).zip(flat.chunks_exact(4)) {
+        // Posture by posture, four consecutive entries at a time (a 4 × 4 transpose in registers and one vector
+        // store per four entries, instead of a lane extract and a scalar store per entry), then the remainder
+        // entry by entry.
+        let whole = E / 4 * 4;
+        for l in 0..L::N {
+            let (head, tail) = slots[E * l..E * (l + 1)].split_at_mut(whole);
+            for (dst, src) in head.chunks_exact_mut(4).zip(flat.chunks_exact(4)) {
                 let v = [
                     src[0].lane(l),
                     src[1].lane(l),
@@ -236,6 +247,9 @@ fn write_full_pack<L: Lanes>(chunk: &mut Option<&mut [f64]>, base: usize, m: &Ro
                     src[3].lane(l),
                 ];
                 dst.copy_from_slice(&v);
+            }
+            for (dst, src) in tail.iter_mut().zip(&flat[whole..]) {
+                *dst = src.lane(l);
             }
         }
     }
@@ -380,7 +394,7 @@ impl Engine6 {
 
 /// The cheap acceptance of [`super::decide`] per lane: `cond_F` finite and `cond_F (1 + 1e-6) ≤ max`.
 #[inline(always)]
-fn cheap_accept<L: Lanes>(cond_f: L, max: f64) -> L::Mask {
+pub(super) fn cheap_accept<L: Lanes>(cond_f: L, max: f64) -> L::Mask {
     L::and(
         cond_f.le(L::splat(f64::MAX)),
         (cond_f * L::splat(1.0 + 1e-6)).le(L::splat(max)),

@@ -13,7 +13,9 @@
 //! same order: on [`F64x4`] (unfused, compiled for AVX2 where the CPU has it) every output and status is
 //! bit-for-bit the single call's.
 
-use super::batch::{record, ChunkOutputs, ChunkStatus, LaneChoice, Split};
+use super::batch::{
+    cheap_accept, record, write_full, ChunkOutputs, ChunkStatus, LaneChoice, Split,
+};
 use super::kernels::all_true;
 use super::seven::{Engine7, Synthesis7};
 use crate::IsotropyError;
@@ -178,53 +180,11 @@ struct Want {
     k_c: bool,
 }
 
-/// Write the full pack's entries `flat` (every lane accepted; row-major) into the slots of postures
-/// `base..base + N` (skipped when the output is not wanted), the lane index a constant of the unrolled loop.
-#[inline(always)]
-fn write_full<L: Lanes, const E: usize>(
-    chunk: &mut Option<&mut [f64]>,
-    base: usize,
-    flat: [&L; E],
-) {
-    if let Some(slots) = chunk
-        .as_deref_mut()
-        .and_then(|c| c.get_mut(E * base..E * (base + L::N)))
-    {
-        // Posture by posture, four consecutive entries at a time (as the 6-joint packs: a 4 × 4 transpose in
-        // registers and one vector store per four entries), then the remainder entry by entry.
-        let whole = E / 4 * 4;
-        for l in 0..L::N {
-            let (head, tail) = slots[E * l..E * (l + 1)].split_at_mut(whole);
-            for (dst, src) in head.chunks_exact_mut(4).zip(flat.chunks_exact(4)) {
-                let v = [
-                    src[0].lane(l),
-                    src[1].lane(l),
-                    src[2].lane(l),
-                    src[3].lane(l),
-                ];
-                dst.copy_from_slice(&v);
-            }
-            for (dst, src) in tail.iter_mut().zip(&flat[whole..]) {
-                *dst = src.lane(l);
-            }
-        }
-    }
-}
-
 /// Lanes whose every entry is finite.
 #[inline(always)]
 fn finite_mask<L: Lanes>(m: L::Mask, xs: impl IntoIterator<Item = L>) -> L::Mask {
     xs.into_iter()
         .fold(m, |m, x| L::and(m, x.abs().le(L::splat(f64::MAX))))
-}
-
-/// The cheap acceptance of [`super::decide`] per lane: `cond_F` finite and `cond_F (1 + 1e-6) ≤ max`.
-#[inline(always)]
-fn cheap_accept<L: Lanes>(cond_f: L, max: f64) -> L::Mask {
-    L::and(
-        cond_f.le(L::splat(f64::MAX)),
-        (cond_f * L::splat(1.0 + 1e-6)).le(L::splat(max)),
-    )
 }
 
 /// `‖m‖_F` as nalgebra forms it (column by column, each column's squares summed in order).
